@@ -13,7 +13,7 @@ def test_study_writes_report_files_and_checked_numbers(tmp_path):
         puu_pin.Design(), tmp_path, quick=True, progress=False, only=["design", "kinematics"]
     )
     assert [s.title for s in sections] == ["Design", "Kinematics"] and not any(s.error for s in sections)
-    summary = json.loads((tmp_path / "summary.json").read_text())
+    summary = json.loads((tmp_path / "results.json").read_text())["summary"]
     assert summary["fk_round_trip_error"] < 1e-10
     assert summary["closure_residual"] < 1e-10
     model = puu_pin.load().model
@@ -21,7 +21,7 @@ def test_study_writes_report_files_and_checked_numbers(tmp_path):
     for name in ("3puu.urdf", "3puu.yaml", "3puu.xml", "design.json"):
         assert (tmp_path / name).stat().st_size > 0
     text = report.read_text()
-    assert text.count("data:image/png;base64,") == 2
+    assert text.count("data:image/png;base64,") == 2  # actuator curves, singularity maps
 
 
 def test_a_failing_section_keeps_the_others(tmp_path, monkeypatch, capsys):
@@ -96,7 +96,7 @@ def test_workspace_claims_and_drilling_sections(tmp_path):
     by_pair = {k: v for k, v in counts.items() if k.startswith("collision ")}
     assert sum(v for k, v in counts.items() if k not in by_pair) == result.status.size == 21 * 21 * 11
     assert sum(by_pair.values()) == counts.get("collision", 0)
-    summary = json.loads((tmp_path / "summary.json").read_text())
+    summary = json.loads((tmp_path / "results.json").read_text())["summary"]
     assert summary["workspace_gci"] == pytest.approx(result.gci(), rel=1e-12)
     assert 0.0 < summary["workspace_gci"] <= 1.0
     assert summary["workspace_reachable_fraction"] == pytest.approx(result.reachable.mean(), rel=1e-12)
@@ -106,3 +106,219 @@ def test_workspace_claims_and_drilling_sections(tmp_path):
     assert plan["feasible"] is True and plan["feed_samples"] > 10
     # The plan's actuator positions are the IK of its own feed poses in the robot's base frame.
     assert np.all(np.abs(np.array(plan["d_start_m"])) <= puu_pin.Design().stroke)
+
+
+# ---------------------------------------------------------------------------------------------
+# The whole quick study: results.json, figures, plots' data, the page in a browser
+# ---------------------------------------------------------------------------------------------
+import base64  # noqa: E402
+import html as html_module  # noqa: E402
+import math  # noqa: E402
+from html.parser import HTMLParser  # noqa: E402
+
+import numpy as np  # noqa: E402
+from browser import needs_chromium, render  # noqa: E402
+
+
+class _Tables(HTMLParser):
+    """Every top-level <table> of a page (outside the scene iframe) as rows of cell texts."""
+
+    def __init__(self):
+        super().__init__()
+        self.tables, self._row, self._cell = [], None, None
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "table":
+            self.tables.append([])
+        elif tag == "tr":
+            self._row = []
+        elif tag in ("td", "th"):
+            self._cell = ""
+
+    def handle_endtag(self, tag):
+        if tag in ("td", "th") and self._row is not None:
+            self._row.append(self._cell)
+            self._cell = None
+        elif tag == "tr":
+            self.tables[-1].append(self._row)
+            self._row = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell += data
+
+
+@pytest.fixture(scope="module")
+def quick_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("study")
+    report, sections = study.run_study(puu_pin.Design(), out, quick=True, progress=False)
+    return out, report, sections
+
+
+def test_results_json_holds_every_number_of_every_table(quick_study):
+    out, report, sections = quick_study
+    assert [s.error for s in sections] == [None] * len(study.SECTIONS)
+    results = json.loads((out / "results.json").read_text())
+    assert results["design"] == puu_pin.Design().to_dict()
+    recorded = [t for name, _ in study.SECTIONS for t in results["sections"][name]["tables"].values()]
+    parser = _Tables()
+    parser.feed(report.read_text())
+    assert len(parser.tables) == len(recorded) >= 15
+    cells = 0
+    for shown, table in zip(parser.tables, recorded, strict=True):
+        assert shown[0] == table["columns"]
+        assert len(shown) - 1 == len(table["rows"])
+        for shown_row, row in zip(shown[1:], table["rows"], strict=True):
+            for text, value in zip(shown_row, row, strict=True):
+                cells += 1
+                if isinstance(value, (int, float)) and not isinstance(value, bool):
+                    assert float(text) == pytest.approx(value, rel=5e-4, abs=1e-300), (table["columns"], row)
+                else:
+                    assert text == html_module.unescape(str(value)) or text == str(value)
+    assert cells > 300
+    assert all(results["sections"][name]["status"] == "ok" for name, _ in study.SECTIONS)
+
+
+def test_every_figure_is_a_png_file_embedded_and_not_blank(quick_study):
+    import matplotlib.image as mpimg
+
+    out, report, _ = quick_study
+    results = json.loads((out / "results.json").read_text())
+    text = report.read_text()
+    figures = [f for name, _ in study.SECTIONS for f in results["sections"][name]["figures"]]
+    assert len(figures) >= 8  # the direction map is left out of --quick
+    for figure in figures:
+        path = out / figure["file"]
+        assert path.suffix == ".png" and path.parent.name == "figures"
+        assert base64.b64encode(path.read_bytes()).decode() in text, f"{path.name} is not embedded"
+        image = mpimg.imread(path)[..., :3]
+        assert image.shape[0] > 200 and image.shape[1] > 300
+        assert image.std() > 0.05, f"{path.name} looks blank"
+        assert (image.min(axis=-1) < 0.5).mean() > 0.005, f"{path.name} has almost nothing drawn"
+    assert text.count("<figure><img ") == len(figures)
+
+
+def test_the_plots_carry_the_computed_curves(tmp_path):
+    robot = puu_pin.load()
+    design = robot.design
+    ctx = study.StudyContext(robot=robot, out=tmp_path, quick=True, kept_figures={})
+    ctx.section = "kinematics"
+    study.kinematics_section(ctx)
+    curves = ctx.kept_figures["actuator_curves"].axes[0]
+    lines = curves.get_lines()
+    assert len(lines) == 3
+    alpha = np.radians(np.linspace(-45, 45, 61))
+    d, _ok = robot.ik(on_unreachable="nan", alpha=alpha, beta=0.0, z=design.home_height)
+    for leg, line in enumerate(lines):
+        x, y = line.get_data()
+        assert len(x) == 61 and x[0] == pytest.approx(-45) and x[-1] == pytest.approx(45)
+        np.testing.assert_allclose(y, 1e3 * d[:, leg], rtol=1e-12)
+    assert np.nanmax(np.abs(lines[0].get_data()[1])) <= 1e3 * design.stroke  # NaN beyond the limits
+    maps = ctx.kept_figures["singularity_maps"].axes
+    mesh = maps[0].collections[0]
+    values = np.asarray(mesh.get_array()).reshape(61, 61)
+    from puu_pin.singularity import singularity
+
+    corner = singularity(design, np.array([[math.radians(-60), math.radians(60), design.home_height]]))
+    assert values[0, -1] == pytest.approx(math.log10(float(corner.condition[0])), rel=1e-12)
+    assert np.isfinite(values).all() and values.min() >= 0.0  # cond >= 1
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+
+
+def test_the_plan_dynamics_balance_tilted_gravity_and_the_thrust(quick_study):
+    import csv
+
+    from puu_pin.drilling_loads import DrillingLoad
+
+    out, _report, _ = quick_study
+    plan = json.loads((out / "drilling_plan.json").read_text())
+    rotation = np.array(plan["base"]["rotation"])
+    assert abs(math.degrees(math.acos(rotation[2, 2])) - study.DRILL_TILT_DEG) < 1e-6  # base on the hole
+    g_base = rotation.T @ np.array([0.0, 0.0, -9.81])
+    rows = list(csv.DictReader((out / "drilling_dynamics.csv").open()))
+    thrust = DrillingLoad().thrust
+    feeding = [r for r in rows if r["phase"] == "drill" and float(r["thrust_N"]) == pytest.approx(thrust)]
+    assert len(feeding) > 100
+    # At constant feed the rails carry nothing along their axis (base z): the sliders hold the
+    # weight's component along it and the bone's push on the bit.
+    mass = pin.computeTotalMass(puu_pin.load().model)
+    totals = np.array([sum(float(r[f"f{i}_N"]) for i in (1, 2, 3)) for r in feeding])
+    np.testing.assert_allclose(totals, -mass * g_base[2] - thrust, rtol=1e-9)
+    results = json.loads((out / "results.json").read_text())
+    assert results["summary"]["drilling_plan_max_actuator_force_N"] == pytest.approx(
+        max(abs(float(r[f"f{i}_N"])) for r in rows for i in (1, 2, 3)), rel=1e-9
+    )
+
+
+@needs_chromium
+def test_the_report_opens_in_a_browser_with_its_figures_and_3d_scene(quick_study, tmp_path):
+    out, report, _ = quick_study
+    page = render(report, tmp_path / "report.png", size=(1100, 900), settle_ms=4000)
+    assert page.errors == []
+    results = json.loads((out / "results.json").read_text())
+    n_figures = sum(len(results["sections"][name]["figures"]) for name, _ in study.SECTIONS)
+    assert len(page.images) == n_figures
+    assert all(i["complete"] and i["width"] > 300 and i["height"] > 150 for i in page.images)
+    assert page.frame_canvases and all(c["webgl"] and c["width"] > 300 for c in page.frame_canvases)
+    assert page.screenshot.std() > 0.05
+    scene = render(out / "scene.html", tmp_path / "scene.png")
+    assert scene.errors == [] and scene.canvases[0]["webgl"]
+    assert scene.screenshot.std() > 0.05
+
+
+def test_bad_design_names_and_values_are_usage_errors(tmp_path, capsys):
+    assert main(["study", "--out", str(tmp_path), "--set", "leg_lenght=0.07"]) == 2
+    err = capsys.readouterr().err
+    assert "design parameter 'leg_lenght'" in err and "leg_length" in err
+    assert main(["study", "--out", str(tmp_path), "--set", "theta0=95deg"]) == 2
+    assert "theta0" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir()), "nothing is written for a bad design"
+
+
+def test_an_unwritable_output_directory_fails_before_any_work(tmp_path, monkeypatch, capsys):
+    calls = []
+    monkeypatch.setattr(study, "SECTIONS", [("design", lambda ctx: calls.append(1))])
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert main(["study", "--out", str(blocker / "out"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot write to the output directory" in err and str(blocker / "out") in err
+    assert calls == []
+
+
+def test_design_files_give_the_same_design_as_set(tmp_path):
+    from puu_pin.commands import read_design_file
+
+    path = tmp_path / "design.toml"
+    path.write_text(
+        '# the paper with longer legs\nmobility = "3T"\nr = "50mm"\ntheta0 = "60deg"\nleg_length = 0.09\n'
+    )
+    expected = puu_pin.Design.from_params(mobility="3T", r=0.05, theta0=math.radians(60), leg_length=0.09)
+    assert puu_pin.Design.from_params(**read_design_file(path)) == expected
+    tabled = tmp_path / "tabled.toml"
+    tabled.write_text('[design]\nmobility = "3T"\nr = 0.05\ntheta0 = "60deg"\nleg_length = "90mm"\n')
+    assert puu_pin.Design.from_params(**read_design_file(tabled)) == expected
+    from puu_pin.cli import build_parser
+    from puu_pin.commands import design_from_args
+
+    args = build_parser().parse_args(["info", "--design", str(path), "--set", "L=80mm"])
+    assert design_from_args(args).leg_length == pytest.approx(0.08)
+
+
+def test_bad_design_files_are_named_in_the_error(tmp_path, capsys):
+    broken = tmp_path / "broken.toml"
+    broken.write_text("r = = 5\n")
+    assert main(["info", "--design", str(broken)]) == 2
+    assert "broken.toml' is not valid TOML" in capsys.readouterr().err
+    assert main(["info", "--design", str(tmp_path / "missing.toml")]) == 2
+    assert "missing.toml" in capsys.readouterr().err
+    odd = tmp_path / "odd.toml"
+    odd.write_text("r = true\n")
+    assert main(["info", "--design", str(odd)]) == 2
+    assert "design parameter 'r' = True" in capsys.readouterr().err
+    unknown = tmp_path / "unknown.toml"
+    unknown.write_text("radius = 0.05\n")
+    assert main(["info", "--design", str(unknown)]) == 2
+    assert "'radius'" in capsys.readouterr().err

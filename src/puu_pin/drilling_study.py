@@ -21,6 +21,8 @@ def compute(
     thrust_n: float | None = None,
     torque_nm: float | None = None,
     apply_load: bool = True,
+    gravity: object = None,
+    reactions: bool = False,
 ) -> dict:
     """Everything the drilling-dynamics outputs show, SI.
 
@@ -31,7 +33,12 @@ def compute(
         thrust_n: Full thrust [N] (default: the drilling-load model's assumption).
         torque_nm: Full drilling torque [N m] (default: the model's assumption).
         apply_load: Apply the drilling wrench (False: inertia and gravity only).
+        gravity: (3,) gravity in the robot's base frame [m/s^2]; default (0, 0, -9.81). A base
+            tilted to drill an oblique hole sees gravity tilted by the inverse of its rotation.
+        reactions: Also compute every joint's reaction wrench (``result.joint_reactions``).
     """
+    import numpy as np
+
     from . import load
     from .drilling_loads import DrillingLoad, along
     from .dynamics import envelope, inverse_dynamics_pose
@@ -39,6 +46,12 @@ def compute(
     from .trajectory import drilling_feed
 
     robot = load(design)
+    if gravity is not None:
+        g = np.asarray(gravity, dtype=float)
+        if g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise ValueError(f"gravity must be a finite (3,) vector [m/s^2]; got {gravity!r}")
+        # Set before the first dynamics call: the solver cache reads the model's gravity once.
+        robot.model.gravity.linear = g
     traj = drilling_feed(design, plan if plan is not None else DrillingPlan(), rate=rate_hz)
     defaults = DrillingLoad()
     load_model = DrillingLoad(
@@ -47,7 +60,9 @@ def compute(
     )
     tool = along(design, traj, load_model)
     wrench = tool.wrench if apply_load else None
-    result = inverse_dynamics_pose(robot.mechanism, traj.coords, traj.coords_dot, traj.coords_ddot, wrench)
+    result = inverse_dynamics_pose(
+        robot.mechanism, traj.coords, traj.coords_dot, traj.coords_ddot, wrench, reactions=reactions
+    )
     return {
         "trajectory": traj,
         "tool": tool,

@@ -68,3 +68,49 @@ class KinematicsError(PuuPinError, ValueError):
 
 class SingularPoseError(PuuPinError, ValueError):
     """A pose is (numerically) singular for the requested computation."""
+
+
+class SweepError(PuuPinError, ValueError):
+    """A design sweep or optimization is malformed.
+
+    For example an unknown criterion, an empty or bad range, a step that does not divide its
+    range, bad options, or an output folder that holds another sweep.
+    """
+
+
+class CriterionError(PuuPinError, ValueError):
+    """A sweep criterion has no value for a design (for example no reachable pose at all)."""
+
+
+class SchedulerUnreachableError(PuuPinError, ConnectionError):
+    """The Dask scheduler of a sweep could not be reached within the timeout.
+
+    Attributes:
+        address: The scheduler address that was tried.
+        timeout: Seconds waited.
+    """
+
+    def __init__(self, address: str, timeout: float, detail: str = "") -> None:
+        self.address = address
+        self.timeout = timeout
+        extra = f" ({detail})" if detail else ""
+        super().__init__(
+            f"cannot reach the Dask scheduler at {address} within {timeout:g} s{extra}; start one with "
+            "`dask scheduler` and `dask worker ADDRESS`, or omit --scheduler for a local cluster"
+        )
+
+
+class OutputDirectoryError(PuuPinError, OSError):
+    """An output directory cannot be created or written (raised before any work starts).
+
+    Attributes:
+        path: The directory.
+        reason: The operating system's reason.
+    """
+
+    def __init__(self, path: object, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(
+            f"cannot write to the output directory {str(path)!r}: {reason}; choose a writable --out"
+        )

@@ -7,6 +7,7 @@ loses the finished work. Progress is shown with tqdm.
 
 from __future__ import annotations
 
+import html
 import json
 import math
 import traceback
@@ -17,24 +18,76 @@ from pathlib import Path
 import numpy as np
 
 from .design import PARAMETERS, Design
-from .report import Section, figure_html, image_html, scene_html, table_html, write
+from .report import Section, image_html, scene_html, table_html, write
 
 
 @dataclass
 class StudyContext:
-    """What every section builder gets.
+    """What every section builder gets, and where it records what it shows.
 
     Attributes:
         robot: The robot of the design under study.
-        out: Output directory (created).
+        out: Output directory (created and checked writable).
         quick: Smaller grids and trajectories (for tests and previews).
-        results: Numbers the sections publish for the summary, by key (SI, unit in the key).
+        results: Headline numbers for the summary, by key (SI, unit in the key).
+        sections: Per section: every table's columns and rows, and every figure's file and
+            caption (the ``sections`` part of ``results.json``).
+        cache: Objects a later section reuses (the drilling plan for the 3D scene).
+        section: Key of the section being built.
+        kept_figures: When a dict, :meth:`figure` also keeps each matplotlib figure there by
+            name, open, so a test can read the plotted data.
     """
 
     robot: object
     out: Path
     quick: bool = False
     results: dict[str, float] = field(default_factory=dict)
+    sections: dict[str, dict] = field(default_factory=dict)
+    cache: dict[str, object] = field(default_factory=dict)
+    section: str = ""
+    kept_figures: dict[str, object] | None = None
+
+    def _record(self) -> dict:
+        return self.sections.setdefault(self.section, {"tables": {}, "figures": []})
+
+    def table(
+        self, key: str, header: list[str], rows: list[list[object]], number_format: str = "{:.6g}"
+    ) -> str:
+        """An HTML table whose values also go into ``results.json`` under this section and key."""
+        self._record()["tables"][key] = {
+            "columns": list(header),
+            "rows": [[_plain(v) for v in r] for r in rows],
+        }
+        return table_html(header, rows, number_format)
+
+    def figure(self, fig, name: str, caption: str, dpi: int = 110) -> str:
+        """Save a matplotlib figure as ``figures/NAME.png`` and embed it (the figure is closed)."""
+        import matplotlib.pyplot as plt
+
+        path = self.out / "figures" / f"{name}.png"
+        path.parent.mkdir(exist_ok=True)
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+        if self.kept_figures is None:
+            plt.close(fig)
+        else:
+            self.kept_figures[name] = fig
+        return self.png(path, caption)
+
+    def png(self, path: Path, caption: str) -> str:
+        """Embed a PNG file written by a section, and record it."""
+        self._record()["figures"].append({"file": str(Path(path).relative_to(self.out)), "caption": caption})
+        return image_html(Path(path).read_bytes(), caption)
+
+
+def _plain(value: object) -> object:
+    """A table cell as a JSON value (numbers stay numbers)."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else str(float(value))
+    return str(value)
 
 
 def _matplotlib():
@@ -75,9 +128,10 @@ def design_section(ctx: StudyContext) -> Section:
 
     files += [*list(write_description(design, ctx.out).values()), write_mjcf(design, ctx.out)]
     body = (
-        table_html(["parameter", "value [SI]", "unit", "shown", "meaning"], rows)
-        + table_html(["derived", "value"], [[k, float(v)] for k, v in design.derived().items()])
-        + table_html(
+        ctx.table("parameters", ["parameter", "value [SI]", "unit", "shown", "meaning"], rows)
+        + ctx.table("derived", ["derived", "value"], [[k, float(v)] for k, v in design.derived().items()])
+        + ctx.table(
+            "degrees_of_freedom",
             ["degrees of freedom", "value"],
             [
                 ["nq = nv (tree)", model.nq],
@@ -87,15 +141,15 @@ def design_section(ctx: StudyContext) -> Section:
             ],
         )
         + "<h3>Masses of the moving bodies (per joint subtree body)</h3>"
-        + table_html(["body after joint", "mass [kg]"], [*masses, ["total", ctx.results["moving_mass_kg"]]])
+        + ctx.table(
+            "masses", ["body after joint", "mass [kg]"], [*masses, ["total", ctx.results["moving_mass_kg"]]]
+        )
     )
     return Section("Design", body, files)
 
 
 def kinematics_section(ctx: StudyContext) -> Section:
-    """Actuator curves, parasitic motion, accuracy checks and the singularity map."""
-    from .singularity import singularity_map
-
+    """Actuator curves, parasitic motion, singularity maps and accuracy checks."""
     plt = _matplotlib()
     robot = ctx.robot
     design: Design = robot.design
@@ -117,20 +171,14 @@ def kinematics_section(ctx: StudyContext) -> Section:
         axes[2].set(xlabel="alpha = beta [deg]", title="parasitic motion")
         axes[2].legend(fontsize=8)
         parts.append(
-            figure_html(
+            ctx.figure(
                 fig,
+                "actuator_curves",
                 "Actuator displacements against each tilt (NaN where a limit is hit) "
                 "and the parasitic motion the paper's equations leave out.",
             )
         )
-        grid = np.radians(np.linspace(-60, 60, 61 if ctx.quick else 121))
-        m = singularity_map(design, grid, grid, z0)
-        fig, ax = plt.subplots(figsize=(5.5, 4.4))
-        image = ax.pcolormesh(np.degrees(grid), np.degrees(grid), np.log10(m.condition), shading="auto")
-        ax.contour(np.degrees(grid), np.degrees(grid), m.det_B, levels=[0.0], colors="r")
-        ax.set(xlabel="beta [deg]", ylabel="alpha [deg]", title="log10 cond(J) at z0 (angle columns / r)")
-        fig.colorbar(image)
-        parts.append(figure_html(fig, "Condition number of J; red: det B = 0 (Type II)."))
+    parts.append(_singularity_maps(ctx))
     rng = np.random.default_rng(0)
     k = 2000 if ctx.quick else 20000
     span = np.array([0.35, 0.35, 0.02]) if design.mobility == "2R1T" else np.array([0.02, 0.02, 0.02])
@@ -145,7 +193,8 @@ def kinematics_section(ctx: StudyContext) -> Section:
     ctx.results["fk_round_trip_error"] = error
     ctx.results["closure_residual"] = closure
     parts.append(
-        table_html(
+        ctx.table(
+            "accuracy",
             ["check", "value"],
             [
                 ["random poses (reachable)", f"{k} ({ok.mean():.1%})"],
@@ -157,41 +206,90 @@ def kinematics_section(ctx: StudyContext) -> Section:
     return Section("Kinematics", "".join(parts))
 
 
+def _singularity_maps(ctx: StudyContext) -> str:
+    """Maps of cond(J), det A and det B over the first two coordinates at the home height."""
+    from .singularity import singularity
+
+    plt = _matplotlib()
+    design: Design = ctx.robot.design
+    n = 61 if ctx.quick else 121
+    if design.mobility == "2R1T":
+        axis, scale, unit = np.radians(np.linspace(-60, 60, n)), 180.0 / math.pi, "deg"
+    else:
+        axis, scale, unit = np.linspace(-0.03, 0.03, n), 1e3, "mm"
+    first, second = np.meshgrid(axis, axis, indexing="ij")
+    coords = np.stack([first.ravel(), second.ravel(), np.full(first.size, design.home_height)], -1)
+    m = singularity(design, coords)
+    shape = first.shape
+    names = design.coordinates
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    det_B = np.asarray(m.det_B).reshape(shape)
+    panels = (
+        (np.log10(np.asarray(m.condition).reshape(shape)), "log10 cond(J) (angle columns / r)"),
+        (np.asarray(m.det_A).reshape(shape), "normalised det A (0: Type I)"),
+        (det_B, "normalised det B (0: Type II)"),
+    )
+    for ax, (values, title) in zip(axes, panels, strict=True):
+        image = ax.pcolormesh(scale * axis, scale * axis, values, shading="auto")
+        if np.nanmin(det_B) < 0.0 < np.nanmax(det_B):
+            ax.contour(scale * axis, scale * axis, det_B, levels=[0.0], colors="r")
+        ax.set(xlabel=f"{names[1]} [{unit}]", ylabel=f"{names[0]} [{unit}]", title=title)
+        fig.colorbar(image, ax=ax)
+    kinds = np.asarray(m.kind).ravel()
+    counts = [[str(name), int(np.sum(kinds == name))] for name in np.unique(kinds)]
+    ctx.results["singularity_map_min_abs_det_B"] = float(np.nanmin(np.abs(det_B)))
+    ctx.results["singularity_map_max_condition"] = float(np.nanmax(m.condition))
+    return ctx.figure(
+        fig,
+        "singularity_maps",
+        f"Singularity measures over ({names[0]}, {names[1]}) at z0, no joint limits applied; "
+        "red: det B = 0 (Type II), where it occurs.",
+    ) + ctx.table("singularity_classes", ["class on the map", "poses"], counts)
+
+
 def scene_section(ctx: StudyContext) -> Section:
-    """A 3D meshcat scene with a tilt sweep animation, embedded in the report."""
-    from .visualization import Scene
+    """The drilling plan as a 3D meshcat animation with the bone, embedded in the report.
+
+    Falls back to a tilt sweep over the default bone when the drilling plan is infeasible.
+    """
+    from .drilling import plan_drilling
+    from .viz import Viewer, export_html
 
     robot = ctx.robot
     design: Design = robot.design
-    t = np.linspace(0.0, 1.0, 40 if ctx.quick else 120)
-    if design.mobility == "2R1T":
-        coords = np.stack(
-            [
-                0.3 * np.sin(2 * np.pi * t),
-                0.3 * np.cos(2 * np.pi * t) - 0.3,
-                design.home_height + 0.01 * np.sin(4 * np.pi * t),
-            ],
-            -1,
-        )
-    else:
-        coords = np.stack(
-            [
-                0.01 * np.sin(2 * np.pi * t),
-                0.01 * np.cos(2 * np.pi * t),
-                design.home_height + 0.01 * np.sin(4 * np.pi * t),
-            ],
-            -1,
-        )
-    d = robot.ik(**dict(zip(robot.coordinates, coords.T, strict=True)))
-    scene = Scene(robot.mechanism)
-    try:
-        scene.animate(d, dt=1.0 / 30)
-        path = scene.save_html(ctx.out / "scene.html")
-        page = path.read_text()
-    finally:
-        scene.close()
-    body = "<p>Drag to orbit; the controls (top right) play the animation.</p>" + scene_html(page)
-    return Section("3D scene", body, [path])
+    plan = ctx.cache.get("plan")
+    if plan is None:
+        plan = plan_drilling(robot, *default_hole())
+    with Viewer(robot, announce=False) as viewer:
+        viewer.show_closure_frames(axis_length=0.015)
+        if plan.feasible:
+            viewer.show_plan(plan)
+            path = plan.d[:: 2 if ctx.quick else 1]
+            caption = (
+                "The drilling plan: the base placed on the hole's line, the drill line (red), the "
+                "closure frames (triads), every frame a closed configuration."
+            )
+        else:
+            t = np.linspace(0.0, 1.0, 40 if ctx.quick else 120)
+            span = (0.3, 0.3) if design.mobility == "2R1T" else (0.01, 0.01)
+            coords = np.stack(
+                [
+                    span[0] * np.sin(2 * np.pi * t),
+                    span[1] * (np.cos(2 * np.pi * t) - 1.0),
+                    design.home_height + 0.01 * np.sin(4 * np.pi * t),
+                ],
+                -1,
+            )
+            path = robot.ik(**dict(zip(robot.coordinates, coords.T, strict=True)))
+            caption = f"A tilt sweep (the drilling plan is infeasible: {plan.reason})."
+        qs = viewer.play(path, dt=1.0 / 30, realtime=False)
+        page_path = export_html(ctx.out / "scene.html", viewer)
+    ctx.results["scene_frames"] = len(qs)
+    body = (
+        f"<p>{caption} Drag to orbit; Open Controls (top right) &gt; Animations plays it. Colliding "
+        "bodies would be drawn red.</p>" + scene_html(page_path.read_text())
+    )
+    return Section("3D scene", body, [page_path])
 
 
 def paper_section(ctx: StudyContext) -> Section:
@@ -212,7 +310,8 @@ def paper_section(ctx: StudyContext) -> Section:
     body = (
         f"<p>Fernandes &amp; Selvakumar (2018) eqs 1-10 on a grid of {len(grid)} poses, as printed and as "
         "read (docs/paper.md), minus the exact closed-loop model; nothing is fitted.</p>"
-        + table_html(
+        + ctx.table(
+            "errors",
             ["check", "eqs", "variant", "quantity", "unit", "n", "NaN", "max |err|", "rms"],
             rows,
             number_format="{:.4g}",
@@ -223,7 +322,7 @@ def paper_section(ctx: StudyContext) -> Section:
 
 def dynamics_section(ctx: StudyContext) -> Section:
     """Inverse dynamics over the default drilling feed with the drilling wrench."""
-    from .drilling_study import compute, figure, format_text, write_csv
+    from .drilling_study import compute, figure, write_csv
 
     figures = compute(ctx.robot.design, rate_hz=250.0 if ctx.quick else 1000.0)
     path = ctx.out / "dynamics.csv"
@@ -240,15 +339,30 @@ def dynamics_section(ctx: StudyContext) -> Section:
         "<p>RNEA on the tree plus the closure multipliers, along the drilling feed (approach, constant "
         "feed along the drill axis, retract) with the drilling thrust and torque on the tool "
         "(default magnitudes are assumptions from the bone-drilling literature, see docs/dynamics.md).</p>"
-        + table_html(["actuator", "max |f| [N]", "RMS f [N]", "peak |P| [W]"], rows, number_format="{:.4g}")
-        + f"<pre>{format_text(figures)}</pre>"
-        + figure_html(figure(figures), "Actuator forces and powers; shaded: the constant-feed phase.")
+        + ctx.table(
+            "envelope", ["actuator", "max |f| [N]", "RMS f [N]", "peak |P| [W]"], rows, number_format="{:.4g}"
+        )
+        + ctx.table(
+            "feed",
+            ["quantity", "value"],
+            [
+                ["samples", len(figures["trajectory"])],
+                ["duration [s]", float(figures["trajectory"].duration)],
+                ["hole depth [m]", float(figures["trajectory"].meta["depth_m"])],
+                ["feed rate [m/s]", float(figures["trajectory"].meta["feed_rate_m_s"])],
+                ["thrust [N] (assumption)", float(figures["load"]["thrust_N"])],
+                ["drilling torque [N m] (assumption)", float(figures["load"]["torque_Nm"])],
+                ["peak total power [W]", float(env.peak_total_power)],
+                ["net actuator work [J]", float(env.energy)],
+                ["paper eqs 11-13 vs exact: max |error| [N]", float(figures["paper"]["max_abs_error_N"])],
+                ["paper eqs 11-13 vs exact: relative error", float(figures["paper"]["relative_error"])],
+            ],
+        )
+        + ctx.figure(
+            figure(figures), "dynamics_feed", "Actuator forces and powers; shaded: the constant-feed phase."
+        )
     )
     return Section("Dynamics of the drilling feed", body, [path])
-
-
-def _png(path: Path, caption: str) -> str:
-    return image_html(path.read_bytes(), caption)
 
 
 def workspace_section(ctx: StudyContext) -> Section:
@@ -257,11 +371,12 @@ def workspace_section(ctx: StudyContext) -> Section:
 
     grid = (21, 21, 11) if ctx.quick else (41, 41, 21)
     npz = ctx.out / "workspace.npz"
+    (ctx.out / "figures").mkdir(exist_ok=True)
     result = workspace(ctx.robot, grid=grid, out=npz, progress=False)
     summary = result.summary()
-    slices = plot_slices(result, ctx.out / "workspace_slices.png")
-    reasons = plot_slices(result, ctx.out / "workspace_reasons.png", color="reason")
-    cloud = plot_cloud(result, ctx.out / "workspace_cloud.png")
+    slices = plot_slices(result, ctx.out / "figures" / "workspace_slices.png")
+    reasons = plot_slices(result, ctx.out / "figures" / "workspace_reasons.png", color="reason")
+    cloud = plot_cloud(result, ctx.out / "figures" / "workspace_cloud.png")
     tilt = summary["tilt_all_z"]
     ctx.results["workspace_gci"] = float(summary["gci"])
     ctx.results["workspace_reachable_fraction"] = summary["reachable"] / max(summary["samples"], 1)
@@ -273,8 +388,9 @@ def workspace_section(ctx: StudyContext) -> Section:
         f"<p>A {grid[0]} x {grid[1]} x {grid[2]} grid of {', '.join(ctx.robot.coordinates)}, classified by "
         "reach, stroke, U-joint limits, singularity margin and every collision pair with the procedural "
         "bone at its default pose (the bit inside the bone along its line counts as drilling).</p>"
-        + table_html(["outcome", "samples"], counts)
-        + table_html(
+        + ctx.table("outcomes", ["outcome", "samples"], counts)
+        + ctx.table(
+            "measures",
             ["measure", "value"],
             [
                 [
@@ -286,10 +402,10 @@ def workspace_section(ctx: StudyContext) -> Section:
             ],
         )
         + "<h3>Tilt extremes over all z</h3>"
-        + table_html(["quantity", "value"], tilt_rows)
-        + _png(slices, "Slices of the workspace coloured by condition number.")
-        + _png(reasons, "Slices coloured by the first failure reason.")
-        + _png(cloud, "The cloud of drill-tip positions of the reachable samples.")
+        + ctx.table("tilt_extremes", ["quantity", "value"], tilt_rows)
+        + ctx.png(slices, "Slices of the workspace coloured by condition number.")
+        + ctx.png(reasons, "Slices coloured by the first failure reason.")
+        + ctx.png(cloud, "The cloud of drill-tip positions of the reachable samples.")
     )
     return Section("Workspace with the bone", body, [npz, slices, reasons, cloud])
 
@@ -320,9 +436,10 @@ def claims_section(ctx: StudyContext) -> Section:
         "adjusted to reproduce a claim. U-joint limits assumed: "
         f"+-{math.degrees(design.proximal_u_limit):g} deg proximal, "
         f"+-{math.degrees(design.distal_u_limit):g} deg distal.</p>"
-        + table_html(["claim", "unit", "paper", *columns, "note"], table)
-        + figure_html(
+        + ctx.table("claims", ["claim", "unit", "paper", *columns, "note"], table)
+        + ctx.figure(
             _figure5(design),
+            "paper_fig5",
             "The paper's Fig. 5 recomputed with the exact model: actuator positions against alpha (beta = 0) "
             "and beta (alpha = 0) at z0 for several initial angles, no limits; dashed: the stroke.",
         )
@@ -354,23 +471,37 @@ def _figure5(design: Design):
     return fig
 
 
-def drilling_section(ctx: StudyContext) -> Section:
-    """A drilling plan into the default bone, a tilted hole, and the drill-direction map."""
-    import matplotlib.pyplot as plt
+DRILL_ENTRY = np.array([0.0, 0.0, 0.010])
+"""Entry of the study's hole: the top of the procedural bone's mid-shaft, bone frame [m]."""
+DRILL_TILT_DEG = 20.0
+"""The hole's angle from the bone frame's vertical [deg]."""
+DRILL_DEPTH = 0.012
+"""The hole's depth [m]."""
 
+
+def default_hole() -> tuple[np.ndarray, np.ndarray]:
+    """Entry and target [m] of the study's example hole in the procedural bone's frame."""
+    tilt = math.radians(DRILL_TILT_DEG)
+    direction = np.array([math.sin(tilt), 0.0, -math.cos(tilt)])
+    return DRILL_ENTRY.copy(), DRILL_ENTRY + DRILL_DEPTH * direction
+
+
+def drilling_section(ctx: StudyContext) -> Section:
+    """A drilling plan into the default bone, the dynamics along it, and the drill-direction map."""
     from .drilling import direction_map, plan_drilling
 
     robot = ctx.robot
-    top = np.array([0.0, 0.0, 0.010])  # top of the procedural bone's mid-shaft, bone frame [m]
-    direction = np.array([math.sin(math.radians(20)), 0.0, -math.cos(math.radians(20))])
-    plan = plan_drilling(robot, top, top + 0.012 * direction)
+    plan = plan_drilling(robot, *default_hole())
+    ctx.cache["plan"] = plan
     summary = plan.summary()
     (ctx.out / "drilling_plan.json").write_text(json.dumps(summary, indent=2, default=str))
     files = [ctx.out / "drilling_plan.json"]
     parts = [
-        "<p>A 12 mm hole from the top of the shaft, 20 deg from the vertical in the bone frame. The 2R1T "
-        "platform feeds only along its base z at zero tilt, so the planner places the base on the line.</p>",
-        table_html(
+        f"<p>A {DRILL_DEPTH * 1e3:g} mm hole from the top of the shaft, {DRILL_TILT_DEG:g} deg from the "
+        "vertical in the bone frame. The platform feeds only along its base z at zero tilt, so the "
+        "planner places the base on the line.</p>",
+        ctx.table(
+            "plan",
             ["item", "value"],
             [
                 ["feasible", str(plan.feasible)],
@@ -380,17 +511,96 @@ def drilling_section(ctx: StudyContext) -> Section:
         ),
     ]
     if plan.feasible:
-        fig, ax = plt.subplots(figsize=(7, 3.2))
-        ax.plot(1e3 * plan.tip_depth, 1e3 * plan.d)
-        ax.set(xlabel="tip depth along the hole [mm]", ylabel="actuator d [mm]")
-        ax.legend(["leg 1", "leg 2", "leg 3"], fontsize=8)
-        parts.append(figure_html(fig, "Actuator displacements along the planned feed."))
+        ctx.results["drilling_plan_min_bone_clearance_m"] = float(plan.margins["bone_clearance_m"])
+        parts.append(_plan_dynamics(ctx, plan, files))
     if not ctx.quick:
-        dmap = direction_map(robot, top, 0.010)
-        png = dmap.plot(ctx.out / "drilling_directions.png")
-        files.append(Path(png))
-        parts.append(_png(Path(png), "Feasible drill directions at the entry (10 mm holes)."))
+        dmap = direction_map(robot, DRILL_ENTRY, 0.010)
+        png = Path(dmap.plot(ctx.out / "figures" / "drilling_directions.png"))
+        files.append(png)
+        parts.append(ctx.png(png, "Feasible drill directions at the entry (10 mm holes)."))
     return Section("Drilling plan", "".join(parts), files)
+
+
+def _plan_dynamics(ctx: StudyContext, plan, files: list[Path]) -> str:
+    """Forces, powers and joint reactions along a feasible plan's feed (the paper's Fig. 7)."""
+    from .drilling_study import compute, write_csv
+    from .trajectory import DrillingPlan as Feed
+
+    plt = _matplotlib()
+    design: Design = ctx.robot.design
+    approach = -float(plan.tip_depth[0])
+    feed = Feed(start_z=float(plan.coords[0, 2]), approach=approach, depth=float(plan.depth))
+    bottom = feed.start_z - approach - feed.depth
+    if abs(bottom - float(plan.coords[-1, 2])) > 1e-9:
+        raise RuntimeError(
+            f"the feed does not end where the plan does ({bottom} m vs {plan.coords[-1, 2]} m)"
+        )
+    # The base is placed tilted to put its axis on the hole: gravity, seen from the base, tilts back.
+    gravity = plan.base.rotation.T @ np.array([0.0, 0.0, -9.81])
+    figures = compute(
+        design, plan=feed, rate_hz=250.0 if ctx.quick else 1000.0, gravity=gravity, reactions=True
+    )
+    write_csv(ctx.out / "drilling_dynamics.csv", figures)
+    files.append(ctx.out / "drilling_dynamics.csv")
+    traj, result, env = figures["trajectory"], figures["result"], figures["envelope"]
+    names = result.joint_names
+    u_joints = [n for n in names if n.startswith(("proximal", "distal"))]
+    reaction = np.linalg.norm(result.joint_reactions[:, :, :3], axis=-1)  # (N, 15) force magnitude [N]
+    ctx.results["drilling_plan_max_actuator_force_N"] = float(max(env.max_abs_force))
+    ctx.results["drilling_plan_peak_total_power_W"] = float(env.peak_total_power)
+    ctx.results["drilling_plan_max_u_joint_reaction_N"] = float(
+        max(reaction[:, names.index(n)].max() for n in u_joints)
+    )
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 8.5))
+    for i in range(3):
+        axes[0].plot(traj.t, result.force[:, i], label=f"f{i + 1}")
+        axes[1].plot(traj.t, result.force[:, i] * result.d_dot[:, i], label=f"P{i + 1}")
+    for name in u_joints:
+        axes[2].plot(traj.t, reaction[:, names.index(name)], label=name, lw=1)
+    for ax, label in zip(
+        axes, ("actuator force [N]", "actuator power [W]", "|U-joint reaction force| [N]"), strict=True
+    ):
+        ax.axvspan(traj.meta["drill_start_s"], traj.meta["drill_end_s"], color="0.9", zorder=0)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, ncol=3 if ax is axes[2] else 1)
+    axes[2].set_xlabel("time [s]")
+    g_text = ", ".join(f"{v:.3f}" for v in gravity)
+    rows = [
+        [name, float(reaction[:, k].max()), float(np.abs(result.joint_reactions[:, k, 3:]).max())]
+        for k, name in enumerate(names)
+    ]
+    return (
+        "<h3>Dynamics along the plan (the paper's Fig. 7)</h3>"
+        f"<p>Approach {approach * 1e3:g} mm, feed {feed.depth * 1e3:g} mm at {feed.feed_rate * 1e3:g} mm/s, "
+        f"retract; the drilling thrust and torque act on the tool while it cuts. Gravity in the placed "
+        f"base frame: ({g_text}) m/s^2. Reactions: LOCAL joint frames (docs/dynamics.md).</p>"
+        + ctx.table(
+            "plan_envelope",
+            ["actuator", "max |f| [N]", "RMS f [N]", "peak |P| [W]"],
+            [
+                [
+                    f"actuator {i + 1}",
+                    float(env.max_abs_force[i]),
+                    float(env.rms_force[i]),
+                    float(env.peak_power[i]),
+                ]
+                for i in range(3)
+            ],
+            number_format="{:.4g}",
+        )
+        + ctx.figure(
+            fig,
+            "drilling_plan_dynamics",
+            "Actuator forces, powers and U-joint reaction forces along the plan; shaded: cutting.",
+        )
+        + ctx.table(
+            "joint_reactions",
+            ["joint", "max |force| [N]", "max |moment component| [N m]"],
+            rows,
+            number_format="{:.4g}",
+        )
+    )
 
 
 SECTIONS: list[tuple[str, Callable[[StudyContext], Section]]] = [
@@ -431,17 +641,61 @@ def run_study(
         if unknown:
             raise ValueError(f"unknown study sections {unknown}; valid: {', '.join(names)}")
     selected = [(n, f) for n, f in SECTIONS if not only or n in only]
-    out_dir = Path(out)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = writable_directory(out)
     ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick)
     sections: list[Section] = []
     for name, build in tqdm(selected, desc="study", unit="section", disable=not progress):
+        ctx.section = name
         try:
             sections.append(build(ctx))
         except Exception as error:  # a failed section must not lose the others
             detail = "".join(traceback.format_exception_only(type(error), error)).strip()
-            sections.append(Section(name, f"<pre>{detail}</pre>", error=detail))
+            sections.append(Section(name, f"<pre>{html.escape(detail)}</pre>", error=detail))
+        ctx._record().update(
+            title=sections[-1].title,
+            status="failed" if sections[-1].error else "ok",
+            error=sections[-1].error,
+            files=[
+                str(f.relative_to(out_dir)) if f.is_relative_to(out_dir) else str(f)
+                for f in sections[-1].files
+            ],
+        )
         # The report is rewritten after each section, so an interruption keeps what is done.
         write(out_dir / "report.html", f"3-PUU study ({design.mobility})", sections)
-        (out_dir / "summary.json").write_text(json.dumps(ctx.results, indent=2, sort_keys=True))
+        _write_results(out_dir / "results.json", design, ctx, quick)
     return out_dir / "report.html", sections
+
+
+def _write_results(path: Path, design: Design, ctx: StudyContext, quick: bool) -> None:
+    from . import __version__
+
+    document = {
+        "puu_pin": __version__,
+        "units": "SI (m, rad, s, kg, N); a column or key naming mm or deg says so",
+        "quick": quick,
+        "design": design.to_dict(),
+        "summary": ctx.results,
+        "sections": ctx.sections,
+    }
+    temporary = path.with_suffix(".json.tmp")
+    temporary.write_text(json.dumps(document, indent=1, sort_keys=False))
+    temporary.replace(path)
+
+
+def writable_directory(out: str | Path) -> Path:
+    """Create ``out`` if needed and prove it writable, before any work is done.
+
+    Raises:
+        OutputDirectoryError: When it cannot be created or written, with the reason.
+    """
+    from .exceptions import OutputDirectoryError
+
+    path = Path(out)
+    probe = path / ".puu_pin_write_test"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe.write_text("")
+        probe.unlink()
+    except OSError as error:
+        raise OutputDirectoryError(path, error.strerror or str(error)) from None
+    return path

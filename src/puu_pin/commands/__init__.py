@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
+from pathlib import Path
 from typing import Any
 
 from ..design import ALIASES, PARAMETERS, Design
@@ -17,7 +19,15 @@ _SUFFIXES = {"mm": ("m", 1e-3), "deg": ("rad", math.pi / 180.0)}
 
 
 def add_design_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--set name=value`` (repeatable) to a subcommand's parser."""
+    """Add ``--design FILE.toml`` and ``--set name=value`` (repeatable) to a subcommand's parser."""
+    parser.add_argument(
+        "--design",
+        dest="design_file",
+        type=Path,
+        metavar="FILE.toml",
+        help="read the design from a TOML file (name = value; numbers SI, or strings such as "
+        "'50mm' or '70deg'; optionally under a [design] table); --set values override it",
+    )
     parser.add_argument(
         "--set",
         dest="assignments",
@@ -25,7 +35,8 @@ def add_design_arguments(parser: argparse.ArgumentParser) -> None:
         default=[],
         metavar="NAME=VALUE",
         help="change a design parameter (repeatable); SI value, or with suffix mm or deg, e.g. "
-        "r=50mm, theta0=70deg, stroke=0.04, mobility=3T. Short names r, L, R are accepted.",
+        "r=50mm, theta0=70deg, stroke=0.04, mobility=3T. The names r, L, R and home_leg_angle "
+        "(theta0) are accepted.",
     )
 
 
@@ -78,6 +89,46 @@ def parse_assignments(items: list[str]) -> dict[str, Any]:
     return params
 
 
+def read_design_file(path: str | Path) -> dict[str, Any]:
+    """Design parameters from a TOML file, as SI values (the same rules as ``--set``).
+
+    The file holds ``name = value`` pairs at the top level or under a ``[design]`` table.
+    Numbers are SI; strings may carry the suffixes ``mm`` and ``deg``; ``mobility`` is a string.
+
+    Raises:
+        ValueError: For a missing or unreadable file or a TOML syntax error (file and reason).
+        DesignError: For a value that is neither a number nor a string, or a bad unit suffix.
+    """
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover - Python 3.10
+        import tomli as tomllib
+
+    path = Path(path)
+    try:
+        document = tomllib.loads(path.read_text())
+    except OSError as error:
+        raise ValueError(f"design file {str(path)!r}: {error.strerror or error}") from None
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"design file {str(path)!r} is not valid TOML: {error}") from None
+    table = document.get("design", document)
+    if not isinstance(table, dict):
+        raise ValueError(f"design file {str(path)!r}: [design] must be a table of name = value pairs")
+    params: dict[str, Any] = {}
+    for name, value in table.items():
+        if isinstance(value, str):
+            params[name] = parse_value(name, value.strip())
+        elif isinstance(value, (int, float)) and not isinstance(value, bool):
+            params[name] = float(value)
+        else:
+            raise DesignError(name, value, f"a number (SI) or a string such as '50mm' (in {path})")
+    return params
+
+
 def design_from_args(args: argparse.Namespace) -> Design:
-    """The validated design of a subcommand's ``--set`` arguments."""
-    return Design.from_params(**parse_assignments(args.assignments))
+    """The validated design of a subcommand's ``--design`` file and ``--set`` arguments."""
+    params = read_design_file(args.design_file) if getattr(args, "design_file", None) else {}
+    overrides = parse_assignments(args.assignments)
+    canonical = {ALIASES.get(k, k): k for k in overrides}
+    params = {k: v for k, v in params.items() if ALIASES.get(k, k) not in canonical}
+    return Design.from_params(**params, **overrides)

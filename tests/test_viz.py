@@ -1,0 +1,215 @@
+import base64
+import math
+import re
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from browser import needs_chromium, render
+
+import puu_pin
+from puu_pin import viz
+from puu_pin.model import closure_residual
+from puu_pin.viz import Viewer, configurations, geometry_placements
+
+
+@pytest.fixture(scope="module")
+def scene():
+    robot = puu_pin.load()
+    with Viewer(robot) as s:
+        yield robot, s
+
+
+def test_geometry_follows_closed_form_kinematics():
+    robot = puu_pin.load()
+    design = robot.design
+    coords = np.array([0.25, -0.15, 0.07])
+    d = robot.ik(alpha=coords[0], beta=coords[1], z=coords[2])
+    q = robot.configuration(d)
+    placements = geometry_placements(robot.mechanism, q)
+    tip, rotation = robot.drill_tip(d)
+    axis = rotation[:, 2]
+    np.testing.assert_allclose(
+        placements["drill_bit"].translation, tip - axis * design.bit_length / 2, atol=1e-14
+    )
+    jac = robot.jacobians(coords)
+    for i in range(3):
+        a, leg = jac.joints[0, i], jac.legs[0, i]
+        M = placements[f"leg_{i + 1}"]
+        np.testing.assert_allclose(M.translation, a - leg / 2, atol=1e-14)
+        np.testing.assert_allclose(M.rotation[:, 2], leg / design.leg_length, atol=1e-13)
+    with pytest.raises(ValueError, match="visual' or 'collision"):
+        geometry_placements(robot.mechanism, q, kind="both")
+
+
+def test_configurations_close_and_report_bad_samples():
+    robot = puu_pin.load()
+    t = np.linspace(0, 1, 20)
+    d = np.stack([0.01 * np.sin(5 * t), -0.01 * t, 0.02 * t], -1)
+    qs = configurations(robot.mechanism, d)
+    assert qs.shape == (20, robot.model.nq)
+    assert max(np.abs(closure_residual(robot.mechanism, q)).max() for q in qs) < 1e-12
+    d[7, 1] = 0.2
+    with pytest.raises(puu_pin.UnreachablePoseError) as info:
+        configurations(robot.mechanism, d)
+    assert info.value.index == 7
+
+
+def test_scene_is_local_and_exports_self_contained_html(scene, tmp_path):
+    robot, s = scene
+    assert s.url.startswith("http://127.0.0.1:")
+    q = s.show(robot.ik(alpha=0.2, beta=0.1, z=0.07))
+    assert np.abs(closure_residual(robot.mechanism, q)).max() < 1e-12
+    assert set(s.node_names()) == {g.name for g in robot.visual_model.geometryObjects}
+    with pytest.raises(ValueError, match="dt"):
+        s.animate(np.zeros((3, 3)), dt=0.0)
+    qs = s.animate(np.zeros((5, 3)), dt=0.1)
+    assert qs.shape == (5, robot.model.nq)
+    path = s.save_html(tmp_path / "scene.html")
+    html = path.read_text()
+    assert html.lstrip().startswith("<!DOCTYPE html>")
+    assert not re.search(r"<script[^>]+src=", html), "the page must not load scripts from elsewhere"
+    blobs = re.findall(r'"data:application/octet-binary;base64,([^"]+)"', html)
+    assert blobs, "the scene commands are embedded"
+    # Every visual geometry was sent to the scene.
+    decoded = b"".join(base64.b64decode(b) for b in blobs)
+    for name in ("leg_1", "platform", "drill_bit"):
+        assert f"puu_pin/visuals/{name}".encode() in decoded
+
+
+def _commands(html: str) -> bytes:
+    blobs = re.findall(r'"data:application/octet-binary;base64,([^"]+)"', html)
+    return b"".join(base64.b64decode(b) for b in blobs)
+
+
+def _pairs_to_bodies(names):
+    return {part.removesuffix("_shaft") for pair in names for part in pair.split("-")}
+
+
+def test_colliding_bodies_are_the_collision_checks_pairs(scene):
+    robot, s = scene
+    low = robot.ik(alpha=0.0, beta=0.0, z=0.03)  # the bit is driven into the bone off any planned hole
+    s.show(low)
+    expected = _pairs_to_bodies(robot.collisions(low, s.collision_scene)[0])
+    assert expected and "bone" in expected
+    assert s._red_shown == expected
+    s.show(robot.ik(alpha=0.2, beta=0.1, z=0.07))
+    assert s._red_shown == set()
+    with pytest.raises(ValueError, match="no bodies"):
+        s.highlight({"femur"})
+
+
+def test_play_closes_the_loop_in_every_frame_and_records_it(scene, tmp_path):
+    robot, s = scene
+    from puu_pin.trajectory import drilling_feed
+
+    traj = drilling_feed(robot.design, rate=50)
+    qs = s.play(traj, realtime=False)
+    assert qs.shape == (len(traj), robot.model.nq)
+    assert max(np.abs(closure_residual(robot.mechanism, q)).max() for q in qs) < 1e-12
+    d = robot.ik(**dict(zip(robot.coordinates, traj.coords.T, strict=True)))
+    np.testing.assert_allclose(qs, configurations(robot.mechanism, d), atol=0)
+    # The recorded clip has one key per frame at the trajectory's rate.
+    commands = _commands(s.static_html())
+    assert b"set_animation" in commands
+    with pytest.raises(ValueError, match=r"shape \(N, 3\)"):
+        s.play(np.zeros((4, 2)), realtime=False)
+    with pytest.raises(ValueError, match="dt"):
+        s.play(np.zeros((4, 3)), dt=-1.0, realtime=False)
+
+
+def test_closure_frames_coincide_on_screen(scene):
+    robot, s = scene
+    s.show(robot.ik(alpha=-0.25, beta=0.3, z=0.068))
+    s.show_closure_frames(axis_length=0.02)
+    data = s._viz.data
+    for a, b in zip(viz.CLOSURE_FRAMES[::2], viz.CLOSURE_FRAMES[1::2], strict=True):
+        Ma = data.oMf[robot.model.getFrameId(a)]
+        Mb = data.oMf[robot.model.getFrameId(b)]
+        assert np.abs(pin.log6(Ma.inverse() * Mb).vector).max() < 1e-12
+    commands = _commands(s.static_html())
+    for name in viz.CLOSURE_FRAMES:
+        assert f"puu_pin/frames/{name}".encode() in commands
+    s.show_closure_frames(False)
+
+
+def test_workspace_cloud_is_coloured_by_inverse_condition(scene):
+    robot, s = scene
+    from puu_pin.workspace_analysis import workspace
+
+    result = workspace(robot, grid=(9, 9, 5), collisions=False, progress=False)
+    n = s.show_workspace(result)
+    assert n == int((result.reachable & np.isfinite(result.tip).all(axis=1)).sum()) > 10
+    assert s.show_workspace(result, max_points=7) == 7
+    rgb = viz._rgb(np.array([0.0, 0.5, 1.0, 2.0]))
+    np.testing.assert_allclose(rgb[:, 0], [0.267004, 0.004874, 0.329415], atol=1e-5)  # viridis(0)
+    np.testing.assert_allclose(rgb[:, 3], rgb[:, 2])  # values above 1 are clipped
+    result.status[:] = -1
+    with pytest.raises(ValueError, match="no reachable"):
+        s.show_workspace(result)
+    s.clear_overlays()
+
+
+def test_a_planned_hole_is_drilling_not_a_collision(scene):
+    robot, s = scene
+    top = np.array([0.0, 0.0, 0.010])
+    direction = np.array([math.sin(math.radians(20)), 0.0, -math.cos(math.radians(20))])
+    plan = puu_pin.plan_drilling(robot, top, top + 0.012 * direction)
+    assert plan.feasible
+    s.show_plan(plan)
+    assert not any(s.colliding_bodies(plan.d)), "the feasible plan collides nowhere"
+    s.drill = None
+    bit_in_bone = [("drill_bit" in b and "bone" in b) for b in s.colliding_bodies(plan.d)]
+    assert any(bit_in_bone), "without the planned line the bit in the bone counts as a collision"
+    with pytest.raises(ValueError, match="same point"):
+        s.show_drill_line(top, top)
+    s.clear_overlays()
+
+
+def test_viewer_rejects_bad_bones_and_infeasible_plans():
+    robot = puu_pin.load()
+    with pytest.raises(ValueError, match="bone must be"):
+        Viewer(robot, bone="femur")
+    plan = puu_pin.plan_drilling(robot, [0.0, 0.0, 0.010], [0.0, 0.0, 0.0])
+    plan.feasible, plan.reason = False, "made infeasible by the test"
+    with pytest.raises(ValueError, match="not feasible"):
+        viz._actuator_path(robot, plan)
+
+
+@needs_chromium
+def test_exported_page_renders_the_robot_in_headless_chromium(scene, tmp_path):
+    robot, s = scene
+    s.show(robot.ik(alpha=0.0, beta=0.0, z=robot.design.home_height))
+    page = render(viz.export_html(tmp_path / "robot.html", s), tmp_path / "robot.png")
+    assert page.errors == []
+    assert page.canvases and all(c["webgl"] and c["width"] >= 600 for c in page.canvases)
+    shot = page.screenshot
+    assert shot.std() > 0.05, "the screenshot is not a blank page"
+    s.set_visible(False)
+    try:
+        without = render(viz.export_html(tmp_path / "empty.html", s), tmp_path / "empty.png").screenshot
+    finally:
+        s.set_visible(True)
+    changed = np.abs(shot - without).max(axis=-1) > 0.1
+    # The robot covers a visible part of the frame, around the centre of the picture.
+    assert 0.01 < changed.mean() < 0.6
+    rows, cols = np.nonzero(changed)
+    assert (
+        abs(rows.mean() / changed.shape[0] - 0.5) < 0.25 and abs(cols.mean() / changed.shape[1] - 0.5) < 0.25
+    )
+
+
+def _red(image):
+    return (image[..., 0] > 0.7) & (image[..., 1] < 0.3) & (image[..., 2] < 0.3)
+
+
+@needs_chromium
+def test_colliding_bodies_are_drawn_red_in_the_browser(scene, tmp_path):
+    robot, s = scene
+    s.show(robot.ik(alpha=0.2, beta=0.1, z=0.07))
+    clear = render(viz.export_html(tmp_path / "clear.html", s), tmp_path / "clear.png").screenshot
+    s.show(robot.ik(alpha=0.0, beta=0.0, z=0.03))
+    hit = render(viz.export_html(tmp_path / "hit.html", s), tmp_path / "hit.png").screenshot
+    s.show(np.zeros(3))
+    assert _red(clear).mean() < 1e-4
+    assert _red(hit).mean() > 2e-3, "the bone and the drill bit are drawn red"
