@@ -317,6 +317,43 @@ def paper_section(ctx: StudyContext) -> Section:
             number_format="{:.4g}",
         )
     )
+    from .paper_dynamics import check_trajectories, compare
+
+    comparisons = {
+        name: compare(ctx.robot.mechanism, traj).summary()
+        for name, traj in check_trajectories(design).items()
+    }
+    ctx.results["paper_eqs_11_13_max_relative_error"] = max(c["relative_error"] for c in comparisons.values())
+    body += (
+        "<h3>Eqs 11-13 (dynamics) against the exact inverse dynamics</h3>"
+        "<p>The printed leg-torque model, read as actuator forces [N] (docs/paper.md), on the drilling "
+        "feed and on a tilting motion, without tool load (the paper has none).</p>"
+        + ctx.table(
+            "dynamics",
+            [
+                "trajectory",
+                "samples",
+                "max |f exact| [N]",
+                "max |paper| [N]",
+                "max |err| [N]",
+                "rms err [N]",
+                "relative error",
+            ],
+            [
+                [
+                    name,
+                    c["samples"],
+                    c["max_abs_force_exact_N"],
+                    c["max_abs_tau_paper"],
+                    c["max_abs_error_N"],
+                    c["rms_error_N"],
+                    c["relative_error"],
+                ]
+                for name, c in comparisons.items()
+            ],
+            number_format="{:.4g}",
+        )
+    )
     return Section("The paper's equations", body, [path])
 
 
