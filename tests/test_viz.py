@@ -109,9 +109,7 @@ def test_play_closes_the_loop_in_every_frame_and_records_it(scene, tmp_path):
     assert max(np.abs(closure_residual(robot.mechanism, q)).max() for q in qs) < 1e-12
     d = robot.ik(**dict(zip(robot.coordinates, traj.coords.T, strict=True)))
     np.testing.assert_allclose(qs, configurations(robot.mechanism, d), atol=0)
-    # The recorded clip has one key per frame at the trajectory's rate.
-    commands = _commands(s.static_html())
-    assert b"set_animation" in commands
+    assert b"set_animation" in _commands(s.static_html())
     with pytest.raises(ValueError, match=r"shape \(N, 3\)"):
         s.play(np.zeros((4, 2)), realtime=False)
     with pytest.raises(ValueError, match="dt"):
@@ -213,3 +211,29 @@ def test_colliding_bodies_are_drawn_red_in_the_browser(scene, tmp_path):
     s.show(np.zeros(3))
     assert _red(clear).mean() < 1e-4
     assert _red(hit).mean() > 2e-3, "the bone and the drill bit are drawn red"
+
+
+def test_the_recorded_animation_follows_the_closed_path_and_its_collisions(scene, monkeypatch):
+    robot, s = scene
+    recorded = []
+    monkeypatch.setattr(
+        type(s.viewer), "set_animation", lambda self, animation, **options: recorded.append(animation)
+    )
+    z = np.linspace(0.07, 0.03, 9)  # down into the bone: the last frames collide
+    d = robot.ik(alpha=np.zeros(9), beta=np.zeros(9), z=z)
+    qs = s.animate(d, dt=0.1)
+    (animation,) = recorded
+    assert animation.default_framerate == 10
+    clips = {path.lower(): clip for path, clip in animation.clips.items()}
+    position = clips["/meshcat/puu_pin/visuals/platform"].tracks["position"]
+    assert position.frames == list(range(9))
+    for k, q in enumerate(qs):
+        np.testing.assert_allclose(
+            position.values[k], geometry_placements(robot.mechanism, q)["platform"].translation, atol=1e-15
+        )
+    hits = s.colliding_bodies(d)
+    assert not hits[0] and "bone" in hits[-1]
+    red_bit = clips["/meshcat/puu_pin_collisions/visuals/drill_bit"].tracks["visible"]
+    assert red_bit.values == ["drill_bit" in h for h in hits]
+    bone = clips["/meshcat/puu_pin_static/bone"].tracks["visible"]
+    assert bone.values == ["bone" not in h for h in hits]

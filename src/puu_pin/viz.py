@@ -367,13 +367,18 @@ class Viewer:
         is on). The animation is stored in the scene (and in :meth:`static_html`). Returns the
         closed configurations (N, nq).
         """
-        from meshcat.animation import Animation
-
         if not dt > 0:
             raise ValueError(f"dt must be a positive number of seconds; got {dt!r}")
         d = np.atleast_2d(np.asarray(d, dtype=float))
         qs = configurations(self.mechanism, d)
         hits = self.colliding_bodies(d) if self.highlight_collisions else [set() for _ in qs]
+        self._record(qs, hits, dt, play)
+        return qs
+
+    def _record(self, qs: np.ndarray, hits: list[set[str]], dt: float, play: bool = False) -> None:
+        """Store closed configurations and their colliding bodies as the scene's animation."""
+        from meshcat.animation import Animation
+
         ever = set().union(*hits)
         animation = Animation(default_framerate=max(1, round(1.0 / dt)))
         nodes = self.node_names()
@@ -398,7 +403,6 @@ class Viewer:
                         path = f"{self._viz.viewerFramesGroupName}/{self.mechanism.model.frames[fid].name}"
                         frame[path].set_transform(data.oMf[fid].homogeneous)
         self.viewer.set_animation(animation, play=play)
-        return qs
 
     def play(
         self, trajectory: Any, dt: float | None = None, realtime: bool = True, record: bool = True
@@ -420,17 +424,17 @@ class Viewer:
         if not dt > 0:
             raise ValueError(f"dt must be a positive number of seconds; got {dt!r}")
         qs = configurations(self.mechanism, d)
-        hits = self.colliding_bodies(d) if self.highlight_collisions else None
+        hits = self.colliding_bodies(d) if self.highlight_collisions else [set() for _ in qs]
         for k, q in enumerate(qs):
             start = time.perf_counter()
             self._display(q)
-            if hits is not None and hits[k] != self._red_shown:
+            if hits[k] != self._red_shown:
                 self.highlight(hits[k])
             if realtime:
                 time.sleep(max(0.0, dt - (time.perf_counter() - start)))
         self.q = qs[-1]
         if record:
-            self.animate(d, dt)
+            self._record(qs, hits, dt)
         return qs
 
     # -- export ------------------------------------------------------------------------------
