@@ -148,6 +148,68 @@ def design_section(ctx: StudyContext) -> Section:
     return Section("Design", body, files)
 
 
+def assumptions_section(ctx: StudyContext) -> Section:
+    """Every assumption the numbers of this report rest on, with where it comes from."""
+    from .bone import DEFAULT_POSE
+    from .drilling_loads import DEFAULT_POINT_ANGLE, DrillingLoad
+    from .model import GRAVITY
+    from .singularity import THRESHOLD
+    from .trajectory import DrillingPlan as Feed
+    from .workspace_analysis import MIN_INVERSE_CONDITION
+
+    design: Design = ctx.robot.design
+    load, feed = DrillingLoad(), Feed()
+    rows = [
+        [
+            "drilling thrust [N]",
+            load.thrust,
+            "ASSUMPTION: order of magnitude for a 3.5 mm drill in cortical bone "
+            "(Lee et al. 2012; Sui & Sugita 2019), puu_pin.drilling_loads",
+        ],
+        ["drilling torque [N m]", load.torque, "ASSUMPTION: as the thrust"],
+        [
+            "drill point angle [deg]",
+            math.degrees(DEFAULT_POINT_ANGLE),
+            "standard twist drill; the load ramps in over the point's height",
+        ],
+        ["feed rate [m/s]", feed.feed_rate, "ASSUMPTION: within the 1-3 mm/s of the drilling studies"],
+        [
+            "proximal U-joint limit [deg]",
+            math.degrees(design.proximal_u_limit),
+            "ASSUMPTION: the paper gives none",
+        ],
+        [
+            "distal U-joint limit [deg]",
+            math.degrees(design.distal_u_limit),
+            "ASSUMPTION: the paper gives none",
+        ],
+        ["slider stroke [m]", design.stroke, "the paper's +-50 mm"],
+        ["link density [kg/m^3]", design.link_density, "ASSUMPTION: aluminium sliders, legs and platform"],
+        ["steel density [kg/m^3]", design.steel_density, "ASSUMPTION: U-joint crosses, yokes and the bit"],
+        ["drill mass [kg]", design.drill_mass, "ASSUMPTION: drill body (motor and chuck)"],
+        ["gravity [m/s^2]", float(-GRAVITY[2]), "along -z of the world (the base), or of the placed base"],
+        [
+            "workspace singularity margin (min 1/kappa)",
+            MIN_INVERSE_CONDITION,
+            "poses with kappa > 20 are refused",
+        ],
+        ["singular threshold (normalised det / sigma)", THRESHOLD, "puu_pin.singularity"],
+        ["bone", "procedural femur", "a parametric femur mesh (puu_pin.bone), no CT data"],
+        [
+            "bone pose (x, y, z [m], roll, pitch, yaw [rad])",
+            ", ".join(f"{v:.4g}" for v in DEFAULT_POSE),
+            "under the platform, its shaft across the base",
+        ],
+        ["the paper's equations", "printed and read", "each reading documented in docs/paper.md"],
+    ]
+    body = (
+        "<p>What the numbers below rest on. Values marked ASSUMPTION are not from the paper; change them "
+        "with <code>--set</code> or in the library to match your drill, bone and robot.</p>"
+        + ctx.table("assumptions", ["assumption", "value", "source"], rows)
+    )
+    return Section("Assumptions", body)
+
+
 def kinematics_section(ctx: StudyContext) -> Section:
     """Actuator curves, parasitic motion, singularity maps and accuracy checks."""
     plt = _matplotlib()
@@ -642,6 +704,7 @@ def _plan_dynamics(ctx: StudyContext, plan, files: list[Path]) -> str:
 
 SECTIONS: list[tuple[str, Callable[[StudyContext], Section]]] = [
     ("design", design_section),
+    ("assumptions", assumptions_section),
     ("kinematics", kinematics_section),
     ("paper", paper_section),
     ("dynamics", dynamics_section),
