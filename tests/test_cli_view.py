@@ -46,7 +46,9 @@ def test_view_serves_on_localhost_and_stops_cleanly_on_ctrl_c():
 
 def test_view_exports_the_drilling_plan_as_one_page(tmp_path, capsys):
     out = tmp_path / "drill.html"
-    assert main(["view", "--trajectory", "drill", "--export", str(out)]) == 0
+    assert (
+        main(["view", "--trajectory", "drill", "--workspace", "--closure-frames", "--export", str(out)]) == 0
+    )
     text = out.read_text()
     assert text.lstrip().startswith("<!DOCTYPE html>") and "scene     " in capsys.readouterr().out
     assert not re.search(r"<script[^>]+src=", text)
@@ -54,7 +56,8 @@ def test_view_exports_the_drilling_plan_as_one_page(tmp_path, capsys):
 
     blobs = re.findall(r'"data:application/octet-binary;base64,([^"]+)"', text)
     commands = b"".join(base64.b64decode(b) for b in blobs)
-    for node in (b"puu_pin_static/bone", b"puu_pin_overlays/drill_line", b"set_animation"):
+    overlays = (b"puu_pin_overlays/workspace", b"puu_pin/frames/leg_2_tip", b"puu_pin_overlays/drill_line")
+    for node in (b"puu_pin_static/bone", b"set_animation", *overlays):
         assert node in commands
 
 
