@@ -210,23 +210,7 @@ def test_plots_are_written(tmp_path, result):
         ws.plot_slices(result, tmp_path / "x.png", color="rainbow")
 
 
-def test_sweep_with_dask_matches_single_runs(robot):
-    designs = [{}, {"leg_length": 0.1}]
-    rows = ws.sweep(designs, grid=(9, 9, 5), collisions=False)
-    single = [
-        ws.workspace(puu_pin.load(**p), grid=(9, 9, 5), collisions=False, progress=False) for p in designs
-    ]
-    assert [r["reachable"] for r in rows] == [int(s.reachable.sum()) for s in single]
-    assert [r["design"] for r in rows] == designs
-    with pytest.raises(ValueError, match=r"designs is empty"):
-        ws.sweep([], grid=(2, 2, 2))
-    with pytest.raises(ValueError, match=r"scheduler must be"):
-        ws.sweep(designs, scheduler="cloud", grid=(2, 2, 2))
-
-
-def test_sweep_on_a_local_cluster(robot):
-    rows = ws.sweep([{}], scheduler="distributed", grid=(5, 5, 3), collisions=False)
-    assert rows[0]["samples"] == 75
+# Design sweeps (one workspace per design, on Dask) are puu_pin.sweep's: tests/test_sweep.py.
 
 
 def test_cli_workspace(tmp_path, capsys):
@@ -252,5 +236,7 @@ def test_cli_workspace(tmp_path, capsys):
     assert "bone units 'cm'" in capsys.readouterr().err
     assert main(["workspace", "--grid", "3,3,3", "--bone-pose", "0,0,-75mm,0,0,0"]) == 2
     assert "through the base" in capsys.readouterr().err
-    assert main(["workspace", "--grid", "5,5,3", "--no-collisions", "--sweep", "leg_length=50mm,100mm"]) == 0
-    assert "leg_length" in capsys.readouterr().out
+    assert main(["workspace", "--grid", "5,5,3", "--no-collisions", "--sweep", "leg_length=50mm,100mm",
+                 "--workers", "0", "--no-progress"]) == 0
+    text = capsys.readouterr().out
+    assert "leg_length" in text and text.count(" ok ") == 2

@@ -19,7 +19,8 @@ from . import __version__
 from .exceptions import PuuPinError
 
 COMMANDS: tuple[str, ...] = (
-    "info", "urdf", "study", "view", "paper_check", "dynamics", "workspace", "claims", "plan",
+    "info", "urdf", "study", "view", "paper_check", "dynamics", "workspace", "claims", "plan", "sweep",
+    "optimize",
 )
 """Modules of :mod:`puu_pin.commands`, in the order ``--help`` lists them."""
 

@@ -91,8 +91,15 @@ PARAMETERS: dict[str, ParameterSpec] = {
     ),
 }
 
-ALIASES: dict[str, str] = {"r": "platform_radius", "L": "leg_length", "R": "base_radius"}
-"""Short names of the paper and of CONVENTIONS.md, accepted wherever a design is built."""
+ALIASES: dict[str, str] = {
+    "r": "platform_radius",
+    "L": "leg_length",
+    "R": "base_radius",
+    "home_leg_angle": "theta0",
+}
+"""Other names accepted wherever a design is built: the short names of the paper and of
+CONVENTIONS.md (r, L, R), and ``home_leg_angle`` for theta0 (the name design studies use, e.g.
+``--grid home_leg_angle=50deg:80deg:7``)."""
 
 
 @dataclass(frozen=True)
@@ -100,8 +107,8 @@ class Design:
     """Validated design parameters of a 3-PUU manipulator (SI units).
 
     Build one with ``Design(**params)`` or :func:`Design.from_params` (which also accepts the
-    short names ``r``, ``L``, ``R``). Invalid values raise :class:`~puu_pin.DesignError` naming
-    the parameter, the value and the valid range.
+    names of :data:`ALIASES`: ``r``, ``L``, ``R``, ``home_leg_angle``). Invalid values raise
+    :class:`~puu_pin.DesignError` naming the parameter, the value and the valid range.
 
     Attributes:
         mobility: ``"2R1T"`` (default, the paper's) or ``"3T"``.
@@ -204,7 +211,7 @@ class Design:
     # -- construction helpers -------------------------------------------------------------
     @classmethod
     def from_params(cls, **params: Any) -> Design:
-        """Build a design from keyword parameters, accepting the short names r, L, R.
+        """Build a design from keyword parameters, accepting the names of :data:`ALIASES`.
 
         Raises:
             DesignError: For an unknown name (with the list of valid ones) or an invalid value.
@@ -215,7 +222,7 @@ class Design:
             canonical = ALIASES.get(name, name)
             if canonical not in valid:
                 raise DesignError(
-                    name, value, f"a known parameter name: {', '.join(valid)} (aliases r, L, R)"
+                    name, value, f"a known parameter name: {', '.join(valid)} (aliases {', '.join(ALIASES)})"
                 )
             if canonical in resolved:
                 raise DesignError(name, value, f"given once (it duplicates {canonical!r})")

@@ -657,56 +657,6 @@ def plot_cloud(
     return path
 
 
-# ---------------------------------------------------------------------------------------------
-# Design sweeps with Dask (local only)
-# ---------------------------------------------------------------------------------------------
-def _sweep_one(params: dict[str, Any], options: dict[str, Any]) -> dict[str, Any]:
-    from . import load
-
-    robot = load(**params)
-    result = workspace(robot, progress=False, **options)
-    return {"design": params, **result.summary()}
-
-
-def sweep(
-    designs: list[dict[str, Any]],
-    scheduler: str = "threads",
-    workers: int = 1,
-    **options: Any,
-) -> list[dict[str, Any]]:
-    """Run :func:`workspace` for several designs with Dask, locally; one summary per design.
-
-    Args:
-        designs: Design parameters (dicts for :func:`puu_pin.load`).
-        scheduler: ``"threads"``, ``"processes"``, ``"sync"`` (Dask's local schedulers) or
-            ``"distributed"`` (a ``dask.distributed.LocalCluster`` on 127.0.0.1, no dashboard).
-        workers: Number of workers.
-        **options: Passed to :func:`workspace` (``grid`` or ``samples``, ``ranges``, ...);
-            the default scene (procedural bone) is used per design.
-
-    Raises:
-        ValueError: For an empty design list, an unknown scheduler or a bad worker count.
-    """
-    import dask
-
-    if not designs:
-        raise ValueError("designs is empty: give at least one design parameter dictionary")
-    if scheduler not in ("threads", "processes", "sync", "distributed"):
-        raise ValueError(f"scheduler must be threads, processes, sync or distributed; got {scheduler!r}")
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers must be a positive integer; got {workers!r}")
-    if "scene" in options:
-        raise ValueError("sweep builds each design's default scene; do not pass scene=")
-    tasks = [dask.delayed(_sweep_one)(dict(p), options) for p in designs]
-    if scheduler == "distributed":
-        from dask.distributed import Client, LocalCluster
-
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                          dashboard_address=None) as cluster, Client(cluster) as client:
-            return list(client.compute(tasks, sync=True))
-    return list(dask.compute(*tasks, scheduler=scheduler, num_workers=workers))
-
-
 __all__ = [
     "COLLISION",
     "MIN_INVERSE_CONDITION",
@@ -721,6 +671,5 @@ __all__ = [
     "grid_coordinates",
     "plot_cloud",
     "plot_slices",
-    "sweep",
     "workspace",
 ]

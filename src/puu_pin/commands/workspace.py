@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 from . import add_design_arguments, design_from_args, parse_value
-from .scene_args import add_bone_arguments, parse_triplet, scene_from_args
+from .scene_args import add_bone_arguments, parse_pose, parse_triplet, scene_from_args
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -20,8 +20,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Classify a grid (--grid) or a random sample (--samples) of the independent "
         "coordinates as reachable or not, with the reason of each failure (IK, singularity margin, "
         "collision pair), and write workspace.npz, summary.json and plots into --out. Ctrl-C stops "
-        "after the current block and keeps what is finished. With --sweep, run one workspace per "
-        "value of a design parameter with Dask (local) and print one line each.",
+        "after the current block and keeps what is finished. With --sweep, score one workspace per "
+        "value of a design parameter with the sweep engine (puu-pin sweep: a local Dask cluster, "
+        "--scheduler or --workers 0) and print one line each.",
     )
     how = parser.add_mutually_exclusive_group()
     how.add_argument(
@@ -47,12 +48,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--sweep", metavar="NAME=V1,V2,...", help="one run per value of a design parameter")
     parser.add_argument(
-        "--scheduler",
-        default="threads",
-        choices=["threads", "processes", "sync", "distributed"],
-        help="Dask scheduler of --sweep (local; distributed = LocalCluster on 127.0.0.1)",
+        "--workers", type=int, default=None,
+        help="--sweep on a local Dask cluster of N workers (default one per core); 0: in this process",
     )
-    parser.add_argument("--workers", type=int, default=1, help="Dask workers of --sweep")
+    parser.add_argument("--scheduler", metavar="ADDR", help="--sweep on an existing Dask scheduler")
+    parser.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for --scheduler")
     add_bone_arguments(parser)
     add_design_arguments(parser)
     parser.set_defaults(run=run)
@@ -92,7 +92,6 @@ def run(args: argparse.Namespace) -> int:
         WorkspaceError,
         plot_cloud,
         plot_slices,
-        sweep,
         workspace,
     )
 
@@ -110,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
         "collisions": not args.no_collisions,
     }
     if args.sweep:
-        return _run_sweep(args, design, options, sweep)
+        return _run_sweep(args, design, options)
     robot = load(design)
     scene = None if args.no_collisions else scene_from_args(design, args)
     out = args.out
@@ -191,25 +190,47 @@ def _print(result, summary, out) -> None:
         print(f"results in {out}/ (workspace.npz, summary.json, plots)")
 
 
-def _run_sweep(args, design, options, sweep) -> int:
+WORKSPACE_CRITERIA = ("workspace_volume", "tip_volume_m3", "gci", "singularity_margin")
+"""What ``--sweep`` reports of each design (see :mod:`puu_pin.sweep`)."""
+
+
+def _run_sweep(args, design, options) -> int:
+    from ..sweep import Options, run_sweep
+
     name, sep, text = args.sweep.partition("=")
     name = name.strip()
     if not sep or not name or not text.strip():
         raise ValueError(f"--sweep {args.sweep!r}: expected NAME=V1,V2,... e.g. leg_length=50mm,70mm,100mm")
+    if "grid" not in options:
+        raise ValueError("--sweep scores each design on a grid: give --grid N0,N1,N2, not --samples")
+    if args.bone or args.clearance_mm:
+        raise ValueError("--sweep uses the procedural bone (--bone-pose) without a clearance")
     values = [parse_value(name, v.strip()) for v in text.split(",")]
-    designs = [design.replace(**{name: value}).to_dict() for value in values]
-    rows = sweep(designs, scheduler=args.scheduler, workers=args.workers, **options)
-    if args.json:
-        print(json.dumps(rows, indent=2, default=str))
-        return 0
-    print(
-        f"{name:>16} {'reachable':>10} {'volume':>12} {'GCI':>8} {'alpha max':>10} {'beta max':>10}  "
-        "[volume in rad^2 m or m^3, tilt in deg]"
+    explicit = any((args.range0, args.range1, args.z_mm))
+    settings = Options(
+        workspace_grid=options["grid"],
+        workspace_ranges=tuple(map(tuple, options["ranges"])) if explicit else None,
+        collisions=options["collisions"],
+        min_inverse_condition=options["min_inverse_condition"],
+        bone_pose=tuple(parse_pose(args.bone_pose)) if args.bone_pose else None,
     )
-    for value, row in zip(values, rows, strict=True):
-        t = row["tilt_all_z"]
+    table = run_sweep(
+        [{name: value} for value in values], WORKSPACE_CRITERIA, settings, base=design, out=args.out,
+        scheduler=args.scheduler, workers=args.workers, timeout=args.timeout, progress=not args.no_progress,
+    )
+    if args.json:
+        print(json.dumps(table.rows, indent=2, default=str))
+        return 0
+    unit = "rad^2 m" if design.mobility == "2R1T" else "m^3"
+    cells = math.prod((n - 1) / n for n in options["grid"])
+    print(f"volume: reachable samples x grid cell [{unit}] (a single run prints the reachable fraction x the "
+          f"box, {cells:.3g} times this); hull: convex hull of the drill-tip cloud")
+    print(f"{name:>16} {'status':>7} {'volume':>12} {'hull [cm^3]':>12} {'GCI':>8} {'min 1/kappa':>12}")
+    for value, row in zip(values, table.rows, strict=True):
         print(
-            f"{value!s:>16} {row['reachable']:>10} {row['volume_coordinates']:>12.5g} {row['gci']:>8.4f} "
-            f"{math.degrees(t['alpha_max_rad']):>10.2f} {math.degrees(t['beta_max_rad']):>10.2f}"
+            f"{value!s:>16} {row['status']:>7} {row['workspace_volume']:>12.5g} "
+            f"{row['tip_volume_m3'] * 1e6:>12.4f} {row['gci']:>8.4f} {row['singularity_margin']:>12.4f}"
         )
+        if row["error"]:
+            print(f"{'':>16} {row['error']}")
     return 0
