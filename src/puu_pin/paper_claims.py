@@ -33,6 +33,7 @@ closes within the limits; its ends are found on a 0.5 deg scan and refined by bi
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -49,8 +50,16 @@ PAPER = {
     "max_tilt_y_deg": 52.0,
     "leg_50_100_tilt_x_pct": -9.7,
     "leg_50_100_tilt_y_pct": -99.7,
+    "theta0_tilt_x_trend": "decreases as theta0 grows",
+    "theta0_tilt_y_trend": "increases as theta0 grows",
 }
-"""The paper's numbers (Section 7 and Conclusions)."""
+"""The paper's numbers (Section 7 and Conclusions), and its statements on the initial angle."""
+
+LEG_STUDY_M = (0.05, 0.10)
+"""The leg lengths L [m] of the paper's leg-length study (50 -> 100 mm)."""
+
+THETA0_STUDY_DEG = (60.0, 65.0, 70.0, 75.0, 80.0)
+"""The initial angles theta0 [deg] of the paper's initial-angle study (Fig. 5)."""
 
 ASSUMPTIONS = {
     "stroke, z0": {"u_joints": False, "z": "home", "model": "exact"},
@@ -327,11 +336,17 @@ def claims(design: Design | None = None) -> list[Row]:
     return rows
 
 
-def _leg_length_rows(base: Design) -> list[Row]:
-    rows = []
-    variants = {
-        "theta0 = 70 deg, R = r + L cos theta0": lambda L: base.replace(leg_length=L),
-        "R = 73.94 mm fixed, theta0 derived": lambda L: Design.from_base_radius(
+def leg_length_variants(base: Design) -> dict[str, Callable[[float], Design]]:
+    """The two readings of the paper's leg-length study: name -> (L [m] -> design).
+
+    The paper does not say what else changes with L: either theta0 stays (and R = r + L cos
+    theta0 grows with L), or the base radius R stays (and theta0 = acos((R - r) / L) follows).
+    """
+    return {
+        f"theta0 = {math.degrees(base.theta0):.4g} deg, R = r + L cos theta0": lambda L: base.replace(
+            leg_length=L
+        ),
+        f"R = {base.R * 1e3:.2f} mm fixed, theta0 derived": lambda L: Design.from_base_radius(
             base.R,
             **{
                 k: v
@@ -340,15 +355,24 @@ def _leg_length_rows(base: Design) -> list[Row]:
             },
         ),
     }
-    for variant, build in variants.items():
+
+
+def percent_change(before: float, after: float) -> float:
+    """Change from ``before`` to ``after`` in percent of ``before``."""
+    return 100.0 * (after - before) / before
+
+
+def _leg_length_rows(base: Design) -> list[Row]:
+    rows = []
+    for variant, build in leg_length_variants(base).items():
         for u in (False, True):
-            t50, t100 = max_tilt(build(0.05), u), max_tilt(build(0.10), u)
+            t50, t100 = max_tilt(build(LEG_STUDY_M[0]), u), max_tilt(build(LEG_STUDY_M[1]), u)
             label = "stroke+U, any z" if u else "stroke, any z"
             for about, key, pkey in (
                 ("x", "x_deg", "leg_50_100_tilt_x_pct"),
                 ("y", "y_deg", "leg_50_100_tilt_y_pct"),
             ):
-                change = 100.0 * (t100[key] - t50[key]) / t50[key]
+                change = percent_change(t50[key], t100[key])
                 rows.append(
                     Row(
                         f"max tilt about {about}, L 50 -> 100 mm ({variant})",
@@ -363,7 +387,7 @@ def _leg_length_rows(base: Design) -> list[Row]:
 
 def _initial_angle_rows(base: Design) -> list[Row]:
     rows = []
-    thetas = (60.0, 65.0, 70.0, 75.0, 80.0)
+    thetas = THETA0_STUDY_DEG
     for u in (False, True):
         label = "stroke+U, any z" if u else "stroke, any z"
         tilts = [max_tilt(base.replace(theta0=math.radians(t)), u) for t in thetas]
@@ -373,24 +397,25 @@ def _initial_angle_rows(base: Design) -> list[Row]:
             Row(
                 f"max tilt about x vs theta0 = {thetas} deg",
                 "deg",
-                "decreases as theta0 grows",
+                PAPER["theta0_tilt_x_trend"],
                 {label: xs},
-                _trend(xs),
+                trend(xs),
             )
         )
         rows.append(
             Row(
                 f"max tilt about y vs theta0 = {thetas} deg",
                 "deg",
-                "increases as theta0 grows",
+                PAPER["theta0_tilt_y_trend"],
                 {label: ys},
-                _trend(ys),
+                trend(ys),
             )
         )
     return rows
 
 
-def _trend(values: tuple[float, ...]) -> str:
+def trend(values: tuple[float, ...]) -> str:
+    """``"increases"``, ``"decreases"``, ``"constant"`` or ``"not monotonic"`` along ``values``."""
     diffs = np.diff(values)
     if np.all(diffs > 0):
         return "increases"
@@ -465,7 +490,7 @@ def _figure5_rows(base: Design) -> list[Row]:
             "mm",
             "decreases as theta0 grows",
             {"exact, no limits": d2},
-            _trend(d2),
+            trend(d2),
         )
     )
     return rows
@@ -493,7 +518,9 @@ def as_dicts(rows: list[Row]) -> list[dict[str, Any]]:
 
 __all__ = [
     "ASSUMPTIONS",
+    "LEG_STUDY_M",
     "PAPER",
+    "THETA0_STUDY_DEG",
     "Interval",
     "Row",
     "actuator_curves",
@@ -501,7 +528,10 @@ __all__ = [
     "as_dicts",
     "claims",
     "format_table",
+    "leg_length_variants",
     "max_tilt",
+    "percent_change",
     "ranges",
+    "trend",
     "unlimited",
 ]
