@@ -702,6 +702,13 @@ def _plan_dynamics(ctx: StudyContext, plan, files: list[Path]) -> str:
     )
 
 
+def _sweep_section(ctx: StudyContext) -> Section:
+    """The paper's leg-length and initial-angle studies by a design sweep (:mod:`puu_pin.sweep_report`)."""
+    from .sweep_report import sweep_section
+
+    return sweep_section(ctx)
+
+
 SECTIONS: list[tuple[str, Callable[[StudyContext], Section]]] = [
     ("design", design_section),
     ("assumptions", assumptions_section),
@@ -710,6 +717,7 @@ SECTIONS: list[tuple[str, Callable[[StudyContext], Section]]] = [
     ("dynamics", dynamics_section),
     ("workspace", workspace_section),
     ("claims", claims_section),
+    ("sweeps", _sweep_section),
     ("drilling", drilling_section),
     ("scene", scene_section),
 ]
