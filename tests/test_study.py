@@ -322,3 +322,16 @@ def test_bad_design_files_are_named_in_the_error(tmp_path, capsys):
     unknown.write_text("radius = 0.05\n")
     assert main(["info", "--design", str(unknown)]) == 2
     assert "'radius'" in capsys.readouterr().err
+
+
+def test_the_scene_falls_back_to_a_tilt_sweep_when_the_plan_is_infeasible(tmp_path):
+    robot = puu_pin.load()
+    ctx = study.StudyContext(robot=robot, out=tmp_path, quick=True)
+    ctx.section = "scene"
+    plan = puu_pin.plan_drilling(robot, *study.default_hole())
+    plan.feasible, plan.reason = False, "made infeasible by the test"
+    ctx.cache["plan"] = plan
+    section = study.scene_section(ctx)
+    assert "A tilt sweep (the drilling plan is infeasible: made infeasible by the test)" in section.body
+    assert ctx.results["scene_frames"] == 40
+    assert (tmp_path / "scene.html").stat().st_size > 100_000

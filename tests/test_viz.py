@@ -237,3 +237,15 @@ def test_the_recorded_animation_follows_the_closed_path_and_its_collisions(scene
     assert red_bit.values == ["drill_bit" in h for h in hits]
     bone = clips["/meshcat/puu_pin_static/bone"].tracks["visible"]
     assert bone.values == ["bone" not in h for h in hits]
+
+
+@pytest.mark.parametrize("mobility", ["2R1T", "3T"])
+def test_the_demo_tilt_sweep_is_a_closed_loop_from_home(mobility):
+    robot = puu_pin.load(mobility=mobility)
+    d = viz.tilt_sweep(robot, 61)
+    assert d.shape == (61, 3)
+    np.testing.assert_allclose(d[0], 0.0, atol=1e-12)  # home: every slider at zero
+    np.testing.assert_allclose(d[-1], d[0], atol=1e-12)
+    coords = robot.fk(d).coordinates(robot.coordinates)
+    span = 0.3 if mobility == "2R1T" else 0.01
+    assert np.abs(coords[:, :2]).max() == pytest.approx(2 * span, rel=1e-3)

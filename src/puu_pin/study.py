@@ -315,10 +315,9 @@ def scene_section(ctx: StudyContext) -> Section:
     Falls back to a tilt sweep over the default bone when the drilling plan is infeasible.
     """
     from .drilling import plan_drilling
-    from .viz import Viewer, export_html
+    from .viz import Viewer, export_html, tilt_sweep
 
     robot = ctx.robot
-    design: Design = robot.design
     plan = ctx.cache.get("plan")
     if plan is None:
         plan = plan_drilling(robot, *default_hole())
@@ -332,17 +331,7 @@ def scene_section(ctx: StudyContext) -> Section:
                 "closure frames (triads), every frame a closed configuration."
             )
         else:
-            t = np.linspace(0.0, 1.0, 40 if ctx.quick else 120)
-            span = (0.3, 0.3) if design.mobility == "2R1T" else (0.01, 0.01)
-            coords = np.stack(
-                [
-                    span[0] * np.sin(2 * np.pi * t),
-                    span[1] * (np.cos(2 * np.pi * t) - 1.0),
-                    design.home_height + 0.01 * np.sin(4 * np.pi * t),
-                ],
-                -1,
-            )
-            path = robot.ik(**dict(zip(robot.coordinates, coords.T, strict=True)))
+            path = tilt_sweep(robot, 40 if ctx.quick else 120)
             caption = f"A tilt sweep (the drilling plan is infeasible: {plan.reason})."
         qs = viewer.play(path, dt=1.0 / 30, realtime=False)
         page_path = export_html(ctx.out / "scene.html", viewer)

@@ -101,6 +101,26 @@ def _actuator_path(robot: Any, trajectory: Any) -> tuple[np.ndarray, float | Non
     return d, None
 
 
+def tilt_sweep(robot: Any, frames: int = 120) -> np.ndarray:
+    """Actuator displacements (frames, 3) [m] of a closed demonstration loop from home.
+
+    The 2R1T platform tilts around a 0.3 rad circle in (alpha, beta), the 3T platform moves
+    around a 10 mm circle in (x, y); both bob 10 mm in z.
+    """
+    t = np.linspace(0.0, 1.0, int(frames))
+    design = robot.design
+    span = 0.3 if design.mobility == "2R1T" else 0.01
+    coords = np.stack(
+        [
+            span * np.sin(2 * np.pi * t),
+            span * (np.cos(2 * np.pi * t) - 1.0),
+            design.home_height + 0.01 * np.sin(4 * np.pi * t),
+        ],
+        -1,
+    )
+    return robot.ik(**dict(zip(robot.coordinates, coords.T, strict=True)))
+
+
 def _rgb(values: np.ndarray, cmap: str = "viridis") -> np.ndarray:
     """(N,) values in [0, 1] to (3, N) float RGB of a matplotlib colormap."""
     from matplotlib import colormaps
@@ -517,4 +537,5 @@ __all__ = [
     "geometry_placements",
     "play",
     "show",
+    "tilt_sweep",
 ]

@@ -7,8 +7,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 from . import add_design_arguments, design_from_args
 from .scene_args import add_bone_arguments, scene_from_args
 
@@ -60,18 +58,9 @@ def _path(robot, name: str, scene) -> tuple[object, float]:
         from ..trajectory import drilling_feed
 
         return drilling_feed(robot.design, rate=30.0), 1.0 / 30.0
-    t = np.linspace(0.0, 1.0, 120)
-    design = robot.design
-    span = (0.3, 0.3) if design.mobility == "2R1T" else (0.01, 0.01)
-    coords = np.stack(
-        [
-            span[0] * np.sin(2 * np.pi * t),
-            span[1] * (np.cos(2 * np.pi * t) - 1.0),
-            design.home_height + 0.01 * np.sin(4 * np.pi * t),
-        ],
-        -1,
-    )
-    return robot.ik(**dict(zip(robot.coordinates, coords.T, strict=True))), 1.0 / 30.0
+    from ..viz import tilt_sweep
+
+    return tilt_sweep(robot), 1.0 / 30.0
 
 
 def run(args: argparse.Namespace) -> int:
