@@ -23,6 +23,7 @@ def compute(
     apply_load: bool = True,
     gravity: object = None,
     reactions: bool = False,
+    paper: bool = True,
 ) -> dict:
     """Everything the drilling-dynamics outputs show, SI.
 
@@ -36,6 +37,7 @@ def compute(
         gravity: (3,) gravity in the robot's base frame [m/s^2]; default (0, 0, -9.81). A base
             tilted to drill an oblique hole sees gravity tilted by the inverse of its rotation.
         reactions: Also compute every joint's reaction wrench (``result.joint_reactions``).
+        paper: Also compare the paper's eqs 11-13 on the same feed (``"paper"``, else None).
     """
     import numpy as np
 
@@ -68,7 +70,7 @@ def compute(
         "tool": tool,
         "result": result,
         "envelope": envelope(result, traj.t),
-        "paper": compare(robot.mechanism, traj).summary(),
+        "paper": compare(robot.mechanism, traj).summary() if paper else None,
         "load": {"thrust_N": load_model.thrust, "torque_Nm": load_model.torque, "applied": apply_load},
     }
 

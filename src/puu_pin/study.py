@@ -626,7 +626,12 @@ def _plan_dynamics(ctx: StudyContext, plan, files: list[Path]) -> str:
     # The base is placed tilted to put its axis on the hole: gravity, seen from the base, tilts back.
     gravity = plan.base.rotation.T @ np.array([0.0, 0.0, -9.81])
     figures = compute(
-        design, plan=feed, rate_hz=250.0 if ctx.quick else 1000.0, gravity=gravity, reactions=True
+        design,
+        plan=feed,
+        rate_hz=250.0 if ctx.quick else 1000.0,
+        gravity=gravity,
+        reactions=True,
+        paper=False,
     )
     write_csv(ctx.out / "drilling_dynamics.csv", figures)
     files.append(ctx.out / "drilling_dynamics.csv")

@@ -58,13 +58,22 @@ def geometry_placements(mechanism: Mechanism, q: np.ndarray, kind: str = "visual
         q: Configuration (nq,).
         kind: ``"visual"`` or ``"collision"``.
     """
+    return _placements_along(mechanism, np.asarray(q, dtype=float)[None], kind)[0]
+
+
+def _placements_along(mechanism: Mechanism, qs: np.ndarray, kind: str = "visual") -> list[dict[str, pin.SE3]]:
+    """:func:`geometry_placements` for every configuration of qs (N, nq), one Pinocchio data for all."""
     if kind not in ("visual", "collision"):
         raise ValueError(f"kind must be 'visual' or 'collision'; got {kind!r}")
     geometry = mechanism.visual_model if kind == "visual" else mechanism.collision_model
     data = mechanism.model.createData()
     geometry_data = geometry.createData()
-    pin.updateGeometryPlacements(mechanism.model, data, geometry, geometry_data, q)
-    return {g.name: geometry_data.oMg[k].copy() for k, g in enumerate(geometry.geometryObjects)}
+    names = [g.name for g in geometry.geometryObjects]
+    out = []
+    for q in qs:
+        pin.updateGeometryPlacements(mechanism.model, data, geometry, geometry_data, q)
+        out.append({name: geometry_data.oMg[k].copy() for k, name in enumerate(names)})
+    return out
 
 
 def configurations(mechanism: Mechanism, d: np.ndarray) -> np.ndarray:
@@ -404,8 +413,7 @@ class Viewer:
         nodes = self.node_names()
         frame_ids = self._viz.frame_ids if self._viz.display_frames else []
         data = self.mechanism.model.createData()
-        for k, q in enumerate(qs):
-            placements = geometry_placements(self.mechanism, q)
+        for k, (q, placements) in enumerate(zip(qs, _placements_along(self.mechanism, qs), strict=True)):
             with animation.at_frame(self.viewer, k) as frame:
                 for name, node in nodes.items():
                     frame[node].set_transform(placements[name].homogeneous)
