@@ -1238,7 +1238,9 @@ def _run_distributed(client, spec: str, chunks, missing, designs_c, payload, kee
         for k in missing
     ]
     try:
-        for future in as_completed(futures):
+        # This client's loop: as_completed defaults to the process's default client, which is
+        # another one when the caller has its own client open (a notebook's, a test's).
+        for future in as_completed(futures, loop=client.loop):
             keep(future.result())
     except BaseException:
         client.cancel(futures)
