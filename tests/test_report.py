@@ -17,18 +17,20 @@ def test_table_escapes_and_formats():
     assert '<td class="num">1.235</td>' in text and '<td class="num">3</td>' in text
 
 
-def test_figure_is_an_embedded_png_of_the_figure(tmp_path):
+def test_a_png_is_embedded_byte_for_byte_with_its_caption(tmp_path):
     fig, ax = plt.subplots(figsize=(2, 1))
     ax.plot([0, 1], [0, 1])
-    text = report.figure_html(fig, "a caption", dpi=50)
-    data = re.search(r'src="data:image/png;base64,([^"]+)"', text).group(1)
     png = tmp_path / "f.png"
-    png.write_bytes(base64.b64decode(data))
+    fig.savefig(png, dpi=50, bbox_inches="tight")
+    plt.close(fig)
+    text = report.image_html(png.read_bytes(), "a <caption>")
+    data = re.search(r'src="data:image/png;base64,([^"]+)"', text).group(1)
+    assert base64.b64decode(data) == png.read_bytes()
     image = mpimg.imread(png)[..., :3]
     height, width = image.shape[:2]
     assert 30 < height < width < 160  # a 2 x 1 inch figure at 50 dpi, trimmed to its content
     assert (image.min(axis=-1) < 0.5).mean() > 0.005  # the line and the axes are drawn
-    assert "<figcaption>a caption</figcaption>" in text
+    assert "<figcaption>a &lt;caption&gt;</figcaption>" in text
 
 
 def test_scene_iframe_round_trips_the_page():

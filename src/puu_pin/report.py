@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import base64
 import html
-import io
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -39,16 +38,6 @@ def image_html(png: bytes, caption: str = "") -> str:
     data = base64.b64encode(png).decode("ascii")
     text = f"<figcaption>{html.escape(caption)}</figcaption>" if caption else ""
     return f'<figure><img alt="{html.escape(caption)}" src="data:image/png;base64,{data}"/>{text}</figure>'
-
-
-def figure_html(figure, caption: str = "", dpi: int = 110) -> str:
-    """A matplotlib figure as an embedded PNG ``<figure>`` (the figure is closed)."""
-    import matplotlib.pyplot as plt
-
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
-    plt.close(figure)
-    return image_html(buffer.getvalue(), caption)
 
 
 def table_html(header: list[str], rows: list[list[object]], number_format: str = "{:.6g}") -> str:
