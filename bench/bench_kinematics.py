@@ -23,8 +23,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import puu_pin
-from puu_pin import ik as ik_module
-from puu_pin.ik import COS, SIN
+from puu_pin.kinematics import inverse as ik_module
+from puu_pin.kinematics.inverse import COS, SIN
 
 
 def best(fn, repeat=5, number=1):

@@ -4,9 +4,9 @@ Run: ``/work/venv/bin/python bench/bench_sweep.py [--designs 200] [--workers 2] 
 [--repeats 2]``
 
 Measures, on a seeded Latin-hypercube sample of designs (stroke, L, theta0, r) scored on every
-criterion with the default :class:`puu_pin.sweep.Options`:
+criterion with the default :class:`puu_pin.studies.sweep.Options`:
 
-- serial: :func:`puu_pin.sweep.run_sweep` with ``scheduler="serial"`` in this process;
+- serial: :func:`puu_pin.studies.sweep.run_sweep` with ``scheduler="serial"`` in this process;
 - cluster: the same on a new LocalCluster of ``--workers`` processes, wall time from the call
   (cluster start, worker imports and warm-up included), and the results checked equal;
 - both ``--repeats`` times, alternating, keeping the best time of each;
@@ -31,7 +31,7 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from puu_pin import sweep  # noqa: E402
+from puu_pin.studies import sweep  # noqa: E402
 
 
 def noop(k: int) -> int:

@@ -5,13 +5,13 @@ Run: ``/work/venv/bin/python bench/bench_workspace.py [--poses N] [--seed S]``
 Measures, on the same seeded sample of reachable poses of the default design with the default
 bone scene (all 42 pairs):
 
-- fast: :func:`puu_pin.collision.evaluate` with ``exact=False`` (the workspace's path: verdicts
+- fast: :func:`puu_pin.collision.queries.evaluate` with ``exact=False`` (the workspace's path: verdicts
   exact, far pairs keep a bound), from independent coordinates and actuator displacements;
 - exact: the same with every distance exact;
-- from d: :func:`puu_pin.collision.collisions` from actuator displacements (FK included);
-- workspace: :func:`puu_pin.workspace_analysis.workspace` on a 41 x 41 x 21 grid (every sample, most of
+- from d: :func:`puu_pin.collision.queries.collisions` from actuator displacements (FK included);
+- workspace: :func:`puu_pin.analysis.workspace_grid.workspace` on a 41 x 41 x 21 grid (every sample, most of
   them refused by the IK before any collision check);
-- baseline: ``pin.computeDistances`` per pose on :func:`puu_pin.scene.geometry_model` (same
+- baseline: ``pin.computeDistances`` per pose on :func:`puu_pin.collision.scene.geometry_model` (same
   shapes, same pairs), the configuration built by ``configuration_from_pose``;
 
 and prints each rate with its ratio to the baseline measured in this run. Best of 3 repeats.
@@ -32,11 +32,11 @@ import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
 import puu_pin  # noqa: E402
-from puu_pin import ik  # noqa: E402
-from puu_pin.collision import collisions, default_scene, evaluate  # noqa: E402
-from puu_pin.configuration import configuration_from_pose  # noqa: E402
-from puu_pin.jacobians import full_pose  # noqa: E402
-from puu_pin.scene import geometry_model  # noqa: E402
+from puu_pin.collision.queries import collisions, default_scene, evaluate  # noqa: E402
+from puu_pin.collision.scene import geometry_model  # noqa: E402
+from puu_pin.kinematics import inverse as ik  # noqa: E402
+from puu_pin.kinematics.jacobians import full_pose  # noqa: E402
+from puu_pin.kinematics.manifold import configuration_from_pose  # noqa: E402
 
 
 def sample(design, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -85,7 +85,7 @@ def main() -> None:
     t_base = best(baseline) / m  # seconds per pose
 
     # The whole workspace classification (IK with limits, J and kappa, collisions) on a grid.
-    from puu_pin.workspace_analysis import workspace
+    from puu_pin.analysis.workspace_grid import workspace
 
     grid = (41, 41, 21)
     t_ws = best(lambda: workspace(robot, grid=grid, scene=scene, progress=False), repeats=1)

@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.model import Mechanism, closure_residual, constraint_jacobian
-from puu_pin.pose import angles_xyz
+from puu_pin.description.mechanism import Mechanism, closure_residual, constraint_jacobian
+from puu_pin.kinematics.pose import angles_xyz
 
 # d log6(c1Mc2) / dq = -Jc near closure: Pinocchio's Jc = J1 - 1X2 J2 is the velocity of frame
 # 1 relative to frame 2, the residual measures frame 2 relative to frame 1.

@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 
 from puu_pin import Design
-from puu_pin.model import Mechanism, closure_residual, constraint_jacobian
+from puu_pin.description.mechanism import Mechanism, closure_residual, constraint_jacobian
 
 MOBILITIES = ("2R1T", "3T")
 
@@ -58,7 +58,7 @@ def newton_close(
 ) -> np.ndarray:
     """Close the loops from q0 by a plain Newton iteration q <- q + pinv(Jc) r on the free velocities.
 
-    The residual r is log6 of each weld (see puu_pin.model.closure_residual); near closure its
+    The residual r is log6 of each weld (see puu_pin.description.mechanism.closure_residual); near closure its
     Jacobian is -Jc, hence the sign. Raises AssertionError when it does not converge.
     """
     model = mechanism.model

@@ -1,4 +1,4 @@
-"""Tests of puu_pin.bone: the procedural femur, mesh files in mm and m, poses, every bad input."""
+"""Tests of puu_pin.collision.bone: the procedural femur, mesh files in mm and m, poses, every bad input."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 import trimesh
 
-from puu_pin.bone import (
+from puu_pin.collision.bone import (
     DEFAULT_POSE,
     BoneError,
     FemurShape,

@@ -10,8 +10,8 @@ import pinocchio as pin
 import pytest
 import yaml
 
-from puu_pin.cli import COMMANDS, main
-from puu_pin.description import CLOSURES
+from puu_pin.cli.main import COMMANDS, main
+from puu_pin.description.urdf import CLOSURES
 from puu_pin.design import PARAMETERS
 
 

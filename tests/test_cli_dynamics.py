@@ -3,7 +3,7 @@ import json
 
 import pytest
 
-from puu_pin.cli import main
+from puu_pin.cli.main import main
 
 
 def test_dynamics_json_and_files(tmp_path, capsys):

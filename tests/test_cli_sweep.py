@@ -8,8 +8,8 @@ import socket
 
 import pytest
 
-from puu_pin import sweep
-from puu_pin.cli import main
+from puu_pin.cli.main import main
+from puu_pin.studies import sweep
 
 CHEAP = ["--criteria", "workspace_volume,gci", "--no-collisions", "--workspace-grid", "7,7,5",
          "--workers", "0", "--no-progress"]

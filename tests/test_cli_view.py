@@ -7,7 +7,7 @@ import time
 import urllib.request
 from urllib.parse import urlparse
 
-from puu_pin.cli import main
+from puu_pin.cli.main import main
 
 
 def _port_open(host: str, port: int) -> bool:
@@ -18,7 +18,7 @@ def _port_open(host: str, port: int) -> bool:
 
 def test_view_serves_on_localhost_and_stops_cleanly_on_ctrl_c():
     process = subprocess.Popen(
-        [sys.executable, "-m", "puu_pin.cli", "view", "--trajectory", "feed", "--closure-frames"],
+        [sys.executable, "-m", "puu_pin.cli.main", "view", "--trajectory", "feed", "--closure-frames"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

@@ -1,4 +1,4 @@
-"""Tests of puu_pin.collision: every fast path against coal / Pinocchio on seeded random poses."""
+"""Tests of puu_pin.collision.queries: every fast path against coal / Pinocchio on seeded random poses."""
 
 from __future__ import annotations
 
@@ -11,9 +11,8 @@ import pytest
 import trimesh
 
 import puu_pin
-from puu_pin import ik
-from puu_pin.bone import Bone, load_bone
-from puu_pin.collision import (
+from puu_pin.collision.bone import Bone, load_bone
+from puu_pin.collision.queries import (
     DrillLine,
     _box_sdf,
     _cylinder_sdf,
@@ -23,9 +22,10 @@ from puu_pin.collision import (
     segment_convex_sdf,
     segment_segment_distance,
 )
-from puu_pin.configuration import configuration_from_pose
-from puu_pin.jacobians import full_pose
-from puu_pin.scene import build_scene, geometry_model
+from puu_pin.collision.scene import build_scene, geometry_model
+from puu_pin.kinematics import inverse as ik
+from puu_pin.kinematics.jacobians import full_pose
+from puu_pin.kinematics.manifold import configuration_from_pose
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ from hypothesis import strategies as st
 from support import wide_design
 
 import puu_pin
-from puu_pin import configuration as cfg
-from puu_pin.model import closure_residual, constraint_jacobian
+from puu_pin.description.mechanism import closure_residual, constraint_jacobian
+from puu_pin.kinematics import manifold as cfg
 
 
 def test_configuration_closes_and_matches_platform_pose(robot):

@@ -14,7 +14,8 @@ from pinocchio.robot_wrapper import RobotWrapper
 from support import MOBILITIES, random_design
 
 import puu_pin
-from puu_pin.description import (
+from puu_pin.description.mjcf import link_masses
+from puu_pin.description.urdf import (
     ACTUATED_JOINTS,
     CLOSURES,
     CLOSURES_NAME,
@@ -24,7 +25,6 @@ from puu_pin.description import (
     render_urdf,
     write_description,
 )
-from puu_pin.mjcf import link_masses
 
 NON_FINITE = re.compile(r"(?<![\w.])[-+]?(?:nan|inf)(?!\w)", re.IGNORECASE)
 

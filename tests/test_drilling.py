@@ -1,4 +1,4 @@
-"""Tests of puu_pin.drilling: plans put the tip on the planned line and pass the scene's checks."""
+"""puu_pin.analysis.drilling_plan: plans put the tip on the planned line and pass the scene's checks."""
 
 from __future__ import annotations
 
@@ -8,14 +8,8 @@ import numpy as np
 import pytest
 
 import puu_pin
-from puu_pin.collision import DrillLine, default_scene, evaluate, placements
-from puu_pin.drilling import (
-    MIN_DEPTH,
-    DrillingError,
-    _surface,
-    direction_map,
-    plan_drilling,
-)
+from puu_pin.analysis.drilling_plan import MIN_DEPTH, DrillingError, _surface, direction_map, plan_drilling
+from puu_pin.collision.queries import DrillLine, default_scene, evaluate, placements
 
 TOP = np.array([0.0, 0.0, 0.010])  # top of the procedural bone's mid-shaft, bone frame
 
@@ -162,7 +156,7 @@ def test_direction_map(robot, scene, tmp_path):
 
 
 def test_cli_plan(tmp_path, capsys):
-    from puu_pin.cli import main
+    from puu_pin.cli.main import main
 
     out = tmp_path / "feed.csv"
     assert main(["plan", "--entry-mm", "0,0,10", "--target-mm", "0,0,-5", "--csv", str(out)]) == 0

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from puu_pin import Design
-from puu_pin import drilling_loads as dl
-from puu_pin import dynamics as dy
-from puu_pin.trajectory import DrillingPlan, drilling_feed, minimum_jerk
+from puu_pin.dynamics import inverse as dy
+from puu_pin.dynamics import loads as dl
+from puu_pin.dynamics.trajectory import DrillingPlan, drilling_feed, minimum_jerk
 
 
 def test_wrench_phases_direction_and_ramp(robot):

@@ -5,9 +5,9 @@ from scipy.optimize import brentq
 
 import puu_pin
 from puu_pin import KinematicsError, SingularPoseError, UnreachablePoseError
-from puu_pin import configuration as cfg
-from puu_pin import dynamics as dy
-from puu_pin.trajectory import minimum_jerk
+from puu_pin.dynamics import inverse as dy
+from puu_pin.dynamics.trajectory import minimum_jerk
+from puu_pin.kinematics import manifold as cfg
 
 
 def _random_states(robot, n, seed):
@@ -257,5 +257,5 @@ def test_configuration_kinematics_are_reused_consistently(robot_2r1t):
     res = dy.inverse_dynamics(robot_2r1t.mechanism, d, dd, np.zeros((2, 3)))
     for k in range(2):
         drift = cfg.closure_drift(robot_2r1t.mechanism, res.q[k], res.q_dot[k])
-        jc = puu_pin.model.constraint_jacobian(robot_2r1t.mechanism, res.q[k])
+        jc = puu_pin.description.mechanism.constraint_jacobian(robot_2r1t.mechanism, res.q[k])
         assert np.max(np.abs(jc @ res.q_ddot[k] + drift)) < 1e-10

@@ -4,7 +4,7 @@ from conftest import coords_kw, random_coordinates
 from reference import closure_newton_fk, platform_coordinates
 
 import puu_pin
-from puu_pin import fk as fk_module
+from puu_pin.kinematics import forward as fk_module
 
 
 def test_round_trip_10000_poses(robot):

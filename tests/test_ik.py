@@ -7,7 +7,7 @@ from reference import closure_newton_ik, platform_coordinates
 from support import wide_design
 
 import puu_pin
-from puu_pin import ik as ik_module
+from puu_pin.kinematics import inverse as ik_module
 
 
 def test_home_pose_needs_no_actuation(robot):
@@ -137,5 +137,5 @@ def test_random_designs_round_trip(r, L, theta0_deg, alpha, beta, dz):
     d, ok = ik_module.ik(design, on_unreachable="nan", alpha=alpha, beta=beta, z=z)
     if not ok:
         return
-    pose = puu_pin.fk.fk(design, d, check_limits=False)
+    pose = puu_pin.kinematics.forward.fk(design, d, check_limits=False)
     np.testing.assert_allclose([pose.alpha, pose.beta, pose.z], [alpha, beta, z], atol=1e-10)

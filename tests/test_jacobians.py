@@ -3,7 +3,7 @@ import pinocchio as pin
 from conftest import coords_kw, random_coordinates
 from scipy.linalg import subspace_angles
 
-from puu_pin.model import constraint_jacobian
+from puu_pin.description.mechanism import constraint_jacobian
 
 
 def test_jacobian_against_central_differences_of_ik(robot):

@@ -6,10 +6,10 @@ import pinocchio as pin
 import pytest
 import sympy as sp
 
-from puu_pin import dynamics as dy
-from puu_pin import lagrangian as lg
-from puu_pin.description import LEG_JOINTS
-from puu_pin.trajectory import minimum_jerk
+from puu_pin.description.urdf import LEG_JOINTS
+from puu_pin.dynamics import inverse as dy
+from puu_pin.dynamics import lagrangian as lg
+from puu_pin.dynamics.trajectory import minimum_jerk
 
 
 @pytest.fixture(scope="module")

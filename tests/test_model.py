@@ -15,8 +15,8 @@ from scipy.linalg import null_space
 from support import MOBILITIES, newton_close, random_closed_configuration, random_design
 
 import puu_pin
-from puu_pin.description import LEG_ANGLES, LEGS
-from puu_pin.model import closure_residual, constraint_jacobian
+from puu_pin.description.mechanism import closure_residual, constraint_jacobian
+from puu_pin.description.urdf import LEG_ANGLES, LEGS
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 

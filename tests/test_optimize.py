@@ -1,4 +1,4 @@
-"""puu_pin.optimize: objectives, the Pareto front by brute force, a known optimum, reproducibility."""
+"""puu_pin.studies.optimizer: objectives, the Pareto front by brute force, a known optimum, a seed."""
 
 from __future__ import annotations
 
@@ -8,10 +8,11 @@ import json
 import numpy as np
 import pytest
 
-from puu_pin import DesignError, sweep
+from puu_pin import DesignError
 from puu_pin.exceptions import SweepError
-from puu_pin.optimize import PENALTY, Objective, optimize, pareto_front
-from puu_pin.sweep import Options
+from puu_pin.studies import sweep
+from puu_pin.studies.optimizer import PENALTY, Objective, optimize, pareto_front
+from puu_pin.studies.sweep import Options
 
 FAST = Options(collisions=False, workspace_grid=(7, 7, 5))
 

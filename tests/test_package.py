@@ -14,7 +14,10 @@ def test_import_stays_light():
 
 
 def test_lazy_top_level_names():
-    from puu_pin import drilling, pose, simulation, trajectory, workspace_analysis
+    from puu_pin.analysis import drilling_plan as drilling
+    from puu_pin.analysis import workspace_grid as workspace_analysis
+    from puu_pin.dynamics import simulation, trajectory
+    from puu_pin.kinematics import pose
 
     assert puu_pin.workspace is workspace_analysis.workspace
     assert puu_pin.plan_drilling is drilling.plan_drilling
@@ -24,4 +27,4 @@ def test_lazy_top_level_names():
     assert set(puu_pin.__all__) >= {"workspace", "plan_drilling", "simulate", "load", "Design"}
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         _ = puu_pin.nope
-    assert puu_pin.trajectory.drilling_feed is trajectory.drilling_feed  # submodules load on access
+    assert puu_pin.dynamics.trajectory.drilling_feed is trajectory.drilling_feed  # submodules load on access

@@ -1,4 +1,4 @@
-"""puu_pin.paper: the printed equations, their readings, and both against the exact model.
+"""puu_pin.paper.equations: the printed equations, their readings, and both against the exact model.
 
 Expected values are derived independently here (closed forms of the geometry at special poses,
 a distance-constraint IK built from rotation matrices, finite differences), never copied from
@@ -12,12 +12,12 @@ import math
 import numpy as np
 import pytest
 
-from puu_pin import paper
 from puu_pin.design import Design
-from puu_pin.ik import COS, SIN, ik, parasitic_motion
-from puu_pin.jacobians import velocity_maps
-from puu_pin.pose import rotation_xyz
-from puu_pin.tool import tool_ik
+from puu_pin.kinematics.inverse import COS, SIN, ik, parasitic_motion
+from puu_pin.kinematics.jacobians import velocity_maps
+from puu_pin.kinematics.pose import rotation_xyz
+from puu_pin.kinematics.tool import tool_ik
+from puu_pin.paper import equations as paper
 
 DESIGN = Design()
 SYM = {"r": DESIGN.r, "R": DESIGN.R, "L": DESIGN.leg_length}

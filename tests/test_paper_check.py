@@ -1,4 +1,4 @@
-"""puu_pin.paper_check and ``puu-pin paper-check``: columns, units, values, NaN pattern, CSV."""
+"""puu_pin.paper.check and ``puu-pin paper-check``: columns, units, values, NaN pattern, CSV."""
 
 from __future__ import annotations
 
@@ -8,11 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from puu_pin import paper, paper_check
-from puu_pin.commands.paper_check import CSV_NAME, TABLE_NAME
-from puu_pin.commands.paper_check import main as paper_main
+from puu_pin.cli.paper_check import CSV_NAME, TABLE_NAME
+from puu_pin.cli.paper_check import main as paper_main
 from puu_pin.design import Design
-from puu_pin.ik import ik
+from puu_pin.kinematics.inverse import ik
+from puu_pin.paper import check as paper_check
+from puu_pin.paper import equations as paper
 
 DESIGN = Design()
 Z0 = DESIGN.home_height
@@ -221,7 +222,7 @@ def test_cli_writes_a_csv_that_parses(tmp_path, capsys):
 
 
 def test_cli_registered_in_puu_pin(tmp_path, capsys):
-    from puu_pin.cli import main
+    from puu_pin.cli.main import main
 
     target = tmp_path / "c.csv"
     assert main(["paper-check", "--csv", str(target), "--angle-step-deg", "30", "--set", "r=50mm"]) == 0
@@ -235,7 +236,7 @@ def test_cli_reports_paper_dynamics_and_the_exact_forces_carry_the_weight(tmp_pa
     import pinocchio as pin
 
     import puu_pin
-    from puu_pin.commands.paper_check import DYNAMICS_CSV_NAME
+    from puu_pin.cli.paper_check import DYNAMICS_CSV_NAME
 
     assert paper_main(["--out", str(tmp_path), "--angle-step-deg", "30"]) == 0
     out = capsys.readouterr().out

@@ -1,4 +1,4 @@
-"""Tests of puu_pin.paper_claims: the ranges are the exact model's, found to the stated precision."""
+"""Tests of puu_pin.paper.claims: the ranges are the exact model's, found to the stated precision."""
 
 from __future__ import annotations
 
@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from puu_pin import Design, ik
-from puu_pin import paper as paper_eqs
-from puu_pin.paper_claims import (
+from puu_pin import Design
+from puu_pin.kinematics import inverse as ik
+from puu_pin.paper import equations as paper_eqs
+from puu_pin.paper.claims import (
     PAPER,
     actuator_curves,
     angle_range,
@@ -117,7 +118,7 @@ def test_bad_input(design):
 def test_cli_claims(capsys):
     import json
 
-    from puu_pin.cli import main
+    from puu_pin.cli.main import main
 
     assert main(["claims", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)

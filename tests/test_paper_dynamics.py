@@ -3,9 +3,9 @@ import math
 import numpy as np
 import pytest
 
-from puu_pin import dynamics as dy
-from puu_pin import paper_dynamics as pd
-from puu_pin.trajectory import minimum_jerk
+from puu_pin.dynamics import inverse as dy
+from puu_pin.dynamics.trajectory import minimum_jerk
+from puu_pin.paper import dynamics as pd
 
 
 def test_symbols_are_the_leg_of_the_model(robot_2r1t):

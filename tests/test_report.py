@@ -8,7 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.image as mpimg
 import matplotlib.pyplot as plt
 
-from puu_pin import report
+from puu_pin.report import html as report
 
 
 def test_table_escapes_and_formats():

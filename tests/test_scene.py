@@ -1,4 +1,4 @@
-"""Tests of puu_pin.scene: the pair list, the exclusions, the bone checks and the conservative bounds."""
+"""puu_pin.collision.scene: the pair list, the exclusions, the bone checks and the conservative bounds."""
 
 from __future__ import annotations
 
@@ -8,11 +8,8 @@ import pytest
 import trimesh
 
 import puu_pin
-from puu_pin import ik
-from puu_pin.bone import Bone, BoneError, load_bone
-from puu_pin.configuration import configuration_from_pose
-from puu_pin.jacobians import full_pose
-from puu_pin.scene import (
+from puu_pin.collision.bone import Bone, BoneError, load_bone
+from puu_pin.collision.scene import (
     EXCLUDED,
     PAIRS,
     build_scene,
@@ -20,6 +17,9 @@ from puu_pin.scene import (
     signed_bone_distance,
     slider_pose,
 )
+from puu_pin.kinematics import inverse as ik
+from puu_pin.kinematics.jacobians import full_pose
+from puu_pin.kinematics.manifold import configuration_from_pose
 
 
 @pytest.fixture(scope="module")

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from puu_pin import dynamics as dy
-from puu_pin import simulation as sim
-from puu_pin.trajectory import drilling_feed, minimum_jerk
+from puu_pin.dynamics import inverse as dy
+from puu_pin.dynamics import simulation as sim
+from puu_pin.dynamics.trajectory import drilling_feed, minimum_jerk
 
 
 def test_computed_torque_tracks_the_drilling_feed_with_closed_loops(robot_2r1t):

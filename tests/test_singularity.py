@@ -5,8 +5,8 @@ import pytest
 from scipy.optimize import brentq
 
 import puu_pin
-from puu_pin import singularity as sg
-from puu_pin.ik import parasitic_motion
+from puu_pin.kinematics import singularities as sg
+from puu_pin.kinematics.inverse import parasitic_motion
 
 
 def test_home_is_regular_with_known_values(robot):

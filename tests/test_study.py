@@ -4,8 +4,8 @@ import pinocchio as pin
 import pytest
 
 import puu_pin
-from puu_pin import study
-from puu_pin.cli import main
+from puu_pin.cli.main import main
+from puu_pin.report import study
 
 
 def test_study_writes_report_files_and_checked_numbers(tmp_path):
@@ -63,7 +63,7 @@ def test_dynamics_section_forces_balance_weight_and_thrust_while_feeding(tmp_pat
 
     import numpy as np
 
-    from puu_pin.drilling_loads import DrillingLoad
+    from puu_pin.dynamics.loads import DrillingLoad
 
     _report, (section,) = study.run_study(
         puu_pin.Design(), tmp_path, quick=True, progress=False, only=["dynamics"]
@@ -83,8 +83,8 @@ def test_dynamics_section_forces_balance_weight_and_thrust_while_feeding(tmp_pat
 def test_workspace_claims_and_drilling_sections(tmp_path):
     import numpy as np
 
-    from puu_pin.paper_claims import PAPER
-    from puu_pin.workspace_analysis import WorkspaceResult
+    from puu_pin.analysis.workspace_grid import WorkspaceResult
+    from puu_pin.paper.claims import PAPER
 
     _report, sections = study.run_study(
         puu_pin.Design(), tmp_path, quick=True, progress=False, only=["workspace", "claims", "drilling"]
@@ -217,7 +217,7 @@ def test_the_plots_carry_the_computed_curves(tmp_path):
     maps = ctx.kept_figures["singularity_maps"].axes
     mesh = maps[0].collections[0]
     values = np.asarray(mesh.get_array()).reshape(61, 61)
-    from puu_pin.singularity import singularity
+    from puu_pin.kinematics.singularities import singularity
 
     corner = singularity(design, np.array([[math.radians(-60), math.radians(60), design.home_height]]))
     assert values[0, -1] == pytest.approx(math.log10(float(corner.condition[0])), rel=1e-12)
@@ -230,7 +230,7 @@ def test_the_plots_carry_the_computed_curves(tmp_path):
 def test_the_plan_dynamics_balance_tilted_gravity_and_the_thrust(quick_study):
     import csv
 
-    from puu_pin.drilling_loads import DrillingLoad
+    from puu_pin.dynamics.loads import DrillingLoad
 
     out, _report, _ = quick_study
     plan = json.loads((out / "drilling_plan.json").read_text())
@@ -289,7 +289,7 @@ def test_an_unwritable_output_directory_fails_before_any_work(tmp_path, monkeypa
 
 
 def test_design_files_give_the_same_design_as_set(tmp_path):
-    from puu_pin.commands import read_design_file
+    from puu_pin.cli.args import read_design_file
 
     path = tmp_path / "design.toml"
     path.write_text(
@@ -300,8 +300,8 @@ def test_design_files_give_the_same_design_as_set(tmp_path):
     tabled = tmp_path / "tabled.toml"
     tabled.write_text('[design]\nmobility = "3T"\nr = 0.05\ntheta0 = "60deg"\nleg_length = "90mm"\n')
     assert puu_pin.Design.from_params(**read_design_file(tabled)) == expected
-    from puu_pin.cli import build_parser
-    from puu_pin.commands import design_from_args
+    from puu_pin.cli.args import design_from_args
+    from puu_pin.cli.main import build_parser
 
     args = build_parser().parse_args(["info", "--design", str(path), "--set", "L=80mm"])
     assert design_from_args(args).leg_length == pytest.approx(0.08)

@@ -1,4 +1,4 @@
-"""puu_pin.sweep: design sets, criteria against independent routes, serial = cluster, faults, resume."""
+"""puu_pin.studies.sweep: design sets, criteria against independent routes, serial = cluster, faults."""
 
 from __future__ import annotations
 
@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 
 import puu_pin
-from puu_pin import Design, DesignError, sweep
+from puu_pin import Design, DesignError
 from puu_pin.exceptions import SchedulerUnreachableError, SweepError
-from puu_pin.sweep import Options
+from puu_pin.studies import sweep
+from puu_pin.studies.sweep import Options
 
 CHEAP = ("workspace_volume", "tip_volume_m3", "gci", "singularity_margin")
 FAST = Options(collisions=False, workspace_grid=(7, 7, 5))
@@ -82,11 +83,11 @@ def test_latin_hypercube_is_stratified_reproducible_and_in_bounds():
 # Criteria, each against another route
 # ---------------------------------------------------------------------------------------------
 def test_workspace_criteria_match_a_plain_workspace_run():
-    from puu_pin.bone import DEFAULT_POSE, load_bone
-    from puu_pin.ik import solve
-    from puu_pin.scene import build_scene, dimensions
-    from puu_pin.singularity import singularity
-    from puu_pin.workspace_analysis import workspace
+    from puu_pin.analysis.workspace_grid import workspace
+    from puu_pin.collision.bone import DEFAULT_POSE, load_bone
+    from puu_pin.collision.scene import build_scene, dimensions
+    from puu_pin.kinematics.inverse import solve
+    from puu_pin.kinematics.singularities import singularity
 
     rng = np.random.default_rng(7)
     for params in ({}, {"mobility": "3T"}, {"leg_length": float(rng.uniform(0.06, 0.08)), "stroke": 0.045}):
@@ -112,7 +113,7 @@ def test_workspace_criteria_match_a_plain_workspace_run():
         assert row["tip_volume_m3"] == pytest.approx(summary["tip_volume"]["hull_m3"], rel=1e-12)
         assert row["gci"] == pytest.approx(summary["gci"], rel=1e-12)
         # The margin from the singularity module on the poses the IK reaches.
-        from puu_pin.workspace_analysis import default_ranges, grid_coordinates
+        from puu_pin.analysis.workspace_grid import default_ranges, grid_coordinates
 
         coords, _ = grid_coordinates(default_ranges(robot.design), (9, 9, 5))
         ok = solve(robot.design, check_limits=True, **dict(zip(robot.coordinates, coords.T, strict=True))).ok
@@ -122,8 +123,8 @@ def test_workspace_criteria_match_a_plain_workspace_run():
 
 
 def test_tilt_criteria_match_paper_claims_and_a_brute_force_scan():
-    from puu_pin.ik import solve
-    from puu_pin.paper_claims import max_tilt
+    from puu_pin.kinematics.inverse import solve
+    from puu_pin.paper.claims import max_tilt
 
     design = Design(leg_length=0.08)
     for u in (True, False):
@@ -149,7 +150,7 @@ def test_tilt_criteria_match_paper_claims_and_a_brute_force_scan():
 
 
 def test_force_criterion_matches_the_drilling_study():
-    from puu_pin.drilling_study import compute
+    from puu_pin.dynamics.feed import compute
 
     for params in ({}, {"drill_mass": 0.8, "mobility": "3T"}):
         row = sweep.evaluate(params, ("peak_force_N",))
@@ -163,8 +164,8 @@ def test_force_criterion_matches_the_drilling_study():
 
 
 def test_drilling_coverage_matches_plans_in_the_default_scene():
-    from puu_pin.collision import default_scene
-    from puu_pin.drilling import plan_drilling
+    from puu_pin.analysis.drilling_plan import plan_drilling
+    from puu_pin.collision.queries import default_scene
 
     for params, expected in (({}, 1.0), ({"drill_offset": 0.06, "bit_length": 0.03}, 0.6)):
         row = sweep.evaluate(params, ("drilling_coverage",))

@@ -1,4 +1,4 @@
-"""puu_pin.sweep_report: the paper's parameter studies by a sweep, beside the paper's numbers."""
+"""puu_pin.report.sections.paper_studies: the paper's parameter studies by a sweep, beside the paper's."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import time
 import pytest
 
 import puu_pin
-from puu_pin.paper_claims import PAPER, _leg_length_rows, leg_length_variants, max_tilt, percent_change
-from puu_pin.study import StudyContext
-from puu_pin.sweep_report import sweep_section
+from puu_pin.paper.claims import PAPER, _leg_length_rows, leg_length_variants, max_tilt, percent_change
+from puu_pin.report.sections.paper_studies import sweep_section
+from puu_pin.report.study import StudyContext
 
 
 def test_quick_section_gives_the_claims_percentages_through_the_sweep(tmp_path):

@@ -3,7 +3,7 @@ import pinocchio as pin
 import pytest
 from conftest import coords_kw, random_coordinates
 
-from puu_pin import tool
+from puu_pin.kinematics import tool
 
 
 def test_drill_tip_matches_pinocchio_frame(robot):

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import puu_pin
-from puu_pin.trajectory import PHASES, DrillingPlan, Trajectory, drilling_feed, minimum_jerk, quintic
+from puu_pin.dynamics.trajectory import PHASES, DrillingPlan, Trajectory, drilling_feed, minimum_jerk, quintic
 
 
 def test_quintic_meets_its_boundary_conditions():

@@ -9,8 +9,9 @@ from browser import needs_chromium, render
 
 import puu_pin
 from puu_pin import viz
-from puu_pin.model import closure_residual
-from puu_pin.viz import Viewer, configurations, geometry_placements
+from puu_pin.description.mechanism import closure_residual
+from puu_pin.viz import viewer as viewer_module
+from puu_pin.viz.viewer import Viewer, configurations, geometry_placements
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +102,7 @@ def test_colliding_bodies_are_the_collision_checks_pairs(scene):
 
 def test_play_closes_the_loop_in_every_frame_and_records_it(scene, tmp_path):
     robot, s = scene
-    from puu_pin.trajectory import drilling_feed
+    from puu_pin.dynamics.trajectory import drilling_feed
 
     traj = drilling_feed(robot.design, rate=50)
     qs = s.play(traj, realtime=False)
@@ -133,13 +134,13 @@ def test_closure_frames_coincide_on_screen(scene):
 
 def test_workspace_cloud_is_coloured_by_inverse_condition(scene):
     robot, s = scene
-    from puu_pin.workspace_analysis import workspace
+    from puu_pin.analysis.workspace_grid import workspace
 
     result = workspace(robot, grid=(9, 9, 5), collisions=False, progress=False)
     n = s.show_workspace(result)
     assert n == int((result.reachable & np.isfinite(result.tip).all(axis=1)).sum()) > 10
     assert s.show_workspace(result, max_points=7) == 7
-    rgb = viz._rgb(np.array([0.0, 0.5, 1.0, 2.0]))
+    rgb = viewer_module._rgb(np.array([0.0, 0.5, 1.0, 2.0]))
     np.testing.assert_allclose(rgb[:, 0], [0.267004, 0.004874, 0.329415], atol=1e-5)  # viridis(0)
     np.testing.assert_allclose(rgb[:, 3], rgb[:, 2])  # values above 1 are clipped
     result.status[:] = -1
@@ -171,7 +172,7 @@ def test_viewer_rejects_bad_bones_and_infeasible_plans():
     plan = puu_pin.plan_drilling(robot, [0.0, 0.0, 0.010], [0.0, 0.0, 0.0])
     plan.feasible, plan.reason = False, "made infeasible by the test"
     with pytest.raises(ValueError, match="not feasible"):
-        viz._actuator_path(robot, plan)
+        viewer_module._actuator_path(robot, plan)
 
 
 @needs_chromium

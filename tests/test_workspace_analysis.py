@@ -1,4 +1,4 @@
-"""Tests of puu_pin.workspace_analysis: classification against the IK, singularity and collision layers."""
+"""puu_pin.analysis.workspace_grid: classification against the IK, singularity and collision layers."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 import puu_pin
-from puu_pin import ik
-from puu_pin import workspace_analysis as ws
-from puu_pin.collision import default_scene, evaluate
-from puu_pin.singularity import singularity
+from puu_pin.analysis import workspace_grid as ws
+from puu_pin.collision.queries import default_scene, evaluate
+from puu_pin.kinematics import inverse as ik
+from puu_pin.kinematics.singularities import singularity
 
 
 @pytest.fixture(scope="module")
@@ -210,11 +210,11 @@ def test_plots_are_written(tmp_path, result):
         ws.plot_slices(result, tmp_path / "x.png", color="rainbow")
 
 
-# Design sweeps (one workspace per design, on Dask) are puu_pin.sweep's: tests/test_sweep.py.
+# Design sweeps (one workspace per design, on Dask) are puu_pin.studies.sweep's: tests/test_sweep.py.
 
 
 def test_cli_workspace(tmp_path, capsys):
-    from puu_pin.cli import main
+    from puu_pin.cli.main import main
 
     out = tmp_path / "ws"
     assert main(["workspace", "--grid", "9,9,5", "--no-progress", "--out", str(out)]) == 0

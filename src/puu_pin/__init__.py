@@ -9,16 +9,23 @@ layers are imported on first use, so ``import puu_pin`` stays light:
 from importlib import import_module
 from typing import Any
 
-from .design import Design
-from .exceptions import DesignError, KinematicsError, PuuPinError, SingularPoseError, UnreachablePoseError
-from .robot import Robot, load
+from puu_pin.design import Design
+from puu_pin.exceptions import (
+    DesignError,
+    KinematicsError,
+    PuuPinError,
+    SingularPoseError,
+    UnreachablePoseError,
+)
+from puu_pin.robot import Robot, load
+from puu_pin.version import __version__
 
 _LAZY = {
-    "Pose": "pose",
-    "Trajectory": "trajectory",
-    "plan_drilling": "drilling",
-    "simulate": "simulation",
-    "workspace": "workspace_analysis",
+    "Pose": "kinematics.pose",
+    "Trajectory": "dynamics.trajectory",
+    "plan_drilling": "analysis.drilling_plan",
+    "simulate": "dynamics.simulation",
+    "workspace": "analysis.workspace_grid",
 }
 """Public names of the higher layers and the module that defines each."""
 
@@ -32,18 +39,18 @@ __all__ = [
     "SingularPoseError",
     "Trajectory",
     "UnreachablePoseError",
+    "__version__",
     "load",
     "plan_drilling",
     "simulate",
     "workspace",
 ]
-__version__ = "0.1.0"
 
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
         return getattr(import_module(f".{_LAZY[name]}", __name__), name)
-    # Submodules load on first attribute access too (``puu_pin.trajectory.drilling_feed``).
+    # Submodules load on first attribute access too (``puu_pin.dynamics.trajectory.drilling_feed``).
     try:
         return import_module(f".{name}", __name__)
     except ModuleNotFoundError as error:

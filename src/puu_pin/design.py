@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from .exceptions import DesignError
+from puu_pin.exceptions import DesignError
 
 MOBILITIES = ("2R1T", "3T")
 """Joint layouts: ``2R1T`` is the paper's (P-R-S-like legs), ``3T`` the translational layout."""

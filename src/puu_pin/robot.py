@@ -11,15 +11,15 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from . import configuration as _configuration
-from . import fk as _fk
-from . import ik as _ik
-from .design import Design
-from .jacobians import Jacobians, full_pose, velocity_maps
-from .model import Mechanism, build_mechanism
-from .pose import Pose
-from .singularity import Singularity, singularity
-from .tool import tool_ik, tool_pose_from_actuators
+from puu_pin.description.mechanism import Mechanism, build_mechanism
+from puu_pin.design import Design
+from puu_pin.kinematics import forward as _fk
+from puu_pin.kinematics import inverse as _ik
+from puu_pin.kinematics import manifold as _configuration
+from puu_pin.kinematics.jacobians import Jacobians, full_pose, velocity_maps
+from puu_pin.kinematics.pose import Pose
+from puu_pin.kinematics.singularities import Singularity, singularity
+from puu_pin.kinematics.tool import tool_ik, tool_pose_from_actuators
 
 
 class Robot:
@@ -27,7 +27,7 @@ class Robot:
 
     Attributes:
         design: The validated :class:`~puu_pin.Design`.
-        mechanism: The underlying :class:`~puu_pin.model.Mechanism`.
+        mechanism: The underlying :class:`~puu_pin.description.mechanism.Mechanism`.
         model: Pinocchio tree model (nq = nv = 15).
         data: A Pinocchio data of ``model``.
         visual_model: Visual geometry model.
@@ -67,7 +67,7 @@ class Robot:
 
     def mjcf(self) -> str:
         """The MJCF text of this design (tree, weld closures, slider actuators)."""
-        from .mjcf import urdf_to_mjcf
+        from puu_pin.description.mjcf import urdf_to_mjcf
 
         return urdf_to_mjcf(self.mechanism.urdf, self.design)
 
@@ -109,7 +109,10 @@ class Robot:
         return names
 
     def fk(self, d: np.ndarray, seed: Pose | np.ndarray | None = None, on_failure: str = "raise") -> Pose:
-        """Platform pose for actuator displacements d (3,) or (N, 3) [m]; see :func:`puu_pin.fk.fk`."""
+        """Platform pose for actuator displacements d (3,) or (N, 3) [m].
+
+        See :func:`puu_pin.kinematics.forward.fk`.
+        """
         return _fk.fk(self.design, d, seed=seed, on_failure=on_failure)
 
     def configuration(
@@ -135,7 +138,7 @@ class Robot:
         return _configuration.manifold_states(self.mechanism, d, d_dot, d_ddot)
 
     def jacobians(self, pose: Pose | np.ndarray | None = None, **coords: Any) -> Jacobians:
-        """A, B, J = A^-1 B and the 6 x 3 platform twist map at poses (see :mod:`puu_pin.jacobians`).
+        """A, B, J = A^-1 B and the 6 x 3 platform twist map (:mod:`puu_pin.kinematics.jacobians`).
 
         Args:
             pose: A :class:`Pose`, or independent coordinates (..., 3); or give them as keywords.
@@ -146,7 +149,7 @@ class Robot:
     def singularity(
         self, pose: Pose | np.ndarray | None = None, threshold: float = 1e-6, **coords: Any
     ) -> Singularity:
-        """Singularity measures and classification; see :mod:`puu_pin.singularity`.
+        """Singularity measures and classification; see :mod:`puu_pin.kinematics.singularities`.
 
         det A, det B (normalised), cond(J) (angle columns / r), the wrench singular values and
         the Type I / II / III / constraint class.
@@ -192,10 +195,10 @@ class Robot:
 
         ``tool_wrench`` (6,) or (N, 6) is (force [N]; torque [N m]) on the tool at ``drill_tip``,
         world frame. With ``details`` (or ``reactions``) returns the full
-        :class:`~puu_pin.dynamics.InverseDynamicsResult` (closure wrenches, joint reactions).
-        See :func:`puu_pin.dynamics.inverse_dynamics`.
+        :class:`~puu_pin.dynamics.inverse.InverseDynamicsResult` (closure wrenches, joint reactions).
+        See :func:`puu_pin.dynamics.inverse.inverse_dynamics`.
         """
-        from . import dynamics
+        from puu_pin.dynamics import inverse as dynamics
 
         result = dynamics.inverse_dynamics(self.mechanism, d, d_dot, d_ddot, tool_wrench, reactions=reactions)
         if details or reactions:
@@ -215,10 +218,10 @@ class Robot:
         """Actuator forces f (..., 3) [N] along task coordinates, or along a Trajectory.
 
         ``coords`` (3,) or (N, 3) is (alpha, beta, z) or (x, y, z) with its rates and
-        accelerations, or a :class:`~puu_pin.trajectory.Trajectory` (then leave them None).
-        See :func:`puu_pin.dynamics.inverse_dynamics_pose`.
+        accelerations, or a :class:`~puu_pin.dynamics.trajectory.Trajectory` (then leave them None).
+        See :func:`puu_pin.dynamics.inverse.inverse_dynamics_pose`.
         """
-        from . import dynamics
+        from puu_pin.dynamics import inverse as dynamics
 
         if hasattr(coords, "coords_ddot"):
             coords, coords_dot, coords_ddot = coords.coords, coords.coords_dot, coords.coords_ddot
@@ -239,18 +242,19 @@ class Robot:
     def collisions(self, d: np.ndarray, scene: Any = None, drill: Any = None):
         """Colliding pairs at actuator displacements d (3,) or (N, 3) [m]; ``result[k]`` lists names.
 
-        Default scene: the procedural bone at its default pose. See :func:`puu_pin.collision.collisions`.
+        Default scene: the procedural bone at its default pose.
+        See :func:`puu_pin.collision.queries.collisions`.
         """
-        from . import collision
+        from puu_pin.collision import queries as collision
 
         return collision.collisions(self, d, scene=scene, drill=drill)
 
     def distances(self, d: np.ndarray, scene: Any = None):
         """Signed minimum distance [m] of every scene pair at d (3,) or (N, 3) [m].
 
-        See :func:`puu_pin.collision.distances`.
+        See :func:`puu_pin.collision.queries.distances`.
         """
-        from . import collision
+        from puu_pin.collision import queries as collision
 
         return collision.distances(self, d, scene=scene)
 

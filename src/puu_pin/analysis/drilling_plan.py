@@ -1,0 +1,525 @@
+"""Drilling plans: place the robot so its drill feeds along a planned line into the bone, and check it.
+
+Layer: analysis, above kinematics and collision; nothing here imports the CLI.
+
+Why the base moves. With the orientation held, the 2R1T platform (alpha, beta, z; x, y and gamma
+parasitic functions of alpha and beta) can only translate along the base z axis, and its drill
+axis is -R e_z. A feed along the drill axis therefore needs R e_z = e_z, i.e. alpha = beta = 0:
+the tilts choose a direction but cannot feed along it. (A 3T platform never tilts: the same
+holds.) A straight hole along an arbitrary line is drilled with the drill vertical in the base
+frame, and the base is placed so that its z axis lies on the planned line, pointing out of the
+bone; for 2R1T the drill line at zero tilt is the base axis itself (x = y = 0), so the
+placement's translation is what brings the line through an arbitrary point. The remaining
+freedoms are the base's turn about the line and its height along it; the plan tries
+``yaws`` x ``heights`` candidates and keeps the one with the largest clearance.
+
+Modes (``base=``): ``"free"`` (rotation and translation, the default), ``"translate"`` (keep the
+nominal orientation: only lines parallel to the base z axis can be drilled) and ``"fixed"``
+(the nominal placement: only the base axis itself).
+
+Each candidate's feed, from ``approach`` before the entry to the target depth, every ``step``,
+is checked for reachability (IK with stroke and U-joint limits), singularity margin (1/kappa),
+and collisions of every scene pair; the bit in its hole counts as drilling
+(:class:`puu_pin.collision.queries.DrillLine`).
+
+Frames. ``entry`` and ``target`` are points in the bone frame B. The scene's world frame is the
+nominal robot base; a plan's ``base`` is the pose of the placed robot base in that frame, and
+its ``scene`` the bone seen from the placed base.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from puu_pin.analysis.workspace_grid import MIN_INVERSE_CONDITION, condition_number
+from puu_pin.collision.bone import BoneError
+from puu_pin.collision.queries import DrillLine, evaluate
+from puu_pin.collision.scene import Scene, place_bone
+from puu_pin.design import Design
+from puu_pin.exceptions import PuuPinError
+from puu_pin.kinematics import inverse as ik
+from puu_pin.kinematics.jacobians import velocity_maps
+
+MIN_DEPTH = 1e-4
+"""Shortest hole [m]: entry and target closer than this are one point."""
+
+ENTRY_TOLERANCE = 1e-3
+"""Largest distance of the entry from the bone surface [m]."""
+
+MAX_INCIDENCE = math.radians(75.0)
+"""Largest angle between the drilling direction and the inward surface normal at the entry."""
+
+LINE_TOLERANCE = 1e-4
+"""Largest distance of the bit axis from the planned line that still counts as drilling [m]."""
+
+
+class DrillingError(PuuPinError, ValueError):
+    """A drilling request is malformed (not: infeasible; that is a plan with a reason)."""
+
+
+@dataclass
+class Candidate:
+    """One tried base placement: its turn about the line, height, verdict and margins."""
+
+    yaw: float
+    height: float
+    feasible: bool
+    reason: str
+    min_clearance: float = math.nan
+    clearance_pair: str = ""
+
+
+@dataclass
+class DrillingPlan:
+    """A drilling plan, feasible or not.
+
+    Attributes:
+        feasible: Whether the whole feed is reachable, clear and well conditioned.
+        reason: Why not (empty when feasible), or for a feasible plan what limits it most.
+        entry: (3,) entry point in the bone frame B [m].
+        target: (3,) target point in B [m].
+        direction: (3,) unit drilling direction in B.
+        depth: Hole depth [m].
+        base: ``pin.SE3`` of the placed robot base in the scene's world frame (the offset from
+            the nominal base), or None when no placement exists.
+        coords: (K, 3) independent coordinates along the feed (SI).
+        d: (K, 3) actuator displacements along the feed [m] (the actuator trajectory).
+        tip_depth: (K,) depth of the drill tip past the entry along the line [m] (negative
+            before the entry).
+        margins: ``{"stroke_m", "inverse_condition", "bone_clearance_m", "bone_clearance_pair",
+            "clearance_m", "clearance_pair"}``, the smallest along the feed: clearances over the
+            bone pairs and over every pair, both without drill_bit-bone (checked as drilling).
+        scene: The scene as seen from the placed base (bone moved), for further checks.
+        candidates: Every placement tried.
+    """
+
+    feasible: bool
+    reason: str
+    entry: np.ndarray
+    target: np.ndarray
+    direction: np.ndarray
+    depth: float
+    base: pin.SE3 | None = None
+    coords: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    d: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    tip_depth: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    margins: dict[str, Any] = field(default_factory=dict)
+    scene: Scene | None = None
+    candidates: list[Candidate] = field(default_factory=list)
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-able summary (SI units in key names)."""
+        base = None
+        if self.base is not None:
+            base = {"translation_m": self.base.translation.tolist(), "rotation": self.base.rotation.tolist()}
+        return {
+            "feasible": self.feasible,
+            "reason": self.reason,
+            "entry_m": self.entry.tolist(),
+            "target_m": self.target.tolist(),
+            "direction": self.direction.tolist(),
+            "depth_m": self.depth,
+            "base": base,
+            "feed_samples": len(self.d),
+            "d_start_m": self.d[0].tolist() if len(self.d) else None,
+            "d_end_m": self.d[-1].tolist() if len(self.d) else None,
+            "margins": self.margins,
+            "candidates_tried": len(self.candidates),
+            "candidates_feasible": sum(c.feasible for c in self.candidates),
+        }
+
+
+def _vector(name: str, value: Any) -> np.ndarray:
+    v = np.asarray(value, dtype=float)
+    if v.shape != (3,) or not np.all(np.isfinite(v)):
+        raise DrillingError(f"{name} must be three finite coordinates [m] in the bone frame; got {value!r}")
+    return v
+
+
+def _surface(scene: Scene, point_b: np.ndarray) -> tuple[float, np.ndarray]:
+    """Signed distance [m] of a bone-frame point to the bone surface and the outward normal there."""
+    import trimesh
+
+    mesh = scene.bone.bone.mesh  # type: ignore[union-attr]
+    _, distance, face = trimesh.proximity.closest_point(mesh, point_b[None, :])
+    inside = bool(mesh.contains(point_b[None, :])[0])
+    return (-1.0 if inside else 1.0) * float(distance[0]), np.asarray(mesh.face_normals[face[0]])
+
+
+def _line_frame(direction_w: np.ndarray, yaw: float) -> np.ndarray:
+    """Base rotation whose z axis is -direction (the drill, pointing down the base z, feeds along it)."""
+    z = -direction_w / np.linalg.norm(direction_w)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    frame = np.column_stack([x, y, z])
+    c, s = math.cos(yaw), math.sin(yaw)
+    return frame @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def plan_drilling(
+    robot: Any,
+    entry: Any,
+    target: Any,
+    scene: Scene | None = None,
+    base: str = "free",
+    approach: float = 0.005,
+    step: float = 0.0005,
+    yaws: int = 8,
+    heights: int = 3,
+    min_inverse_condition: float = MIN_INVERSE_CONDITION,
+) -> DrillingPlan:
+    """Plan a straight hole from ``entry`` to ``target`` (bone frame) and check the whole feed.
+
+    Args:
+        robot: A :class:`~puu_pin.Robot`.
+        entry: (3,) entry point on the bone surface, bone frame [m].
+        target: (3,) bottom of the hole, bone frame [m].
+        scene: The scene holding the bone (default: the procedural bone at its default pose).
+        base: ``"free"``, ``"translate"`` or ``"fixed"`` (see the module doc).
+        approach: Feed length before the entry [m].
+        step: Feed sampling step [m].
+        yaws: Turns of the base about the line to try (``"free"`` only).
+        heights: Base heights along the line to try, spread over the stroke's slack.
+        min_inverse_condition: Singularity margin along the feed.
+
+    Returns:
+        A :class:`DrillingPlan`; ``plan.feasible`` False with ``plan.reason`` when impossible.
+
+    Raises:
+        DrillingError: For malformed input: non-finite points, a hole shorter than
+            :data:`MIN_DEPTH` or longer than the bit, an entry off the bone surface, an entry
+            too oblique, a bad mode or sampling.
+    """
+    from puu_pin.collision.queries import default_scene
+
+    design: Design = robot.design
+    scene = default_scene(robot) if scene is None else scene
+    if scene.bone is None:
+        raise DrillingError("plan_drilling needs a scene with a bone")
+    e_b, t_b = _vector("entry", entry), _vector("target", target)
+    if base not in ("free", "translate", "fixed"):
+        raise DrillingError(f"base must be 'free', 'translate' or 'fixed'; got {base!r}")
+    for name, value in (("approach", approach), ("step", step)):
+        if not (math.isfinite(value) and value > 0):
+            raise DrillingError(f"{name} must be a positive distance [m]; got {value!r}")
+    depth = float(np.linalg.norm(t_b - e_b))
+    if depth < MIN_DEPTH:
+        raise DrillingError(
+            f"entry and target are {depth * 1e3:.3f} mm apart: a hole needs at least {MIN_DEPTH * 1e3:g} mm"
+        )
+    if depth >= design.bit_length:
+        raise DrillingError(
+            f"entry and target are {depth * 1e3:.2f} mm apart but the bit is "
+            f"{design.bit_length * 1e3:.2f} mm "
+            "long: the drill body would enter the bone; plan a hole shorter than the bit"
+        )
+    u_b = (t_b - e_b) / depth
+    signed, normal = _surface(scene, e_b)
+    if abs(signed) > ENTRY_TOLERANCE:
+        raise DrillingError(
+            f"entry {e_b.tolist()} m is {signed * 1e3:+.2f} mm from the bone surface (at most "
+            f"{ENTRY_TOLERANCE * 1e3:g} mm); put the entry on the surface"
+        )
+    incidence = math.acos(max(-1.0, min(1.0, float(-normal @ u_b))))
+    if incidence > MAX_INCIDENCE:
+        raise DrillingError(
+            f"the line enters the bone {math.degrees(incidence):.1f} deg from the inward surface normal "
+            f"(at most {math.degrees(MAX_INCIDENCE):.0f} deg); the bit would skid"
+        )
+    mouth = design.bit_radius * math.tan(incidence) + LINE_TOLERANCE
+
+    geometry = scene.bone
+    Rb, tb = geometry.bone.rotation, geometry.bone.translation
+    e_w, u_w = Rb @ e_b + tb, Rb @ u_b
+    plan = DrillingPlan(False, "", e_b, t_b, u_b, depth)
+
+    z0, stroke = design.home_height, design.stroke
+    feed = np.arange(-approach, depth + 0.5 * step, step)
+    feed[-1] = min(feed[-1], depth)
+    span = depth + approach
+    if span > 2 * stroke:
+        plan.reason = (
+            f"the feed needs {span * 1e3:.1f} mm of travel but the stroke allows {2 * stroke * 1e3:.1f} mm"
+        )
+        return plan
+    # Tip depth s at platform height z: s + z = c (the base is fixed during the feed).
+    slack = 2 * stroke - span
+    offsets = np.linspace(-0.45 * slack, 0.45 * slack, heights) if heights > 1 else np.zeros(1)
+    tries: list[tuple[float, float]] = []
+    if base == "free":
+        tries = [(2 * math.pi * k / yaws, float(c)) for k in range(yaws) for c in offsets]
+    elif base == "translate":
+        if abs(abs(u_w[2]) - 1.0) > 1e-9 or u_w[2] > 0:
+            tilt = math.degrees(math.acos(max(-1.0, min(1.0, -u_w[2]))))
+            plan.reason = (
+                f"with the base's orientation kept, the drill feeds straight down the base z axis only "
+                f"(alpha = beta = 0, see the module doc); the planned line is {tilt:.2f} deg from it: "
+                "use base='free'"
+            )
+            return plan
+        tries = [(0.0, float(c)) for c in offsets]
+    else:
+        off = e_w[:2]
+        if np.linalg.norm(off) > LINE_TOLERANCE or abs(u_w[2] + 1.0) > 1e-9:
+            plan.reason = (
+                f"with the nominal base the drill line is the base z axis only; the planned line is "
+                f"{np.linalg.norm(off) * 1e3:.2f} mm off it or not vertical: use base='translate' "
+                "or 'free'"
+            )
+            return plan
+        tries = [(0.0, float(c)) for c in offsets]
+
+    best: tuple[float, DrillingPlan] | None = None
+    for yaw, offset in tries:
+        candidate, detail = _try(
+            robot,
+            scene,
+            plan,
+            e_w,
+            u_w,
+            feed,
+            z0 + offset + (depth - approach) / 2,
+            yaw,
+            base,
+            mouth,
+            min_inverse_condition,
+        )
+        plan.candidates.append(candidate)
+        if candidate.feasible and (best is None or candidate.min_clearance > best[0]):
+            best = (candidate.min_clearance, detail)
+    if best is None:
+        plan.reason = _common_reason(plan.candidates)
+        return plan
+    chosen = best[1]
+    chosen.candidates = plan.candidates
+    return chosen
+
+
+def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin):
+    """Check one placement: base rotation from the line and ``yaw``, base height from ``c_mid``.
+
+    With the drill vertical (alpha = beta = 0, no parasitic motion), the tip is at (0, 0, z - D)
+    in the base frame, D the drill offset; on the line it is entry + s u (world), s its depth.
+    With the base z axis along -u, t_base = entry + (s + z - D) u, so s + z = c is constant
+    during the feed: z_k = c - s_k.
+    """
+    design = robot.design
+    D = design.drill_offset
+    R_wb = _line_frame(u_w, yaw) if mode == "free" else np.eye(3)
+    c = float(e_w[2] + D) if mode == "fixed" else float(c_mid)
+    z = c - feed
+    t_wb = e_w + (c - D) * u_w
+    base_pose = pin.SE3(R_wb, t_wb)
+    candidate = Candidate(yaw=yaw, height=float(c), feasible=False, reason="")
+    # The bone seen from the placed base.
+    inv = base_pose.inverse()
+    R_bone = inv.rotation @ scene.bone.bone.rotation
+    t_bone = inv.rotation @ scene.bone.bone.translation + inv.translation
+    try:
+        local = place_bone(scene, R_bone, t_bone, tabulate=False)
+    except BoneError as error:
+        candidate.reason = (
+            "the base placement puts the bone through the base (" + str(error).split(": ", 2)[-1] + ")"
+        )
+        return candidate, None
+    coords = np.column_stack([np.zeros_like(z), np.zeros_like(z), z])
+    names = design.coordinates
+    sol = ik.solve(design, **{n: coords[:, k] for k, n in enumerate(names)})
+    if not sol.ok.all():
+        k = int(np.flatnonzero(~sol.ok)[0])
+        leg = int(sol.leg[k])
+        who = f"leg {leg + 1}: " if leg >= 0 else ""
+        candidate.reason = (
+            f"unreachable at tip depth {feed[k] * 1e3:+.2f} mm: {who}{ik.REASONS[int(sol.reason[k])]}"
+        )
+        return candidate, None
+    inv_kappa = 1.0 / condition_number(design, velocity_maps(design, coords, sol.d).J)
+    if np.min(inv_kappa) < margin:
+        k = int(np.argmin(inv_kappa))
+        candidate.reason = (
+            f"singularity margin: 1/kappa = {inv_kappa[k]:.3f} < {margin:g} at tip depth "
+            f"{feed[k] * 1e3:+.2f} mm"
+        )
+        return candidate, None
+    # The planned line in the placed base frame: the base axis, entry at height c - D.
+    line = DrillLine(
+        entry=inv.act(e_w),
+        direction=inv.rotation @ u_w,
+        depth=plan.depth,
+        tolerance=LINE_TOLERANCE,
+        mouth=mouth,
+    )
+    report = evaluate(local, coords, sol.d, exact=True, drill=line)
+    dist = report.distances.distance.copy()
+    # The bit approaches the bone and enters its hole by design: its safety is the drilling check
+    # (on the line, not past the depth, exposed part clear), not a clearance.
+    dist[:, local.index(("drill_bit", "bone"))] = np.inf
+    if report.colliding.any():
+        k = int(np.flatnonzero(report.any)[0])
+        candidate.reason = f"collision at tip depth {feed[k] * 1e3:+.2f} mm: {', '.join(report[k])}"
+        return candidate, None
+    j = np.unravel_index(np.argmin(dist), dist.shape)
+    bone_cols = [k for k, (_, b) in enumerate(local.pairs) if b == "bone"]
+    jb = np.unravel_index(np.argmin(dist[:, bone_cols]), (len(dist), len(bone_cols)))
+    candidate.feasible = True
+    # Placements are ranked by their clearance to the bone (the robot's own pairs barely change
+    # with the placement: the feed is a pure vertical translation of the platform).
+    candidate.min_clearance = float(dist[jb[0], bone_cols[jb[1]]])
+    candidate.clearance_pair = report.pairs[bone_cols[jb[1]]]
+    stroke_margin = float(design.stroke - np.max(np.abs(sol.d)))
+    detail = DrillingPlan(
+        feasible=True,
+        reason=f"smallest clearance to the bone {candidate.min_clearance * 1e3:.2f} mm "
+        f"({candidate.clearance_pair}), "
+        f"overall {float(dist[j]) * 1e3:.2f} mm ({report.pairs[j[1]]})",
+        entry=plan.entry,
+        target=plan.target,
+        direction=plan.direction,
+        depth=plan.depth,
+        base=base_pose,
+        coords=coords,
+        d=sol.d.copy(),
+        tip_depth=feed.copy(),
+        margins={
+            "stroke_m": stroke_margin,
+            "inverse_condition": float(np.min(inv_kappa)),
+            "bone_clearance_m": candidate.min_clearance,
+            "bone_clearance_pair": candidate.clearance_pair,
+            "clearance_m": float(dist[j]),
+            "clearance_pair": report.pairs[j[1]],
+        },
+        scene=local,
+    )
+    return candidate, detail
+
+
+def _common_reason(candidates: list[Candidate]) -> str:
+    """The most frequent failure among the tried placements, with the count."""
+    reasons: dict[str, int] = {}
+    for c in candidates:
+        key = (
+            c.reason.split(" at tip depth")[0]
+            if c.reason.startswith(("collision", "unreachable"))
+            else c.reason
+        )
+        key = key.split(" (")[0] if key.startswith("the base placement") else key
+        reasons[key] = reasons.get(key, 0) + 1
+    worst = max(reasons, key=reasons.get)  # type: ignore[arg-type]
+    first = next(c.reason for c in candidates if c.reason.startswith(worst[:20]))
+    return f"no placement of the {len(candidates)} tried works; most fail as: {first}"
+
+
+# ---------------------------------------------------------------------------------------------
+# Feasible drill directions at an entry point
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class DirectionMap:
+    """Which drilling directions at one entry point give a feasible plan.
+
+    Directions are u = Rz(azimuth) Ry(polar) (-n), n the outward surface normal's frame at the
+    entry (bone frame): polar 0 drills straight along the inward normal.
+
+    Attributes:
+        entry: (3,) entry point (bone frame) [m].
+        depth: Hole depth [m].
+        polar: (P,) angles from the inward normal [rad].
+        azimuth: (A,) angles about the normal [rad].
+        feasible: (P, A) bool.
+        clearance: (P, A) smallest clearance to the bone of the feasible plans [m] (else NaN).
+        reason: (P, A) object array of the plans' reasons.
+    """
+
+    entry: np.ndarray
+    depth: float
+    polar: np.ndarray
+    azimuth: np.ndarray
+    feasible: np.ndarray
+    clearance: np.ndarray
+    reason: np.ndarray
+
+    def plot(self, path: Any) -> Any:
+        """A polar map of the feasible directions (Agg canvas), saved to ``path``."""
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(6, 5.5), layout="constrained")
+        FigureCanvasAgg(fig)
+        ax = fig.add_subplot(projection="polar")
+        A, P = np.meshgrid(self.azimuth, np.degrees(self.polar))
+        value = np.where(self.feasible, self.clearance * 1e3, np.nan)
+        ax.scatter(A[~self.feasible], P[~self.feasible], c="#d62728", marker="x", s=30, label="infeasible")
+        m = ax.scatter(
+            A[self.feasible], P[self.feasible], c=value[self.feasible], cmap="viridis", s=40, label="feasible"
+        )
+        fig.colorbar(m, ax=ax, label="smallest clearance [mm]", shrink=0.7)
+        ax.set_title("drill directions at the entry (radius: angle from the inward normal [deg])", fontsize=9)
+        ax.legend(loc="lower left", fontsize=8)
+        fig.savefig(path, dpi=110)
+        return path
+
+
+def direction_map(
+    robot: Any,
+    entry: Any,
+    depth: float,
+    polar_deg: Any = (0.0, 15.0, 30.0, 45.0),
+    azimuth_deg: Any = tuple(range(0, 360, 45)),
+    scene: Scene | None = None,
+    **options: Any,
+) -> DirectionMap:
+    """Plan a hole of ``depth`` in each direction of a polar x azimuth grid at ``entry``.
+
+    Args:
+        robot: The robot.
+        entry: (3,) entry on the bone surface (bone frame) [m].
+        depth: Hole depth [m].
+        polar_deg: Angles from the inward surface normal [deg].
+        azimuth_deg: Angles about the normal [deg].
+        scene: The scene (default: the procedural bone at its default pose).
+        **options: Passed to :func:`plan_drilling` (``yaws``, ``heights``, ``step`` ...).
+    """
+    from puu_pin.collision.queries import default_scene
+
+    scene = default_scene(robot) if scene is None else scene
+    e_b = _vector("entry", entry)
+    if scene.bone is None:
+        raise DrillingError("direction_map needs a scene with a bone")
+    _, normal = _surface(scene, e_b)
+    polar = np.radians(np.atleast_1d(np.asarray(polar_deg, dtype=float)))
+    azimuth = np.radians(np.atleast_1d(np.asarray(azimuth_deg, dtype=float)))
+    if polar.size == 0 or azimuth.size == 0:
+        raise DrillingError("polar_deg and azimuth_deg need at least one angle each")
+    frame = _line_frame(normal, 0.0)  # z axis = -normal (inward)
+    feasible = np.zeros((polar.size, azimuth.size), dtype=bool)
+    clearance = np.full(feasible.shape, np.nan)
+    reason = np.empty(feasible.shape, dtype=object)
+    for i, p in enumerate(polar):
+        for j, a in enumerate(azimuth):
+            local = np.array([math.sin(p) * math.cos(a), math.sin(p) * math.sin(a), math.cos(p)])
+            u = frame @ local
+            try:
+                plan = plan_drilling(robot, e_b, e_b + depth * u, scene=scene, **options)
+            except DrillingError as error:
+                reason[i, j] = str(error)
+                continue
+            feasible[i, j] = plan.feasible
+            reason[i, j] = plan.reason
+            if plan.feasible:
+                clearance[i, j] = plan.margins["bone_clearance_m"]
+    return DirectionMap(e_b, float(depth), polar, azimuth, feasible, clearance, reason)
+
+
+__all__ = [
+    "DirectionMap",
+    "DrillingError",
+    "DrillingPlan",
+    "direction_map",
+    "plan_drilling",
+]

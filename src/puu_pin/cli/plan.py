@@ -1,0 +1,150 @@
+"""``puu-pin plan``: a drilling plan from an entry to a target point, or a map of drill directions."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+
+from puu_pin.cli.args import add_design_arguments, design_from_args
+from puu_pin.cli.scene_args import add_bone_arguments, parse_triplet, scene_from_args
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``plan`` subcommand to ``puu-pin``."""
+    parser = subparsers.add_parser(
+        "plan",
+        help="plan a straight hole: base placement, actuator trajectory and margins, or why not",
+        description="Plan a hole from --entry-mm to --target-mm (bone frame): the base placement that puts "
+        "the drill line on it (the 2R1T platform feeds along its base z axis at zero tilt only), the "
+        "actuator trajectory of the feed and its margins, or the reason it is impossible (exit status "
+        "1). With --directions, map which directions at the entry are feasible.",
+    )
+    parser.add_argument(
+        "--entry-mm", required=True, metavar="X,Y,Z", help="entry point on the bone surface [mm]"
+    )
+    parser.add_argument(
+        "--target-mm", metavar="X,Y,Z", help="bottom of the hole [mm] (not with --directions)"
+    )
+    parser.add_argument(
+        "--base",
+        default="free",
+        choices=["free", "translate", "fixed"],
+        help="what may move: rotation and translation (free), translation only, nothing",
+    )
+    parser.add_argument("--approach-mm", type=float, default=5.0, help="feed before the entry [mm]")
+    parser.add_argument("--step-mm", type=float, default=0.5, help="feed sampling step [mm]")
+    parser.add_argument("--csv", type=Path, metavar="FILE", help="write the actuator trajectory (mm) here")
+    parser.add_argument("--json", action="store_true", help="print JSON (SI units in key names)")
+    parser.add_argument("--directions", action="store_true", help="map feasible directions at the entry")
+    parser.add_argument("--depth-mm", type=float, default=10.0, help="hole depth of the direction map [mm]")
+    parser.add_argument("--polar-deg", default="0,15,30,45,60", help="angles from the inward normal [deg]")
+    parser.add_argument("--azimuth-deg", default="0,45,90,135,180,225,270,315", help="angles about it [deg]")
+    parser.add_argument("--plot", type=Path, metavar="FILE", help="write the direction map as an image")
+    add_bone_arguments(parser)
+    add_design_arguments(parser)
+    parser.set_defaults(run=run)
+
+
+def _angles(text: str, name: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ValueError(f"{name} {text!r}: expected comma-separated numbers in deg") from None
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``puu-pin plan``; returns the exit status."""
+    from puu_pin.analysis.drilling_plan import direction_map, plan_drilling
+    from puu_pin.robot import load
+
+    design = design_from_args(args)
+    robot = load(design)
+    scene = scene_from_args(design, args)
+    entry = parse_triplet(args.entry_mm, "--entry-mm")
+    options = {"base": args.base, "approach": args.approach_mm * 1e-3, "step": args.step_mm * 1e-3}
+    if args.directions:
+        if args.target_mm:
+            raise ValueError("--target-mm and --directions exclude each other (the map tries many targets)")
+        m = direction_map(
+            robot,
+            entry,
+            args.depth_mm * 1e-3,
+            _angles(args.polar_deg, "--polar-deg"),
+            _angles(args.azimuth_deg, "--azimuth-deg"),
+            scene=scene,
+            **options,
+        )
+        if args.plot:
+            m.plot(args.plot)
+        if args.json:
+            print(
+                json.dumps(
+                    {
+                        "polar_deg": _angles(args.polar_deg, "--polar-deg"),
+                        "azimuth_deg": _angles(args.azimuth_deg, "--azimuth-deg"),
+                        "feasible": m.feasible.tolist(),
+                        "clearance_m": m.clearance.tolist(),
+                        "reason": m.reason.tolist(),
+                    },
+                    indent=2,
+                )
+            )
+            return 0
+        print(
+            "feasible drill directions (rows: angle from the inward normal [deg]; columns: azimuth [deg]);"
+            " numbers: clearance to the bone [mm], x: infeasible"
+        )
+        azimuth = _angles(args.azimuth_deg, "--azimuth-deg")
+        print(f"{'':>8}" + "".join(f"{a:>8.0f}" for a in azimuth))
+        for i, p in enumerate(_angles(args.polar_deg, "--polar-deg")):
+            cells = "".join(
+                f"{m.clearance[i, j] * 1e3:>8.2f}" if m.feasible[i, j] else f"{'x':>8}"
+                for j in range(len(azimuth))
+            )
+            print(f"{p:>8.0f}{cells}")
+        return 0
+    if not args.target_mm:
+        raise ValueError("--target-mm X,Y,Z is needed (or --directions for a map)")
+    target = parse_triplet(args.target_mm, "--target-mm")
+    plan = plan_drilling(robot, entry, target, scene=scene, **options)
+    if args.csv and plan.feasible:
+        with open(args.csv, "w", newline="") as handle:
+            writer = csv.writer(handle)
+            writer.writerow(["tip_depth_mm", "z_mm", "d1_mm", "d2_mm", "d3_mm"])
+            for s, c, d in zip(plan.tip_depth, plan.coords, plan.d, strict=True):
+                writer.writerow([f"{s * 1e3:.4f}", f"{c[2] * 1e3:.4f}", *(f"{x * 1e3:.4f}" for x in d)])
+    if args.json:
+        print(json.dumps(plan.summary(), indent=2))
+    elif plan.feasible:
+        base = plan.base
+        print(f"feasible: {plan.reason}")
+        print(
+            f"hole depth {plan.depth * 1e3:.2f} mm, "
+            f"direction (bone frame) {[round(float(v), 4) for v in plan.direction]}"
+        )
+        print(
+            "base placement offset: translation [mm] "
+            f"{[round(float(v) * 1e3, 3) for v in base.translation]}, "
+            f"z axis {[round(float(v), 4) for v in base.rotation[:, 2]]}"
+        )
+        print(
+            f"actuators (all equal, zero tilt) from {plan.d[0, 0] * 1e3:+.2f} mm "
+            f"to {plan.d[-1, 0] * 1e3:+.2f} mm "
+            f"over {len(plan.d)} samples"
+        )
+        m = plan.margins
+        print(
+            f"margins: stroke {m['stroke_m'] * 1e3:.2f} mm, 1/kappa {m['inverse_condition']:.3f}, "
+            "bone clearance "
+            f"{m['bone_clearance_m'] * 1e3:.2f} mm ({m['bone_clearance_pair']}), overall "
+            f"{m['clearance_m'] * 1e3:.2f} mm ({m['clearance_pair']})"
+        )
+    else:
+        print(f"infeasible: {plan.reason}")
+    if not plan.feasible:
+        print("puu-pin plan: no feasible plan", file=sys.stderr)
+        return 1
+    return 0

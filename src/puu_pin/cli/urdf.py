@@ -1,0 +1,36 @@
+"""``puu-pin urdf``: write the tree URDF, its loop-closure file and optionally the MJCF."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from puu_pin.cli.args import add_design_arguments, design_from_args
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``urdf`` subcommand to ``puu-pin``."""
+    parser = subparsers.add_parser(
+        "urdf",
+        help="write 3puu.urdf, the closure file 3puu.yaml and optionally 3puu.xml (MJCF)",
+        description="Write the tree URDF of a design and its loop closures (example-parallel-robots "
+        "YAML convention, see docs/closures.md); with --mjcf also the MuJoCo model.",
+    )
+    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
+    parser.add_argument("--mjcf", action="store_true", help="also write 3puu.xml (MJCF with weld closures)")
+    add_design_arguments(parser)
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``puu-pin urdf``; returns the exit status."""
+    from puu_pin.description.mjcf import write_mjcf
+    from puu_pin.description.urdf import write_description
+
+    design = design_from_args(args)
+    paths = dict(write_description(design, args.out))
+    if args.mjcf:
+        paths["mjcf"] = write_mjcf(design, args.out)
+    for kind, path in paths.items():
+        print(f"{kind:<9} {path}")
+    return 0

@@ -1,0 +1,100 @@
+"""``puu-pin view``: the live meshcat viewer on 127.0.0.1, or its scene exported as one HTML page."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from puu_pin.cli.args import add_design_arguments, design_from_args
+from puu_pin.cli.scene_args import add_bone_arguments, scene_from_args
+
+TRAJECTORIES = ("home", "drill", "feed", "tilt")
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``view`` subcommand to ``puu-pin``."""
+    parser = subparsers.add_parser(
+        "view",
+        help="show the robot and the bone in a live 3D viewer (meshcat, 127.0.0.1)",
+        description="Start meshcat on 127.0.0.1, print its address, and show the closed-loop robot with "
+        "the bone; with --trajectory, play it in a loop (every frame a closed configuration, colliding "
+        "bodies red). Ctrl-C stops the viewer. With --export, write the scene and its animation as one "
+        "self-contained HTML page instead and exit.",
+    )
+    parser.add_argument(
+        "--trajectory",
+        default="home",
+        choices=TRAJECTORIES,
+        help="home: the home pose; drill: the study's drilling plan into the bone (base placed on the "
+        "hole); feed: the vertical drilling feed; tilt: a sweep of the platform's tilt",
+    )
+    parser.add_argument("--closure-frames", action="store_true", help="draw the frames each closure welds")
+    parser.add_argument(
+        "--workspace", action="store_true", help="draw the workspace cloud (coarse grid), coloured by 1/kappa"
+    )
+    parser.add_argument("--export", type=Path, metavar="FILE.html", help="write the scene to FILE and exit")
+    parser.add_argument("--open", action="store_true", help="open the page in the system browser")
+    parser.add_argument(
+        "--duration", type=float, default=None, metavar="S", help="stop after S seconds (default: Ctrl-C)"
+    )
+    add_bone_arguments(parser)
+    add_design_arguments(parser)
+    parser.set_defaults(run=run)
+
+
+def _path(robot, name: str, scene) -> tuple[object, float]:
+    """The trajectory to play (anything :meth:`Viewer.play` takes) and its frame period [s]."""
+    if name == "drill":
+        from puu_pin.analysis.drilling_plan import plan_drilling
+        from puu_pin.report.study import default_hole
+
+        plan = plan_drilling(robot, *default_hole(), scene=scene)
+        if not plan.feasible:
+            raise ValueError(f"--trajectory drill: the study's hole is not feasible here: {plan.reason}")
+        return plan, 0.1
+    if name == "feed":
+        from puu_pin.dynamics.trajectory import drilling_feed
+
+        return drilling_feed(robot.design, rate=30.0), 1.0 / 30.0
+    from puu_pin.viz.viewer import tilt_sweep
+
+    return tilt_sweep(robot), 1.0 / 30.0
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``puu-pin view``; returns the exit status."""
+    from puu_pin.robot import load
+    from puu_pin.viz.viewer import Viewer, export_html
+
+    if args.duration is not None and not args.duration > 0:
+        raise ValueError(f"--duration {args.duration!r}: a positive number of seconds is needed")
+    robot = load(design_from_args(args))
+    scene = scene_from_args(robot.design, args)
+    trajectory, dt = (None, 0.0) if args.trajectory == "home" else _path(robot, args.trajectory, scene)
+    with Viewer(robot, bone=scene, open_browser=args.open, announce=False) as viewer:
+        if args.closure_frames:
+            viewer.show_closure_frames()
+        if args.workspace:
+            from puu_pin.analysis.workspace_grid import workspace
+
+            viewer.show_workspace(workspace(robot, grid=(31, 31, 11), scene=scene, progress=False))
+        if trajectory is not None and hasattr(trajectory, "feasible"):
+            viewer.show_plan(trajectory)
+        if args.export:
+            if trajectory is not None:
+                viewer.play(trajectory, dt=dt, realtime=False)
+            print(f"scene     {export_html(args.export, viewer)}")
+            return 0
+        print(f"puu-pin view: the 3D view is at {viewer.url} (Ctrl-C stops it)", flush=True)
+        start = time.monotonic()
+        try:
+            while args.duration is None or time.monotonic() - start < args.duration:
+                if trajectory is None:
+                    time.sleep(0.2)
+                else:
+                    viewer.play(trajectory, dt=dt, realtime=True, record=False)
+        except KeyboardInterrupt:
+            print("puu-pin view: stopped", file=sys.stderr)
+    return 0

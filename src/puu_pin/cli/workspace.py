@@ -1,0 +1,236 @@
+"""``puu-pin workspace``: classify a grid or random sample of the coordinates; files and plots."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from puu_pin.cli.args import add_design_arguments, design_from_args, parse_value
+from puu_pin.cli.scene_args import add_bone_arguments, parse_pose, parse_triplet, scene_from_args
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``workspace`` subcommand to ``puu-pin``."""
+    parser = subparsers.add_parser(
+        "workspace",
+        help="collision-aware workspace: reasons, volume, tilt, GCI; npz and plots",
+        description="Classify a grid (--grid) or a random sample (--samples) of the independent "
+        "coordinates as reachable or not, with the reason of each failure (IK, singularity margin, "
+        "collision pair), and write workspace.npz, summary.json and plots into --out. Ctrl-C stops "
+        "after the current block and keeps what is finished. With --sweep, score one workspace per "
+        "value of a design parameter with the sweep engine (puu-pin sweep: a local Dask cluster, "
+        "--scheduler or --workers 0) and print one line each.",
+    )
+    how = parser.add_mutually_exclusive_group()
+    how.add_argument(
+        "--grid", metavar="N0,N1,N2", help="points per coordinate of a regular grid (default 41,41,21)"
+    )
+    how.add_argument("--samples", type=int, metavar="N", help="size of a uniform random sample")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the random sample")
+    parser.add_argument("--range0", metavar="LO,HI", help="range of alpha [deg] (2R1T) or x [mm] (3T)")
+    parser.add_argument("--range1", metavar="LO,HI", help="range of beta [deg] (2R1T) or y [mm] (3T)")
+    parser.add_argument("--z-mm", metavar="LO,HI", help="range of z [mm]")
+    parser.add_argument(
+        "--min-inverse-condition",
+        type=float,
+        default=None,
+        help="singularity margin: refuse poses with 1/kappa below this (default 0.05)",
+    )
+    parser.add_argument("--no-collisions", action="store_true", help="skip the collision checks")
+    parser.add_argument("--out", type=Path, default=None, metavar="DIR", help="write results and plots here")
+    parser.add_argument("--no-plots", action="store_true", help="write no plots")
+    parser.add_argument(
+        "--json", action="store_true", help="print the summary as JSON (SI units in key names)"
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--sweep", metavar="NAME=V1,V2,...", help="one run per value of a design parameter")
+    parser.add_argument(
+        "--workers", type=int, default=None,
+        help="--sweep on a local Dask cluster of N workers (default one per core); 0: in this process",
+    )
+    parser.add_argument("--scheduler", metavar="ADDR", help="--sweep on an existing Dask scheduler")
+    parser.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for --scheduler")
+    add_bone_arguments(parser)
+    add_design_arguments(parser)
+    parser.set_defaults(run=run)
+
+
+def _ranges(design, args):
+    from puu_pin.analysis.workspace_grid import default_ranges
+
+    r = default_ranges(design)
+    unit0 = "deg" if design.mobility == "2R1T" else "mm"
+    for k, (text, name, unit) in enumerate(
+        ((args.range0, "--range0", unit0), (args.range1, "--range1", unit0), (args.z_mm, "--z-mm", "mm"))
+    ):
+        if text:
+            r[k] = parse_triplet(text, name, unit, count=2)
+    return r
+
+
+def _grid(text: str | None) -> tuple[int, int, int]:
+    if text is None:
+        return (41, 41, 21)
+    parts = [p.strip() for p in text.split(",")]
+    try:
+        grid = tuple(int(p) for p in parts)
+    except ValueError:
+        raise ValueError(f"--grid {text!r}: expected three integers N0,N1,N2") from None
+    if len(grid) != 3:
+        raise ValueError(f"--grid {text!r}: expected three integers N0,N1,N2")
+    return grid  # type: ignore[return-value]
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``puu-pin workspace``; returns the exit status."""
+    from puu_pin.analysis.workspace_grid import (
+        MIN_INVERSE_CONDITION,
+        WorkspaceError,
+        plot_cloud,
+        plot_slices,
+        workspace,
+    )
+    from puu_pin.robot import load
+
+    design = design_from_args(args)
+    margin = MIN_INVERSE_CONDITION if args.min_inverse_condition is None else args.min_inverse_condition
+    sampling = (
+        {"samples": args.samples, "seed": args.seed}
+        if args.samples is not None
+        else {"grid": _grid(args.grid)}
+    )
+    options = {
+        **sampling,
+        "ranges": _ranges(design, args),
+        "min_inverse_condition": margin,
+        "collisions": not args.no_collisions,
+    }
+    if args.sweep:
+        return _run_sweep(args, design, options)
+    robot = load(design)
+    scene = None if args.no_collisions else scene_from_args(design, args)
+    out = args.out
+    npz = None if out is None else out / "workspace.npz"
+    try:
+        result = workspace(robot, scene=scene, out=npz, progress=not args.no_progress, **options)
+    except WorkspaceError as error:
+        print(f"puu-pin workspace: {error}", file=sys.stderr)
+        return 1
+    summary = result.summary()
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "summary.json").write_text(json.dumps(summary, indent=2))
+        if not args.no_plots and result.n_done:
+            for color in ("condition", "reason"):
+                plot_slices(result, out / f"slices_{color}.png", color=color)
+                plot_cloud(result, out / f"cloud_{color}.png", color=color)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        _print(result, summary, out)
+    if not result.complete:
+        print(
+            f"puu-pin workspace: stopped ({result.error}) after {result.n_done} of {len(result.status)} "
+            "samples; the finished part is kept",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
+def _print(result, summary, out) -> None:
+    deg = 180.0 / math.pi
+    print(f"samples {summary['samples']}, evaluated {summary['evaluated']}, reachable {summary['reachable']}")
+    print(f"{'status':<44} {'samples':>8}")
+    for name, count in summary["counts"].items():
+        print(f"{name:<44} {count:>8}")
+    print(f"volume in the coordinates         {summary['volume_coordinates']:.6g} {summary['volume_unit']}")
+    tv = summary["tip_volume"]
+    print(
+        f"drill tip cloud volume [cm^3]     voxels {tv['voxels_m3'] * 1e6:.3f} "
+        f"(voxel {tv['voxel_m'] * 1e3:.2f} mm),"
+        f" convex hull {tv['hull_m3'] * 1e6:.3f}"
+    )
+    print(f"GCI (mean 1/kappa)                {summary['gci']:.4f}")
+    print(f"boundary samples                  {summary['boundary_samples']}")
+    if result.design.mobility == "2R1T":
+        t = summary["tilt_all_z"]
+        print(
+            "tilt over all z [deg]             alpha {:.2f} .. {:.2f}, beta {:.2f} .. {:.2f}; "
+            "at beta = 0: alpha "
+            "{:.2f} .. {:.2f}; at alpha = 0: beta {:.2f} .. {:.2f}".format(
+                *(
+                    deg * t[k]
+                    for k in (
+                        "alpha_min_rad",
+                        "alpha_max_rad",
+                        "beta_min_rad",
+                        "beta_max_rad",
+                        "alpha_min_at_beta0_rad",
+                        "alpha_max_at_beta0_rad",
+                        "beta_min_at_alpha0_rad",
+                        "beta_max_at_alpha0_rad",
+                    )
+                )
+            )
+        )
+        print(f"{'z [mm]':>8} {'alpha min':>10} {'alpha max':>10} {'beta min':>10} {'beta max':>10}  [deg]")
+        for lvl in result.tilt()["levels"]:
+            print(
+                f"{lvl['z_m'] * 1e3:>8.2f} "
+                + " ".join(
+                    f"{deg * lvl[k]:>10.2f}"
+                    for k in ("alpha_min_rad", "alpha_max_rad", "beta_min_rad", "beta_max_rad")
+                )
+            )
+    if out is not None:
+        print(f"results in {out}/ (workspace.npz, summary.json, plots)")
+
+
+WORKSPACE_CRITERIA = ("workspace_volume", "tip_volume_m3", "gci", "singularity_margin")
+"""What ``--sweep`` reports of each design (see :mod:`puu_pin.studies.sweep`)."""
+
+
+def _run_sweep(args, design, options) -> int:
+    from puu_pin.studies.sweep import Options, run_sweep
+
+    name, sep, text = args.sweep.partition("=")
+    name = name.strip()
+    if not sep or not name or not text.strip():
+        raise ValueError(f"--sweep {args.sweep!r}: expected NAME=V1,V2,... e.g. leg_length=50mm,70mm,100mm")
+    if "grid" not in options:
+        raise ValueError("--sweep scores each design on a grid: give --grid N0,N1,N2, not --samples")
+    if args.bone or args.clearance_mm:
+        raise ValueError("--sweep uses the procedural bone (--bone-pose) without a clearance")
+    values = [parse_value(name, v.strip()) for v in text.split(",")]
+    explicit = any((args.range0, args.range1, args.z_mm))
+    settings = Options(
+        workspace_grid=options["grid"],
+        workspace_ranges=tuple(map(tuple, options["ranges"])) if explicit else None,
+        collisions=options["collisions"],
+        min_inverse_condition=options["min_inverse_condition"],
+        bone_pose=tuple(parse_pose(args.bone_pose)) if args.bone_pose else None,
+    )
+    table = run_sweep(
+        [{name: value} for value in values], WORKSPACE_CRITERIA, settings, base=design, out=args.out,
+        scheduler=args.scheduler, workers=args.workers, timeout=args.timeout, progress=not args.no_progress,
+    )
+    if args.json:
+        print(json.dumps(table.rows, indent=2, default=str))
+        return 0
+    unit = "rad^2 m" if design.mobility == "2R1T" else "m^3"
+    cells = math.prod((n - 1) / n for n in options["grid"])
+    print(f"volume: reachable samples x grid cell [{unit}] (a single run prints the reachable fraction x the "
+          f"box, {cells:.3g} times this); hull: convex hull of the drill-tip cloud")
+    print(f"{name:>16} {'status':>7} {'volume':>12} {'hull [cm^3]':>12} {'GCI':>8} {'min 1/kappa':>12}")
+    for value, row in zip(values, table.rows, strict=True):
+        print(
+            f"{value!s:>16} {row['status']:>7} {row['workspace_volume']:>12.5g} "
+            f"{row['tip_volume_m3'] * 1e6:>12.4f} {row['gci']:>8.4f} {row['singularity_margin']:>12.4f}"
+        )
+        if row["error"]:
+            print(f"{'':>16} {row['error']}")
+    return 0

@@ -1,0 +1,1 @@
+"""collision layer of puu_pin."""

@@ -1,0 +1,1 @@
+"""description layer of puu_pin."""

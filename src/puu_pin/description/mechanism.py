@@ -1,0 +1,145 @@
+"""Pinocchio objects of a design: the tree model, its geometry and the loop-closure constraints.
+
+Layer: description -> **model** -> kinematics. Nothing here knows the closed-form kinematics;
+this module only builds what any Pinocchio tool needs and measures closure residuals.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from puu_pin.description.urdf import ACTUATED_JOINTS, CLOSURES, LEG_JOINTS, LEGS, render_urdf
+from puu_pin.design import Design
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+"""Gravity in the world frame [m/s^2]."""
+
+_BASE_GEOMETRY_NAMES = {f"base_{2 * k}": f"rail_{k + 1}" for k in range(3)} | {
+    f"base_{2 * k + 1}": f"base_beam_{k + 1}" for k in range(3)
+}
+
+
+def _rename_geometry(geometry_model: pin.GeometryModel) -> None:
+    # Pinocchio names URDF geometries "<link>_<index>"; give each one its part's name.
+    for geometry in geometry_model.geometryObjects:
+        name = geometry.name
+        if name in _BASE_GEOMETRY_NAMES:
+            geometry.name = _BASE_GEOMETRY_NAMES[name]
+        elif name.endswith("_0"):
+            geometry.name = name[:-2]
+
+
+@dataclass
+class Mechanism:
+    """The Pinocchio model of a design with its closures.
+
+    Attributes:
+        design: The design this was built from.
+        urdf: The rendered tree URDF text.
+        model: Tree model, nq = nv = 15, gravity -9.81 m/s^2 along world z.
+        data: A data of ``model``.
+        visual_model: Visual geometry (primitives).
+        collision_model: Collision geometry (primitives, no pairs registered).
+        constraint_models: The two 6D loop closures, ``StdVec_RigidConstraintModel`` of
+            ``CONTACT_6D`` in the LOCAL frame of the platform anchor (frame 1).
+        constraint_datas: Matching datas.
+        actuated_joints: Joint ids of ``actuator_1..3``.
+        actuated_q: Indices in q of the actuators.
+        actuated_v: Indices in v of the actuators.
+        leg_q: (3, 5) indices in q of each leg's joints: actuator, proximal a/b, distal a/b.
+    """
+
+    design: Design
+    urdf: str
+    model: pin.Model
+    data: pin.Data
+    visual_model: pin.GeometryModel
+    collision_model: pin.GeometryModel
+    constraint_models: pin.StdVec_RigidConstraintModel
+    constraint_datas: pin.StdVec_RigidConstraintData
+    actuated_joints: tuple[int, int, int]
+    actuated_q: np.ndarray
+    actuated_v: np.ndarray
+    leg_q: np.ndarray
+
+    def frame_id(self, name: str) -> int:
+        """Id of a frame, with a clear error for an unknown name."""
+        if not self.model.existFrame(name):
+            names = ", ".join(f.name for f in self.model.frames)
+            raise KeyError(f"no frame {name!r} in the model; frames are: {names}")
+        return self.model.getFrameId(name)
+
+
+def build_mechanism(design: Design) -> Mechanism:
+    """Build the Pinocchio tree model, geometry and loop closures of a design."""
+    urdf = render_urdf(design)
+    model = pin.buildModelFromXML(urdf)
+    model.gravity.linear = GRAVITY
+    visual_model = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL)
+    collision_model = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.COLLISION)
+    _rename_geometry(visual_model)
+    _rename_geometry(collision_model)
+
+    constraint_models = pin.StdVec_RigidConstraintModel()
+    for closure in CLOSURES:
+        frame1 = model.frames[model.getFrameId(closure.frame1)]
+        frame2 = model.frames[model.getFrameId(closure.frame2)]
+        constraint = pin.RigidConstraintModel(
+            pin.ContactType.CONTACT_6D,
+            model,
+            frame1.parentJoint,
+            frame1.placement,
+            frame2.parentJoint,
+            frame2.placement,
+            pin.ReferenceFrame.LOCAL,
+        )
+        constraint.name = f"{closure.frame1}={closure.frame2}"
+        constraint_models.append(constraint)
+    constraint_datas = pin.StdVec_RigidConstraintData()
+    for constraint in constraint_models:
+        constraint_datas.append(constraint.createData())
+
+    actuated = tuple(model.getJointId(name) for name in ACTUATED_JOINTS)
+    leg_q = np.array([[model.joints[model.getJointId(n)].idx_q for n in leg] for leg in LEG_JOINTS])
+    assert leg_q.shape == (len(LEGS), 5)
+    return Mechanism(
+        design=design,
+        urdf=urdf,
+        model=model,
+        data=model.createData(),
+        visual_model=visual_model,
+        collision_model=collision_model,
+        constraint_models=constraint_models,
+        constraint_datas=constraint_datas,
+        actuated_joints=actuated,  # type: ignore[arg-type]
+        actuated_q=np.array([model.joints[j].idx_q for j in actuated]),
+        actuated_v=np.array([model.joints[j].idx_v for j in actuated]),
+        leg_q=leg_q,
+    )
+
+
+def closure_residual(mechanism: Mechanism, q: np.ndarray) -> np.ndarray:
+    """Closure error of a configuration: log6 of every weld, stacked, shape (12,).
+
+    Uses ``pin.log6(c1Mc2)`` (the constraint data's placement error stays zero after ``calc``,
+    see PINOCCHIO4-NOTES.md). Linear parts in m, angular parts in rad.
+    """
+    model, data = mechanism.model, mechanism.data
+    pin.forwardKinematics(model, data, q)
+    out = []
+    for cm, cd in zip(mechanism.constraint_models, mechanism.constraint_datas, strict=True):
+        cm.calc(model, data, cd)
+        out.append(pin.log6(cd.c1Mc2).vector)
+    return np.concatenate(out)
+
+
+def constraint_jacobian(mechanism: Mechanism, q: np.ndarray) -> np.ndarray:
+    """Constraint Jacobian Jc (12, nv) at q, LOCAL frame of each platform anchor."""
+    model, data = mechanism.model, mechanism.data
+    pin.computeJointJacobians(model, data, q)
+    for cm, cd in zip(mechanism.constraint_models, mechanism.constraint_datas, strict=True):
+        cm.calc(model, data, cd)
+    return pin.getConstraintsJacobian(model, data, mechanism.constraint_models, mechanism.constraint_datas)

@@ -1,0 +1,1 @@
+"""kinematics layer of puu_pin."""

@@ -1,0 +1,410 @@
+"""Closed-form inverse kinematics of the 3-PUU, with the parasitic motion of the 2R1T layout.
+
+Layer: kinematics. Pure numpy on design numbers; no Pinocchio here.
+
+2R1T (each leg a P-R-S chain): the proximal revolute about t_i keeps platform joint a_i in the
+plane of rail i, t_i . a_i = 0. With R = Rx(alpha) Ry(beta) Rz(gamma) and legs at 0/120/240 deg
+the three plane constraints give, exactly (the classic 3-PRS result),
+
+    gamma = atan2(-sin(alpha) sin(beta), cos(alpha) + cos(beta))      (R12 = R21)
+    x = r (R11 - R22) / 2,   y = -r R12.
+
+Each leg's length then fixes its slider: with g_i = R - u_i . a_i the horizontal gap from the
+rail, d_i = a_iz - sqrt(L^2 - g_i^2), the root of the home assembly (platform above the slider).
+
+3T: the platform does not rotate; a_i = p + r u_i and d_i = z - sqrt(L^2 - |horizontal gap|^2).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from puu_pin.design import Design
+from puu_pin.exceptions import UnreachablePoseError
+from puu_pin.kinematics import scalar
+
+COS = np.array([math.cos(2 * math.pi * k / 3) for k in range(3)])[:, None]
+SIN = np.array([math.sin(2 * math.pi * k / 3) for k in range(3)])[:, None]
+"""cos(phi_i), sin(phi_i) as (3, 1) columns, so leg-wise formulas broadcast over (3, N)."""
+
+OK, REACH, STROKE, U_JOINT, BRANCH = 0, 1, 2, 3, 4
+REASONS = {
+    OK: "reachable",
+    REACH: "leg cannot reach the rail",
+    STROKE: "stroke exceeded",
+    U_JOINT: "U-joint limit exceeded",
+    BRANCH: "orientation outside the home assembly branch (cos alpha + cos beta <= 0)",
+}
+"""Failure codes of :func:`solve` and their messages."""
+
+CHUNK = 4096
+"""Poses per block: the temporaries of a block stay in the L2 cache."""
+
+
+@dataclass
+class IKResult:
+    """Actuator displacements of a batch of poses, with the reason of every failure.
+
+    Attributes:
+        d: (N, 3) actuator displacements [m]; NaN rows where the pose fails.
+        reason: (N,) failure code (0 ok, see :data:`REASONS`), the first that applies.
+        leg: (N,) 0-based leg of the failure (-1 when ok or not a leg's).
+        margin: (N,) margin of that reason, negative [m for reach/stroke, rad for U-joints,
+            cos(alpha) + cos(beta) for the branch]; NaN for reachable poses.
+        joint_angles: (N, 3, 4) passive joint angles [rad] (proximal a, b, distal a, b) or None.
+    """
+
+    d: np.ndarray
+    reason: np.ndarray
+    leg: np.ndarray
+    margin: np.ndarray
+    joint_angles: np.ndarray | None = None
+
+    @property
+    def ok(self) -> np.ndarray:
+        return self.reason == OK
+
+    def raise_first(self, scalar: bool) -> None:
+        """Raise :class:`UnreachablePoseError` for the first failing pose, if any."""
+        bad = np.flatnonzero(self.reason != OK)
+        if bad.size:
+            k = int(bad[0])
+            leg = int(self.leg[k])
+            raise UnreachablePoseError(
+                leg + 1 if leg >= 0 else None,
+                REASONS[int(self.reason[k])],
+                float(self.margin[k]),
+                index=None if scalar else k,
+            )
+
+
+# ---------------------------------------------------------------------------------------------
+# 2R1T
+# ---------------------------------------------------------------------------------------------
+def _rotation_2r1t(alpha, beta):
+    """Trigonometry and first-row/second-row entries of R = Rx Ry Rz on the 2R1T constraint.
+
+    Returns (ca, sa, cb, sb, num, den, cg, sg, r11, r12, r22) with gamma = atan2(num, den)
+    and r12 = R12 = R21.
+    """
+    ca, sa, cb, sb = np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta)
+    num = -sa * sb
+    den = ca + cb
+    h = np.hypot(num, den)
+    sg, cg = num / h, den / h
+    return ca, sa, cb, sb, num, den, cg, sg, cb * cg, -cb * sg, ca * cg + num * sg
+
+
+def parasitic_motion(alpha, beta, r: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Parasitic x [m], y [m] and gamma [rad] of the 2R1T layout for given alpha, beta [rad]."""
+    *_, num, den, _cg, _sg, r11, r12, r22 = _rotation_2r1t(alpha, beta)
+    return 0.5 * r * (r11 - r22), -r * r12, np.arctan2(num, den)
+
+
+def _rotation_entries(alpha, beta):
+    """R entries on the 2R1T constraint and, per leg (3, N), p00 = u.(R u) and p20 = (R u)_z.
+
+    Returns (branch, rot) with branch = cos(alpha) + cos(beta) (> 0 on the home branch) and
+    ``rot`` = (r11, r12 (= R21), r22, r31, r32, r13, r23, r33, p00, p20).
+    """
+    ca, sa, cb, sb, _num, den, cg, sg, r11, r12, r22 = _rotation_2r1t(alpha, beta)
+    r31 = sa * sg - ca * sb * cg
+    r32 = sa * cg + ca * sb * sg
+    p00 = COS**2 * r11 + (2 * COS * SIN) * r12 + SIN**2 * r22
+    p20 = COS * r31 + SIN * r32
+    return den, (r11, r12, r22, r31, r32, sb, -sa * cb, ca * cb, p00, p20)
+
+
+def _platform_2r1t(r, alpha, beta, z):
+    """Per leg (3, N): radial coordinate rho and height az of the joints, then branch and rot.
+
+    ``branch`` and ``rot`` are those of :func:`_rotation_entries`.
+    """
+    den, rot = _rotation_entries(alpha, beta)
+    r11, r12, r22, p00, p20 = rot[0], rot[1], rot[2], rot[8], rot[9]
+    x = 0.5 * r * (r11 - r22)
+    y = -r * r12
+    rho = COS * x + SIN * y + r * p00
+    az = z + r * p20
+    return rho, az, den, rot
+
+
+def _distal_entries(design: Design, rot, g, hv):
+    """Entries m00, m10, m20, m21, m22 (each (3, N)) of the legs' M, multiplied by L.
+
+    M = Rz(t2) Ry(t3) Rx(t4) = Ry(-(psi + t1)) P Ry(psi), with P = Rz(-phi_i) R Rz(phi_i) and
+    psi = theta0 - pi/2: the passive angles proximal b (t2) and distal a, b (t3, t4). Kept
+    multiplied by L (cos(psi + t1) L = hv, sin(psi + t1) L = -g) so that no division is needed.
+    """
+    L, theta0 = design.leg_length, design.theta0
+    r11, r12, r22, r31, r32, r13, r23, r33, p00, p20 = rot
+    c_psi, s_psi = math.sin(theta0), -math.cos(theta0)
+    p02 = COS * r13 + SIN * r23
+    p10 = (COS * SIN) * (r22 - r11) + (COS**2 - SIN**2) * r12  # = p01
+    p12 = COS * r23 - SIN * r13
+    p21 = COS * r32 - SIN * r31
+    col0_x = c_psi * p00 - s_psi * p02
+    col0_z = c_psi * p20 - s_psi * r33
+    m22 = hv * (s_psi * p20 + c_psi * r33) - g * (s_psi * p00 + c_psi * p02)
+    return (
+        hv * col0_x + g * col0_z,
+        L * (c_psi * p10 - s_psi * p12),
+        hv * col0_z - g * col0_x,
+        hv * p21 - g * p10,
+        m22,
+    )
+
+
+def _passive_angles_2r1t(design: Design, alpha, beta, g, hv):
+    """Passive joint angles (3, 4, N) of the 2R1T legs from the platform pose and leg geometry."""
+    m00, m10, m20, m21, m22 = _distal_entries(design, _rotation_entries(alpha, beta)[1], g, hv)
+    theta1 = np.arctan2(hv, g) - design.theta0
+    theta2 = np.arctan2(m10, m00)
+    theta3 = -np.arcsin(np.clip(m20 / design.leg_length, -1.0, 1.0))
+    theta4 = np.arctan2(m21, m22)
+    return np.stack([theta1, theta2, theta3, theta4], axis=1)
+
+
+# ---------------------------------------------------------------------------------------------
+# 3T
+# ---------------------------------------------------------------------------------------------
+def _platform_3t(r, x, y, z):
+    """Radial and tangential coordinates of the 3T platform joints, shape (3, N)."""
+    rho = COS * x + SIN * y + r
+    tau = -SIN * x + COS * y
+    az = np.broadcast_to(z, rho.shape)
+    return rho, tau, az
+
+
+def _passive_angles_3t(design: Design, g, tau, hv):
+    L = design.leg_length
+    theta1 = np.arctan2(-g, hv) - (design.theta0 - 0.5 * math.pi)
+    theta2 = -np.arcsin(np.clip(tau / L, -1.0, 1.0))
+    return np.stack([theta1, theta2, -theta2, -theta1], axis=1)
+
+
+# ---------------------------------------------------------------------------------------------
+# Shared solve
+# ---------------------------------------------------------------------------------------------
+def scalar_coordinates(design: Design, coords: dict[str, object]) -> tuple[float, float, float] | None:
+    """The coordinates as three finite floats when all are scalars, else None (batch path)."""
+    names = design.coordinates
+    if len(coords) != 3:
+        return None
+    try:
+        values = tuple(float(coords[n]) for n in names if np.ndim(coords[n]) == 0)
+    except (KeyError, TypeError, ValueError):
+        return None
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        return None
+    return values  # type: ignore[return-value]
+
+
+def _as_flat(design: Design, coords: dict[str, object]) -> tuple[list[np.ndarray], tuple[int, ...]]:
+    names = design.coordinates
+    unknown = set(coords) - set(names)
+    missing = [n for n in names if n not in coords]
+    if unknown or missing:
+        raise ValueError(
+            f"ik of a {design.mobility} robot takes the coordinates {', '.join(names)} as keywords; "
+            f"unknown: {sorted(unknown) or 'none'}, missing: {missing or 'none'}"
+        )
+    arrays = np.broadcast_arrays(*(np.asarray(coords[n], dtype=float) for n in names))
+    for name, a in zip(names, arrays, strict=True):
+        if not np.all(np.isfinite(a)):
+            bad = np.flatnonzero(~np.isfinite(a.ravel()))[0]
+            raise ValueError(
+                f"coordinate {name!r} must be finite; got {a.ravel()[bad]!r} at flat index {bad}"
+            )
+    shape = arrays[0].shape
+    return [np.ascontiguousarray(a, dtype=float).ravel() for a in arrays], shape
+
+
+def _leg_geometry(design: Design, c0, c1, c2):
+    """Per leg (3, N): horizontal gap g, tangential offset tau (3T), squared gap, rise hv, d."""
+    r, R, L = design.r, design.R, design.leg_length
+    if design.mobility == "2R1T":
+        rho, az, branch, rot = _platform_2r1t(r, c0, c1, c2)
+        tau = None
+        g = R - rho
+        gap2 = g * g
+    else:
+        rho, tau, az = _platform_3t(r, c0, c1, c2)
+        branch = rot = None
+        g = R - rho
+        gap2 = g * g + tau * tau
+    with np.errstate(invalid="ignore"):
+        hv = np.sqrt(L * L - gap2)
+    return g, tau, gap2, hv, az - hv, branch, rot
+
+
+def _within(cos_part, sin_part, limit: float):
+    """|atan2(sin_part, cos_part)| <= limit, for limit in (0, pi), without inverse trigonometry.
+
+    |theta| <= l  <=>  sin(l - |theta|) >= 0  <=>  sin(l) cos_part - cos(l) |sin_part| >= 0
+    (both parts scaled by the same positive factor).
+    """
+    return math.sin(limit) * cos_part - math.cos(limit) * np.abs(sin_part) >= 0.0
+
+
+def _u_joints_ok_2r1t(design: Design, rot, g, hv):
+    """(3, N) True where all four passive angles of the leg are within their limits."""
+    L, theta0 = design.leg_length, design.theta0
+    m00, m10, m20, m21, m22 = _distal_entries(design, rot, g, hv)
+    prox, dist = design.proximal_u_limit, design.distal_u_limit
+    c0, s0 = math.cos(theta0), math.sin(theta0)
+    ok = _within(g * c0 + hv * s0, hv * c0 - g * s0, prox)  # proximal a: leg angle - theta0
+    ok &= _within(m00, m10, prox)  # proximal b
+    ok &= np.abs(m20) <= L * math.sin(min(dist, 0.5 * math.pi))  # distal a
+    ok &= _within(m22, m21, dist)  # distal b
+    return ok
+
+
+def _u_joints_ok_3t(design: Design, g, tau, hv):
+    angles = _passive_angles_3t(design, g, tau, hv)
+    limits = np.array([design.proximal_u_limit] * 2 + [design.distal_u_limit] * 2)[None, :, None]
+    return np.all(np.abs(angles) <= limits, axis=1)
+
+
+def _passive_angles(design: Design, c0, c1, g, tau, hv):
+    if design.mobility == "2R1T":
+        return _passive_angles_2r1t(design, c0, c1, g, hv)
+    return _passive_angles_3t(design, g, tau, hv)
+
+
+def _solve_block(design: Design, c0, c1, c2, check_limits: bool, with_angles: bool):
+    L = design.leg_length
+    n = c0.shape[0]
+    g, tau, gap2, hv, d, branch, rot = _leg_geometry(design, c0, c1, c2)
+    reason = np.zeros(n, dtype=np.int8)
+    failed = ~(gap2 < L * L)  # catches NaN too
+    if branch is not None:
+        failed |= branch <= 0.0
+    if check_limits:
+        failed |= np.abs(d) > design.stroke
+        with np.errstate(invalid="ignore"):
+            u_ok = (
+                _u_joints_ok_2r1t(design, rot, g, hv)
+                if design.mobility == "2R1T"
+                else _u_joints_ok_3t(design, g, tau, hv)
+            )
+        failed |= ~u_ok
+    any_failed = failed.any(axis=0)
+    leg = np.full(n, -1, dtype=np.int8)
+    margin = np.full(n, np.nan)
+    ang = None
+    if with_angles:
+        with np.errstate(invalid="ignore"):
+            all_angles = _passive_angles(design, c0, c1, g, tau, hv)
+        ang = np.transpose(all_angles, (2, 0, 1))
+    if any_failed.any():
+        idx = np.flatnonzero(any_failed)
+        if with_angles:
+            angles = all_angles[:, :, idx]
+        else:
+            with np.errstate(invalid="ignore"):
+                angles = _passive_angles(
+                    design, c0[idx], c1[idx], g[:, idx], None if tau is None else tau[:, idx], hv[:, idx]
+                )
+        _classify_failures(design, idx, branch, gap2, d, angles, check_limits, reason, leg, margin)
+    out = d.T.copy()
+    out[any_failed] = np.nan
+    return out, reason, leg, margin, ang
+
+
+def _classify_failures(design, idx, branch, gap2, d, angles, check_limits, reason, leg, margin):
+    """Fill reason, leg and margin of the failing poses idx, in the order branch, reach, stroke, U."""
+    limits = np.array([design.proximal_u_limit] * 2 + [design.distal_u_limit] * 2)[None, :, None]
+    checks = [
+        (REACH, design.leg_length - np.sqrt(gap2[:, idx])),
+    ]
+    if check_limits:
+        checks.append((STROKE, design.stroke - np.abs(d[:, idx])))
+        checks.append((U_JOINT, np.min(limits - np.abs(angles), axis=1)))
+    pending = np.ones(idx.size, dtype=bool)
+    if branch is not None:
+        bad = branch[idx] <= 0.0
+        reason[idx[bad]] = BRANCH
+        margin[idx[bad]] = branch[idx[bad]]
+        pending &= ~bad
+    for code, margins in checks:
+        margins = np.where(np.isnan(margins), -np.inf, margins)
+        worst_leg = np.argmin(margins, axis=0)
+        worst = margins[worst_leg, np.arange(idx.size)]
+        hit = pending & ((worst <= 0.0) if code == REACH else (worst < 0.0))
+        reason[idx[hit]] = code
+        leg[idx[hit]] = worst_leg[hit]
+        margin[idx[hit]] = worst[hit]
+        pending &= ~hit
+
+
+def solve(design: Design, check_limits: bool = True, with_angles: bool = False, **coords) -> IKResult:
+    """Solve the IK of a batch of poses given by the independent coordinates.
+
+    Args:
+        design: The design.
+        check_limits: Check the stroke and the U-joint limits (reach is always checked).
+        with_angles: Also return the passive joint angles.
+        **coords: ``alpha, beta, z`` (2R1T) or ``x, y, z`` (3T), broadcastable arrays (SI).
+
+    Returns:
+        An :class:`IKResult` over the flattened broadcast shape.
+
+    Raises:
+        ValueError: Unknown or missing coordinates, NaN or infinite values.
+    """
+    (c0, c1, c2), _shape = _as_flat(design, coords)
+    return _solve_flat(design, c0, c1, c2, check_limits, with_angles)
+
+
+def _solve_flat(design: Design, c0, c1, c2, check_limits: bool, with_angles: bool) -> IKResult:
+    n = c0.size
+    d = np.empty((n, 3))
+    reason = np.empty(n, dtype=np.int8)
+    leg = np.empty(n, dtype=np.int8)
+    margin = np.empty(n)
+    angles = np.empty((n, 3, 4)) if with_angles else None
+    for start in range(0, n, CHUNK):
+        sl = slice(start, min(start + CHUNK, n))
+        out = _solve_block(design, c0[sl], c1[sl], c2[sl], check_limits, with_angles)
+        d[sl], reason[sl], leg[sl], margin[sl] = out[:4]
+        if with_angles:
+            angles[sl] = out[4]
+    return IKResult(d=d, reason=reason, leg=leg, margin=margin, joint_angles=angles)
+
+
+def ik(design: Design, on_unreachable: str = "raise", check_limits: bool = True, **coords):
+    """Actuator displacements d (..., 3) [m] for independent coordinates given as keywords.
+
+    Args:
+        design: The design.
+        on_unreachable: ``"raise"`` (default) raises :class:`UnreachablePoseError` naming the leg,
+            the reason and the margin of the first failing pose; ``"nan"`` returns
+            ``(d, mask)`` with NaN rows where ``mask`` is False.
+        check_limits: Check stroke and U-joint limits (reach is always checked).
+        **coords: ``alpha=, beta=, z=`` (2R1T) or ``x=, y=, z=`` (3T), broadcastable.
+
+    Raises:
+        ValueError: For an unknown ``on_unreachable``, bad coordinates, or NaN/inf input.
+        UnreachablePoseError: In ``"raise"`` mode, for the first unreachable pose.
+    """
+    if on_unreachable not in ("raise", "nan"):
+        raise ValueError(f"on_unreachable must be 'raise' or 'nan'; got {on_unreachable!r}")
+    single = scalar_coordinates(design, coords)
+    if single is not None:
+        d, code, leg, margin = scalar.ik(design, *single, check_limits=check_limits)
+        if on_unreachable == "nan":
+            return (np.full(3, np.nan), np.False_) if d is None else (np.array(d), np.True_)
+        if d is None:
+            raise UnreachablePoseError(leg + 1 if leg >= 0 else None, REASONS[code], margin)
+        return np.array(d)
+    (c0, c1, c2), shape = _as_flat(design, coords)
+    result = _solve_flat(design, c0, c1, c2, check_limits, False)
+    d = result.d.reshape(*shape, 3)
+    if on_unreachable == "raise":
+        result.raise_first(scalar=(shape == ()))
+        return d
+    return d, result.ok.reshape(shape)

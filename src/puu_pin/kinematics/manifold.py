@@ -1,0 +1,206 @@
+"""Full Pinocchio configurations of the closed loop: q, q_dot and q_ddot from the actuators.
+
+Layer: kinematics (uses the model layer). q comes in closed form from the pose: each leg's
+passive angles follow from its leg direction and the platform orientation (see
+:func:`puu_pin.kinematics.inverse._passive_angles_2r1t`).
+Velocities and accelerations solve the closure exactly
+with Pinocchio's constraint Jacobian Jc (12 x 15) and the actuator selection S (3 x 15):
+
+    [Jc; S] q_dot = [0; d_dot],      [Jc; S] q_ddot = [-drift; d_ddot],
+
+where drift = (a_1 - 1X2 a_2) at q_ddot = 0 is the relative spatial acceleration of the welded
+frames (LOCAL frame of frame 1), the same convention as Pinocchio's Jc = J1 - 1X2 J2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from puu_pin.description.mechanism import Mechanism, closure_residual, constraint_jacobian
+from puu_pin.exceptions import KinematicsError, SingularPoseError
+from puu_pin.kinematics.forward import check_actuators, fk, fk_single_with_angles
+from puu_pin.kinematics.inverse import solve
+from puu_pin.kinematics.pose import Pose
+
+CLOSURE_TOLERANCE = 1e-10
+"""A configuration counts as closed when every weld's log6 residual is below this."""
+
+
+def configuration_from_pose(mechanism: Mechanism, pose: Pose, d: np.ndarray) -> np.ndarray:
+    """Q (N, nq) of closed poses (valid poses, their actuator displacements d (N, 3))."""
+    design = mechanism.design
+    coords = np.atleast_2d(pose.coordinates(design.coordinates))
+    d = np.atleast_2d(d)
+    result = solve(
+        design,
+        check_limits=False,
+        with_angles=True,
+        **{n: coords[:, k] for k, n in enumerate(design.coordinates)},
+    )
+    q = np.zeros((coords.shape[0], mechanism.model.nq))
+    leg_q = mechanism.leg_q
+    for leg in range(3):
+        q[:, leg_q[leg, 0]] = d[:, leg]
+        q[:, leg_q[leg, 1:]] = result.joint_angles[:, leg, :]
+    return q
+
+
+def configuration(
+    mechanism: Mechanism,
+    d: np.ndarray,
+    seed: Pose | np.ndarray | None = None,
+    verify: bool = True,
+    on_failure: str = "raise",
+) -> np.ndarray:
+    """Full configuration q (nq,) or (N, nq) of the closed pose with actuator displacements d.
+
+    Args:
+        mechanism: The Pinocchio model.
+        d: (3,) or (N, 3) actuator displacements [m].
+        seed: FK seed pose (continuity along a trajectory).
+        verify: Check every closure residual (log6 of each weld) < 1e-10 with Pinocchio.
+        on_failure: ``"raise"`` or ``"nan"`` (NaN rows for failing poses).
+
+    Raises:
+        UnreachablePoseError, KinematicsError: As :func:`puu_pin.kinematics.forward.fk`; KinematicsError also
+            when a verified configuration does not close.
+    """
+    scalar = np.ndim(d) == 1
+    dd = check_actuators(mechanism.design, d)
+    if scalar:
+        return _configuration_single(mechanism, dd[0], seed, verify, on_failure)
+    pose = fk(mechanism.design, dd, seed=seed, on_failure=on_failure)
+    mask = np.atleast_1d(pose.mask)
+    q = np.full((dd.shape[0], mechanism.model.nq), np.nan)
+    good = np.flatnonzero(mask)
+    if good.size:
+        q[good] = configuration_from_pose(mechanism, _take(pose, good, scalar), dd[good])
+    if verify:
+        for k in good:
+            _verify_closed(mechanism, q[k], dd[k])
+    return q
+
+
+def _verify_closed(mechanism: Mechanism, q: np.ndarray, d: np.ndarray) -> None:
+    res = float(np.max(np.abs(closure_residual(mechanism, q))))
+    if not res < CLOSURE_TOLERANCE:
+        raise KinematicsError(
+            f"configuration for d = {d.tolist()} m does not close: residual {res:.3g}",
+            residual=res,
+            input=d.copy(),
+        )
+
+
+def _configuration_single(
+    mechanism: Mechanism, d: np.ndarray, seed, verify: bool, on_failure: str
+) -> np.ndarray:
+    design = mechanism.design
+    if on_failure not in ("raise", "nan"):
+        raise ValueError(f"on_failure must be 'raise' or 'nan'; got {on_failure!r}")
+    pose, angles = fk_single_with_angles(design, d, seed, on_failure, True)
+    q = np.full(mechanism.model.nq, np.nan)
+    if not pose.mask:
+        return q
+    leg_q = mechanism.leg_q
+    for leg in range(3):
+        q[leg_q[leg, 0]] = d[leg]
+        q[leg_q[leg, 1:]] = angles[leg]
+    if verify:
+        _verify_closed(mechanism, q, d)
+    return q
+
+
+def _take(pose: Pose, idx: np.ndarray, scalar: bool) -> Pose:
+    if scalar:
+        return Pose(*(np.atleast_1d(getattr(pose, f)) for f in ("x", "y", "z", "alpha", "beta", "gamma")))
+    return pose[idx]
+
+
+def _selection(mechanism: Mechanism) -> np.ndarray:
+    S = np.zeros((3, mechanism.model.nv))
+    S[np.arange(3), mechanism.actuated_v] = 1.0
+    return S
+
+
+def _closure_matrix(mechanism: Mechanism, q: np.ndarray) -> np.ndarray:
+    K = np.vstack([constraint_jacobian(mechanism, q), _selection(mechanism)])
+    sigma = np.linalg.svd(K, compute_uv=False)
+    if sigma[-1] < 1e-9 * sigma[0]:
+        raise SingularPoseError(
+            f"the actuators do not fix the motion at this configuration (Type II singularity): "
+            f"smallest singular value of [Jc; S] is {sigma[-1]:.3g} (relative {sigma[-1] / sigma[0]:.3g})"
+        )
+    return K
+
+
+def velocity(mechanism: Mechanism, q: np.ndarray, d_dot: np.ndarray) -> np.ndarray:
+    """q_dot (nv,) on the constraint manifold at a closed q, for actuator rates d_dot [m/s]."""
+    K = _closure_matrix(mechanism, q)
+    rhs = np.concatenate([np.zeros(12), np.asarray(d_dot, dtype=float)])
+    return np.linalg.solve(K, rhs)
+
+
+def closure_drift(mechanism: Mechanism, q: np.ndarray, q_dot: np.ndarray) -> np.ndarray:
+    """Relative spatial acceleration (12,) of the welded frames at q_ddot = 0 (LOCAL of frame 1)."""
+    model, data = mechanism.model, mechanism.data
+    pin.forwardKinematics(model, data, q, q_dot, np.zeros(model.nv))
+    out = []
+    for cm, cd in zip(mechanism.constraint_models, mechanism.constraint_datas, strict=True):
+        cm.calc(model, data, cd)
+        a1 = cm.joint1_placement.actInv(data.a[cm.joint1_id])
+        a2 = cm.joint2_placement.actInv(data.a[cm.joint2_id])
+        v1 = cm.joint1_placement.actInv(data.v[cm.joint1_id])
+        v2 = cm.joint2_placement.actInv(data.v[cm.joint2_id])
+        # d/dt (v1 - X v2) = a1 - X a2 + (v1 - X v2) x (X v2); the last term vanishes on the
+        # manifold but is kept so the drift is exact for any q_dot.
+        x_v2 = cd.c1Mc2.act(v2)
+        out.append((a1 - cd.c1Mc2.act(a2) + (v1 - x_v2).cross(x_v2)).vector)
+    return np.concatenate(out)
+
+
+def acceleration(mechanism: Mechanism, q: np.ndarray, q_dot: np.ndarray, d_ddot: np.ndarray) -> np.ndarray:
+    """q_ddot (nv,) on the constraint manifold for actuator accelerations d_ddot [m/s^2]."""
+    K = _closure_matrix(mechanism, q)
+    rhs = np.concatenate([-closure_drift(mechanism, q, q_dot), np.asarray(d_ddot, dtype=float)])
+    return np.linalg.solve(K, rhs)
+
+
+def _rates(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    a = np.asarray(value, dtype=float)
+    if a.shape != shape:
+        raise ValueError(f"{name} must have the shape of d, {shape}; got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite; got {a.tolist()}")
+    return a
+
+
+def manifold_states(
+    mechanism: Mechanism, d: np.ndarray, d_dot: np.ndarray, d_ddot: np.ndarray | None = None
+) -> tuple[np.ndarray, ...]:
+    """(q, q_dot[, q_ddot]) on the constraint manifold for d, d_dot[, d_ddot] of shape (3,) or (N, 3).
+
+    Raises:
+        ValueError: Shapes that differ from d's, NaN or inf.
+        UnreachablePoseError, KinematicsError: As :func:`configuration`.
+        SingularPoseError: Where the actuators do not fix the motion, naming the sample.
+    """
+    shape = np.shape(d)
+    d_dot = _rates("d_dot", d_dot, shape)
+    d_ddot = None if d_ddot is None else _rates("d_ddot", d_ddot, shape)
+    q = configuration(mechanism, d)
+    if len(shape) == 1:
+        q_dot = velocity(mechanism, q, d_dot)
+        if d_ddot is None:
+            return q, q_dot
+        return q, q_dot, acceleration(mechanism, q, q_dot, d_ddot)
+    q_dot = np.empty_like(q)
+    q_ddot = None if d_ddot is None else np.empty_like(q)
+    for k in range(shape[0]):
+        try:
+            q_dot[k] = velocity(mechanism, q[k], d_dot[k])
+            if q_ddot is not None:
+                q_ddot[k] = acceleration(mechanism, q[k], q_dot[k], d_ddot[k])
+        except SingularPoseError as error:
+            raise SingularPoseError(f"sample {k}: {error}") from error
+    return (q, q_dot) if q_ddot is None else (q, q_dot, q_ddot)

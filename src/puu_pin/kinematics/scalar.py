@@ -1,0 +1,225 @@
+"""Single-pose fast paths in plain Python floats: IK, its Jacobian, FK and passive angles.
+
+Layer: kinematics. numpy costs about a microsecond a call, which dominates one pose; these
+functions do the same mathematics with ``math`` and are tested against the batch paths of
+:mod:`puu_pin.kinematics.inverse`, :mod:`puu_pin.kinematics.jacobians` and
+:mod:`puu_pin.kinematics.forward`. The Jacobian here is an
+independent derivation: it differentiates the closed-form parasitic motion instead of solving
+the differentiated leg-plane constraints.
+"""
+
+from __future__ import annotations
+
+import math
+
+from puu_pin.design import Design
+
+_C = tuple(math.cos(2 * math.pi * k / 3) for k in range(3))
+_S = tuple(math.sin(2 * math.pi * k / 3) for k in range(3))
+# Sentinel failure codes, the same as puu_pin.kinematics.inverse.
+_OK, _REACH, _STROKE, _U_JOINT, _BRANCH = 0, 1, 2, 3, 4
+
+
+def _rotation_2r1t(alpha: float, beta: float):
+    ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+    num, den = -sa * sb, ca + cb
+    h = math.hypot(num, den)
+    sg, cg = num / h, den / h
+    return ca, sa, cb, sb, cg, sg, num, den, h
+
+
+def parasitic(alpha: float, beta: float, r: float) -> tuple[float, float, float]:
+    """Parasitic x [m], y [m], gamma [rad] of the 2R1T layout."""
+    ca, _sa, cb, _sb, cg, sg, num, den, _h = _rotation_2r1t(alpha, beta)
+    r11, r12 = cb * cg, -cb * sg
+    r22 = ca * cg + num * sg
+    return 0.5 * r * (r11 - r22), -r * r12, math.atan2(num, den)
+
+
+def legs_2r1t(design: Design, alpha: float, beta: float, z: float, jacobian: bool = False):
+    """Per leg (rho, az, g, hv, d) and optionally the 3 x 3 Jacobian dd/d(alpha, beta, z)."""
+    r, R, L = design.r, design.R, design.leg_length
+    ca, sa, cb, sb, cg, sg, num, den, h = _rotation_2r1t(alpha, beta)
+    if den <= 0.0:
+        return None, _BRANCH, -1, den
+    r11, r12 = cb * cg, -cb * sg
+    r22 = ca * cg + num * sg
+    r31 = sa * sg - ca * sb * cg
+    r32 = sa * cg + ca * sb * sg
+    x = 0.5 * r * (r11 - r22)
+    y = -r * r12
+    out = []
+    for c, s in zip(_C, _S, strict=True):
+        wx, wy, wz = r11 * c + r12 * s, r12 * c + r22 * s, r31 * c + r32 * s
+        rho = c * x + s * y + r * (c * wx + s * wy)
+        az = z + r * wz
+        g = R - rho
+        rise2 = L * L - g * g
+        if not rise2 > 0.0:
+            return None, _REACH, len(out), L - abs(g)
+        hv = math.sqrt(rise2)
+        out.append((rho, az, g, hv, az - hv, wx, wy, wz))
+    if not jacobian:
+        return out, _OK, -1, 0.0
+    h2 = h * h
+    g_a = (den * (-ca * sb) - num * (-sa)) / h2
+    g_b = (den * (-sa * cb) - num * (-sb)) / h2
+    r11_a, r11_b = -cb * sg * g_a, -sb * cg - cb * sg * g_b
+    r22_a = -sa * cg - ca * sg * g_a - ca * sb * sg - sa * sb * cg * g_a
+    r22_b = -ca * sg * g_b - sa * cb * sg - sa * sb * cg * g_b
+    r12_a, r12_b = -cb * cg * g_a, sb * sg - cb * cg * g_b
+    vx = (0.5 * r * (r11_a - r22_a), 0.5 * r * (r11_b - r22_b))
+    vy = (-r * r12_a, -r * r12_b)
+    c3 = (sb, -sa * cb, ca * cb)
+    omegas = (
+        (1.0 + g_a * c3[0], g_a * c3[1], g_a * c3[2]),
+        (g_b * c3[0], ca + g_b * c3[1], sa + g_b * c3[2]),
+    )
+    rows = []
+    for (c, s), (_rho, _az, g, hv, _d, wx, wy, wz) in zip(zip(_C, _S, strict=True), out, strict=True):
+        qx, qy, qz = r * wx, r * wy, r * wz
+        row = []
+        for j in range(2):
+            ox, oy, oz = omegas[j]
+            dax = vx[j] + oy * qz - oz * qy
+            day = vy[j] + oz * qx - ox * qz
+            daz = ox * qy - oy * qx
+            row.append(daz - g * (c * dax + s * day) / hv)
+        row.append(1.0)
+        rows.append(row)
+    return out, _OK, -1, rows
+
+
+def legs_3t(design: Design, x: float, y: float, z: float, jacobian: bool = False):
+    """Per leg (rho, tau, g, hv, d) and optionally the Jacobian dd/d(x, y, z)."""
+    r, R, L = design.r, design.R, design.leg_length
+    out = []
+    for c, s in zip(_C, _S, strict=True):
+        rho = c * x + s * y + r
+        tau = -s * x + c * y
+        g = R - rho
+        rise2 = L * L - g * g - tau * tau
+        if not rise2 > 0.0:
+            return None, _REACH, len(out), L - math.hypot(g, tau)
+        hv = math.sqrt(rise2)
+        out.append((rho, tau, g, hv, z - hv))
+    if not jacobian:
+        return out, _OK, -1, 0.0
+    rows = [
+        [-(g * c + tau * s) / hv, -(g * s - tau * c) / hv, 1.0]
+        for (c, s), (_rho, tau, g, hv, _d) in zip(zip(_C, _S, strict=True), out, strict=True)
+    ]
+    return out, _OK, -1, rows
+
+
+def _legs(design: Design, c0: float, c1: float, c2: float, jacobian: bool):
+    if design.mobility == "2R1T":
+        return legs_2r1t(design, c0, c1, c2, jacobian)
+    return legs_3t(design, c0, c1, c2, jacobian)
+
+
+def passive_angles(design: Design, c0: float, c1: float, legs) -> list[tuple[float, float, float, float]]:
+    """Passive joint angles (proximal a, b, distal a, b) [rad] of each leg at a solved pose."""
+    L, theta0 = design.leg_length, design.theta0
+    if design.mobility == "3T":
+        out = []
+        for _rho, tau, g, hv, _d in legs:
+            t1 = math.atan2(hv, g) - theta0
+            t2 = -math.asin(max(-1.0, min(1.0, tau / L)))
+            out.append((t1, t2, -t2, -t1))
+        return out
+    ca, sa, cb, sb, cg, sg, num, _den, _h = _rotation_2r1t(c0, c1)
+    r11, r12 = cb * cg, -cb * sg
+    r22 = ca * cg + num * sg
+    r31 = sa * sg - ca * sb * cg
+    r32 = sa * cg + ca * sb * sg
+    r13, r23, r33 = sb, -sa * cb, ca * cb
+    c_psi, s_psi = math.sin(theta0), -math.cos(theta0)
+    out = []
+    for (c, s), (_rho, _az, g, hv, _d, *_w) in zip(zip(_C, _S, strict=True), legs, strict=True):
+        p00 = c * c * r11 + 2 * c * s * r12 + s * s * r22
+        p10 = c * s * (r22 - r11) + (c * c - s * s) * r12
+        p20 = c * r31 + s * r32
+        p21 = c * r32 - s * r31
+        p02 = c * r13 + s * r23
+        p12 = c * r23 - s * r13
+        c1, s1 = hv / L, -g / L
+        col0_x = c_psi * p00 - s_psi * p02
+        col0_z = c_psi * p20 - s_psi * r33
+        m00 = c1 * col0_x - s1 * col0_z
+        m10 = c_psi * p10 - s_psi * p12
+        m20 = s1 * col0_x + c1 * col0_z
+        m21 = s1 * p10 + c1 * p21
+        m22 = s1 * (s_psi * p00 + c_psi * p02) + c1 * (s_psi * p20 + c_psi * r33)
+        out.append(
+            (
+                math.atan2(hv, g) - theta0,
+                math.atan2(m10, m00),
+                -math.asin(max(-1.0, min(1.0, m20))),
+                math.atan2(m21, m22),
+            )
+        )
+    return out
+
+
+def check(design: Design, c0: float, c1: float, legs, check_limits: bool):
+    """(code, leg, margin, angles) of a solved pose against stroke and U-joint limits."""
+    angles = passive_angles(design, c0, c1, legs)
+    if not check_limits:
+        return _OK, -1, math.nan, angles
+    stroke = design.stroke
+    worst = min(range(3), key=lambda i: stroke - abs(legs[i][4]))
+    if stroke - abs(legs[worst][4]) < 0.0:
+        return _STROKE, worst, stroke - abs(legs[worst][4]), angles
+    limits = (design.proximal_u_limit,) * 2 + (design.distal_u_limit,) * 2
+    slack = [min(lim - abs(a) for lim, a in zip(limits, leg_angles, strict=True)) for leg_angles in angles]
+    worst = min(range(3), key=slack.__getitem__)
+    if slack[worst] < 0.0:
+        return _U_JOINT, worst, slack[worst], angles
+    return _OK, -1, math.nan, angles
+
+
+def ik(design: Design, c0: float, c1: float, c2: float, check_limits: bool = True):
+    """(d, code, leg, margin) for one pose; d is None when the pose fails."""
+    legs, code, leg, margin = _legs(design, c0, c1, c2, False)
+    if code != _OK:
+        return None, code, leg, margin
+    code, leg, margin, _angles = check(design, c0, c1, legs, check_limits)
+    if code != _OK:
+        return None, code, leg, margin
+    return [leg_data[4] for leg_data in legs], _OK, -1, math.nan
+
+
+def solve3(J, f):
+    """Solve the 3 x 3 system J x = f (lists) by Cramer's rule."""
+    (a, b, c), (d, e, g), (h, i, k) = J
+    co0, co1, co2 = e * k - g * i, g * h - d * k, d * i - e * h
+    det = a * co0 + b * co1 + c * co2
+    x0 = (f[0] * co0 + b * (g * f[2] - f[1] * k) + c * (f[1] * i - e * f[2])) / det
+    x1 = (a * (f[1] * k - g * f[2]) + f[0] * co1 + c * (d * f[2] - f[1] * h)) / det
+    x2 = (a * (e * f[2] - f[1] * i) + b * (f[1] * h - d * f[2]) + f[0] * co2) / det
+    return x0, x1, x2
+
+
+def fk(design: Design, d, seed, tolerance: float, iterations: int, angle_step: float):
+    """Newton from ``seed`` for one pose: (coords, residual, legs); residual inf on failure.
+
+    ``legs`` is the per-leg data at the returned coordinates (None on failure).
+    """
+    c0, c1, c2 = seed
+    cap = angle_step if design.mobility == "2R1T" else math.inf
+    for _ in range(iterations):
+        legs, code, _leg, rows = _legs(design, c0, c1, c2, True)
+        if code != _OK:
+            return (c0, c1, c2), math.inf, None
+        f = [legs[i][4] - d[i] for i in range(3)]
+        err = max(abs(f[0]), abs(f[1]), abs(f[2]))
+        if err < tolerance:
+            return (c0, c1, c2), err, legs
+        s0, s1, s2 = solve3(rows, f)
+        scale = max(1.0, abs(s0) / cap, abs(s1) / cap)
+        c0, c1, c2 = c0 - s0 / scale, c1 - s1 / scale, c2 - s2 / scale
+    legs, code, _leg, _ = _legs(design, c0, c1, c2, False)
+    if code != _OK:
+        return (c0, c1, c2), math.inf, None
+    return (c0, c1, c2), max(abs(legs[i][4] - d[i]) for i in range(3)), legs

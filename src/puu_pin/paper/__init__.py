@@ -1,0 +1,1 @@
+"""paper layer of puu_pin."""

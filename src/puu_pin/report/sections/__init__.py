@@ -1,0 +1,1 @@
+"""report.sections layer of puu_pin."""
