@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from puu_pin import Design
-from puu_pin.description.urdf import LEG_ANGLES
+from puu_pin.kinematics.legs import LEG_ANGLES
 
 OUT = Path(__file__).with_name("mobility.png")
 

@@ -16,7 +16,8 @@ from support import MOBILITIES, newton_close, random_closed_configuration, rando
 
 import puu_pin
 from puu_pin.description.mechanism import closure_residual, constraint_jacobian
-from puu_pin.description.urdf import LEG_ANGLES, LEGS
+from puu_pin.description.urdf import LEGS
+from puu_pin.kinematics.legs import LEG_ANGLES
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 

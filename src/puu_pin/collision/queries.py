@@ -57,8 +57,9 @@ from puu_pin.collision.scene import (
 )
 from puu_pin.design import Design
 from puu_pin.kinematics.forward import fk
-from puu_pin.kinematics.inverse import COS, SIN, solve
+from puu_pin.kinematics.inverse import solve
 from puu_pin.kinematics.jacobians import full_pose
+from puu_pin.kinematics.legs import COS, LEG_ANGLES, SIN, rail_point, yaw_matrix
 from puu_pin.kinematics.pose import rotation_xyz
 
 if TYPE_CHECKING:
@@ -275,8 +276,7 @@ def _robot_distances(scene: Scene, pl: Placements, exact: bool = True) -> dict[t
     R = dims.base_radius
     rails = {}
     for k, name in enumerate(RAIL_NAMES):
-        phi = 2 * math.pi * k / 3
-        bottom = np.array([R * math.cos(phi), R * math.sin(phi), -dims.rail_half_length])
+        bottom = rail_point(R, k, -dims.rail_half_length)
         top = bottom + np.array([0.0, 0.0, 2 * dims.rail_half_length])
         rails[name] = (np.broadcast_to(bottom, (n, 3)), np.broadcast_to(top, (n, 3)), dims.rail_radius)
     capsules = {**seg, **rails}
@@ -423,9 +423,7 @@ def _bone_parts(scene: Scene, pl: Placements, names: tuple[str, ...]) -> dict[st
                                     bound, 0.0, np.ones(1, dtype=bool))
         else:
             k = SLIDER_NAMES.index(name)
-            phi = 2 * math.pi * k / 3
-            c, s = math.cos(phi), math.sin(phi)
-            yaw = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+            yaw = yaw_matrix(LEG_ANGLES[k])
             pos = (pl.b[:, k] - tb) @ Rb
             rot_b = Rb.T @ yaw
             rot = np.broadcast_to(rot_b, (pos.shape[0], 3, 3))

@@ -68,6 +68,7 @@ import pinocchio as pin
 from puu_pin.collision.bone import Bone, BoneError
 from puu_pin.description.mechanism import Mechanism
 from puu_pin.design import Design
+from puu_pin.kinematics.legs import LEG_ANGLES, rail_point, yaw_matrix
 
 LEG_NAMES = tuple(f"leg_{k}" for k in (1, 2, 3))
 SHAFT_NAMES = tuple(f"leg_{k}_shaft" for k in (1, 2, 3))
@@ -163,12 +164,10 @@ def dimensions(design: Design) -> Dimensions:
     beam_z = -(rail_length / 2 + beam_height / 2)
     R = design.R
     centres, rotations = [], []
-    for k in range(3):
-        phi = 2 * math.pi * k / 3
+    for phi in LEG_ANGLES:
+        # Each beam joins two neighbouring rails: its centre is at pi/3 past the leg, halfway out.
         centres.append([R / 2 * math.cos(phi + math.pi / 3), R / 2 * math.sin(phi + math.pi / 3), beam_z])
-        yaw = phi + 5 * math.pi / 6
-        c, s = math.cos(yaw), math.sin(yaw)
-        rotations.append([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        rotations.append(yaw_matrix(phi + 5 * math.pi / 6).tolist())
     return Dimensions(
         rail_half_length=rail_length / 2,
         rail_radius=(w / 2) / math.sqrt(2.0),
@@ -387,10 +386,7 @@ class SliderTable:
 
 def slider_pose(dims: Dimensions, leg: int, d: float) -> tuple[np.ndarray, np.ndarray]:
     """World rotation (3, 3) and centre (3,) of slider ``leg`` (0-based) at displacement d [m]."""
-    phi = 2 * math.pi * leg / 3
-    c, s = math.cos(phi), math.sin(phi)
-    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return rot, np.array([dims.base_radius * c, dims.base_radius * s, d])
+    return yaw_matrix(LEG_ANGLES[leg]), rail_point(dims.base_radius, leg, d)
 
 
 def signed_bone_distance(geometry: BoneGeometry, shape: coal.ShapeBase, rot: np.ndarray, pos: np.ndarray,
@@ -522,10 +518,9 @@ def base_shapes(dims: Dimensions) -> dict[str, tuple[coal.ShapeBase, pin.SE3]]:
     """Coal shapes of the fixed base (rails, beams) with their world placements."""
     out: dict[str, tuple[coal.ShapeBase, pin.SE3]] = {}
     for k in range(3):
-        phi = 2 * math.pi * k / 3
         out[RAIL_NAMES[k]] = (
             coal.Capsule(dims.rail_radius, 2 * dims.rail_half_length),
-            pin.SE3(np.eye(3), dims.base_radius * np.array([math.cos(phi), math.sin(phi), 0.0])),
+            pin.SE3(np.eye(3), rail_point(dims.base_radius, k)),
         )
         out[BEAM_NAMES[k]] = (
             coal.Box(*(2 * dims.beam_half_extents)),

@@ -7,7 +7,6 @@ tools that already read that convention can load the robot. See ``docs/closures.
 
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass
 from functools import lru_cache
@@ -20,8 +19,6 @@ from puu_pin.design import PARAMETERS, Design
 from puu_pin.exceptions import DesignError
 
 LEGS = (1, 2, 3)
-LEG_ANGLES = tuple(2.0 * math.pi * k / 3.0 for k in range(3))
-"""phi_i [rad] of legs 1, 2, 3 about world z (CONVENTIONS.md)."""
 
 ACTUATED_JOINTS = tuple(f"actuator_{i}" for i in LEGS)
 LEG_JOINTS = tuple(

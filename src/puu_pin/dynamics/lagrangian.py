@@ -46,6 +46,7 @@ import casadi as ca
 import numpy as np
 
 from puu_pin.description.mechanism import Mechanism
+from puu_pin.kinematics.legs import LEG_ANGLES
 
 
 def _matrix(rows) -> ca.SX:
@@ -204,7 +205,7 @@ class LagrangianModel:
         R, p = _platform(self.design, c)
         M, V = ca.SX.zeros(3, 3), ca.SX.zeros(1, 1)
         d = []
-        for leg_index, phi in enumerate(2.0 * math.pi * np.arange(3) / 3.0):
+        for leg_index, phi in enumerate(LEG_ANGLES):
             frames, d_i = _leg(self.design, R, p, float(phi))
             d.append(d_i)
             for (rot, origin), body in zip(frames, self.bodies[leg_index], strict=True):

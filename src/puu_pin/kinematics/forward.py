@@ -15,8 +15,9 @@ import numpy as np
 from puu_pin.design import Design
 from puu_pin.exceptions import KinematicsError, UnreachablePoseError
 from puu_pin.kinematics import scalar as scalar_kinematics
-from puu_pin.kinematics.inverse import COS, OK, REASONS, SIN, _rotation_2r1t, solve
+from puu_pin.kinematics.inverse import _rotation_2r1t, solve
 from puu_pin.kinematics.jacobians import _solve3, full_pose
+from puu_pin.kinematics.legs import COS, OK, REASONS, SIN, STROKE
 from puu_pin.kinematics.pose import Pose
 
 TOLERANCE = 1e-13
@@ -205,7 +206,7 @@ def fk(
     if check_limits:
         over = np.abs(dd) - design.stroke
         stroke_bad = over.max(axis=1) > 0
-        reason[stroke_bad] = 2
+        reason[stroke_bad] = STROKE
         leg[stroke_bad] = np.argmax(over, axis=1)[stroke_bad]
         margin[stroke_bad] = -over.max(axis=1)[stroke_bad]
         ok_idx = np.flatnonzero(reason == OK)
@@ -262,7 +263,7 @@ def fk_single_with_angles(design: Design, d: np.ndarray, seed, on_failure: str, 
     over = [abs(v) - design.stroke for v in dl]
     worst = max(range(3), key=over.__getitem__)
     if check_limits and over[worst] > 0:
-        failure = UnreachablePoseError(worst + 1, REASONS[2], -over[worst])
+        failure = UnreachablePoseError(worst + 1, REASONS[STROKE], -over[worst])
     else:
         coords, residual, legs = scalar_kinematics.fk(
             design, dl, start, TOLERANCE, MAX_ITERATIONS, MAX_ANGLE_STEP

@@ -25,20 +25,7 @@ import numpy as np
 from puu_pin.design import Design
 from puu_pin.exceptions import UnreachablePoseError
 from puu_pin.kinematics import scalar
-
-COS = np.array([math.cos(2 * math.pi * k / 3) for k in range(3)])[:, None]
-SIN = np.array([math.sin(2 * math.pi * k / 3) for k in range(3)])[:, None]
-"""cos(phi_i), sin(phi_i) as (3, 1) columns, so leg-wise formulas broadcast over (3, N)."""
-
-OK, REACH, STROKE, U_JOINT, BRANCH = 0, 1, 2, 3, 4
-REASONS = {
-    OK: "reachable",
-    REACH: "leg cannot reach the rail",
-    STROKE: "stroke exceeded",
-    U_JOINT: "U-joint limit exceeded",
-    BRANCH: "orientation outside the home assembly branch (cos alpha + cos beta <= 0)",
-}
-"""Failure codes of :func:`solve` and their messages."""
+from puu_pin.kinematics.legs import BRANCH, COS, OK, REACH, REASONS, SIN, STROKE, U_JOINT
 
 CHUNK = 4096
 """Poses per block: the temporaries of a block stay in the L2 cache."""

@@ -21,7 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from puu_pin.design import Design
-from puu_pin.kinematics.inverse import COS, SIN, parasitic_motion
+from puu_pin.kinematics.inverse import parasitic_motion
+from puu_pin.kinematics.legs import COS, SIN
 from puu_pin.kinematics.pose import Pose, rotation_xyz
 
 

@@ -13,11 +13,7 @@ from __future__ import annotations
 import math
 
 from puu_pin.design import Design
-
-_C = tuple(math.cos(2 * math.pi * k / 3) for k in range(3))
-_S = tuple(math.sin(2 * math.pi * k / 3) for k in range(3))
-# Sentinel failure codes, the same as puu_pin.kinematics.inverse.
-_OK, _REACH, _STROKE, _U_JOINT, _BRANCH = 0, 1, 2, 3, 4
+from puu_pin.kinematics.legs import BRANCH, LEG_DIRECTIONS, OK, REACH, STROKE, U_JOINT
 
 
 def _rotation_2r1t(alpha: float, beta: float):
@@ -41,7 +37,7 @@ def legs_2r1t(design: Design, alpha: float, beta: float, z: float, jacobian: boo
     r, R, L = design.r, design.R, design.leg_length
     ca, sa, cb, sb, cg, sg, num, den, h = _rotation_2r1t(alpha, beta)
     if den <= 0.0:
-        return None, _BRANCH, -1, den
+        return None, BRANCH, -1, den
     r11, r12 = cb * cg, -cb * sg
     r22 = ca * cg + num * sg
     r31 = sa * sg - ca * sb * cg
@@ -49,18 +45,18 @@ def legs_2r1t(design: Design, alpha: float, beta: float, z: float, jacobian: boo
     x = 0.5 * r * (r11 - r22)
     y = -r * r12
     out = []
-    for c, s in zip(_C, _S, strict=True):
+    for c, s in LEG_DIRECTIONS:
         wx, wy, wz = r11 * c + r12 * s, r12 * c + r22 * s, r31 * c + r32 * s
         rho = c * x + s * y + r * (c * wx + s * wy)
         az = z + r * wz
         g = R - rho
         rise2 = L * L - g * g
         if not rise2 > 0.0:
-            return None, _REACH, len(out), L - abs(g)
+            return None, REACH, len(out), L - abs(g)
         hv = math.sqrt(rise2)
         out.append((rho, az, g, hv, az - hv, wx, wy, wz))
     if not jacobian:
-        return out, _OK, -1, 0.0
+        return out, OK, -1, 0.0
     h2 = h * h
     g_a = (den * (-ca * sb) - num * (-sa)) / h2
     g_b = (den * (-sa * cb) - num * (-sb)) / h2
@@ -76,7 +72,7 @@ def legs_2r1t(design: Design, alpha: float, beta: float, z: float, jacobian: boo
         (g_b * c3[0], ca + g_b * c3[1], sa + g_b * c3[2]),
     )
     rows = []
-    for (c, s), (_rho, _az, g, hv, _d, wx, wy, wz) in zip(zip(_C, _S, strict=True), out, strict=True):
+    for (c, s), (_rho, _az, g, hv, _d, wx, wy, wz) in zip(LEG_DIRECTIONS, out, strict=True):
         qx, qy, qz = r * wx, r * wy, r * wz
         row = []
         for j in range(2):
@@ -87,29 +83,29 @@ def legs_2r1t(design: Design, alpha: float, beta: float, z: float, jacobian: boo
             row.append(daz - g * (c * dax + s * day) / hv)
         row.append(1.0)
         rows.append(row)
-    return out, _OK, -1, rows
+    return out, OK, -1, rows
 
 
 def legs_3t(design: Design, x: float, y: float, z: float, jacobian: bool = False):
     """Per leg (rho, tau, g, hv, d) and optionally the Jacobian dd/d(x, y, z)."""
     r, R, L = design.r, design.R, design.leg_length
     out = []
-    for c, s in zip(_C, _S, strict=True):
+    for c, s in LEG_DIRECTIONS:
         rho = c * x + s * y + r
         tau = -s * x + c * y
         g = R - rho
         rise2 = L * L - g * g - tau * tau
         if not rise2 > 0.0:
-            return None, _REACH, len(out), L - math.hypot(g, tau)
+            return None, REACH, len(out), L - math.hypot(g, tau)
         hv = math.sqrt(rise2)
         out.append((rho, tau, g, hv, z - hv))
     if not jacobian:
-        return out, _OK, -1, 0.0
+        return out, OK, -1, 0.0
     rows = [
         [-(g * c + tau * s) / hv, -(g * s - tau * c) / hv, 1.0]
-        for (c, s), (_rho, tau, g, hv, _d) in zip(zip(_C, _S, strict=True), out, strict=True)
+        for (c, s), (_rho, tau, g, hv, _d) in zip(LEG_DIRECTIONS, out, strict=True)
     ]
-    return out, _OK, -1, rows
+    return out, OK, -1, rows
 
 
 def _legs(design: Design, c0: float, c1: float, c2: float, jacobian: bool):
@@ -136,7 +132,7 @@ def passive_angles(design: Design, c0: float, c1: float, legs) -> list[tuple[flo
     r13, r23, r33 = sb, -sa * cb, ca * cb
     c_psi, s_psi = math.sin(theta0), -math.cos(theta0)
     out = []
-    for (c, s), (_rho, _az, g, hv, _d, *_w) in zip(zip(_C, _S, strict=True), legs, strict=True):
+    for (c, s), (_rho, _az, g, hv, _d, *_w) in zip(LEG_DIRECTIONS, legs, strict=True):
         p00 = c * c * r11 + 2 * c * s * r12 + s * s * r22
         p10 = c * s * (r22 - r11) + (c * c - s * s) * r12
         p20 = c * r31 + s * r32
@@ -166,28 +162,28 @@ def check(design: Design, c0: float, c1: float, legs, check_limits: bool):
     """(code, leg, margin, angles) of a solved pose against stroke and U-joint limits."""
     angles = passive_angles(design, c0, c1, legs)
     if not check_limits:
-        return _OK, -1, math.nan, angles
+        return OK, -1, math.nan, angles
     stroke = design.stroke
     worst = min(range(3), key=lambda i: stroke - abs(legs[i][4]))
     if stroke - abs(legs[worst][4]) < 0.0:
-        return _STROKE, worst, stroke - abs(legs[worst][4]), angles
+        return STROKE, worst, stroke - abs(legs[worst][4]), angles
     limits = (design.proximal_u_limit,) * 2 + (design.distal_u_limit,) * 2
     slack = [min(lim - abs(a) for lim, a in zip(limits, leg_angles, strict=True)) for leg_angles in angles]
     worst = min(range(3), key=slack.__getitem__)
     if slack[worst] < 0.0:
-        return _U_JOINT, worst, slack[worst], angles
-    return _OK, -1, math.nan, angles
+        return U_JOINT, worst, slack[worst], angles
+    return OK, -1, math.nan, angles
 
 
 def ik(design: Design, c0: float, c1: float, c2: float, check_limits: bool = True):
     """(d, code, leg, margin) for one pose; d is None when the pose fails."""
     legs, code, leg, margin = _legs(design, c0, c1, c2, False)
-    if code != _OK:
+    if code != OK:
         return None, code, leg, margin
     code, leg, margin, _angles = check(design, c0, c1, legs, check_limits)
-    if code != _OK:
+    if code != OK:
         return None, code, leg, margin
-    return [leg_data[4] for leg_data in legs], _OK, -1, math.nan
+    return [leg_data[4] for leg_data in legs], OK, -1, math.nan
 
 
 def solve3(J, f):
@@ -210,7 +206,7 @@ def fk(design: Design, d, seed, tolerance: float, iterations: int, angle_step: f
     cap = angle_step if design.mobility == "2R1T" else math.inf
     for _ in range(iterations):
         legs, code, _leg, rows = _legs(design, c0, c1, c2, True)
-        if code != _OK:
+        if code != OK:
             return (c0, c1, c2), math.inf, None
         f = [legs[i][4] - d[i] for i in range(3)]
         err = max(abs(f[0]), abs(f[1]), abs(f[2]))
@@ -220,6 +216,6 @@ def fk(design: Design, d, seed, tolerance: float, iterations: int, angle_step: f
         scale = max(1.0, abs(s0) / cap, abs(s1) / cap)
         c0, c1, c2 = c0 - s0 / scale, c1 - s1 / scale, c2 - s2 / scale
     legs, code, _leg, _ = _legs(design, c0, c1, c2, False)
-    if code != _OK:
+    if code != OK:
         return (c0, c1, c2), math.inf, None
     return (c0, c1, c2), max(abs(legs[i][4] - d[i]) for i in range(3)), legs

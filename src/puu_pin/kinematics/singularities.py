@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from puu_pin.design import Design
-from puu_pin.kinematics.inverse import COS, SIN
 from puu_pin.kinematics.jacobians import Jacobians, full_pose, velocity_maps
+from puu_pin.kinematics.legs import COS, SIN
 
 THRESHOLD = 1e-6
 """A normalised determinant or singular value below this counts as singular."""
