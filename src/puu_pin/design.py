@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -217,13 +218,8 @@ class Design:
             DesignError: For an unknown name (with the list of valid ones) or an invalid value.
         """
         resolved: dict[str, Any] = {}
-        valid = ("mobility", *PARAMETERS)
         for name, value in params.items():
-            canonical = ALIASES.get(name, name)
-            if canonical not in valid:
-                raise DesignError(
-                    name, value, f"a known parameter name: {', '.join(valid)} (aliases {', '.join(ALIASES)})"
-                )
+            canonical = canonical_name(name, value)
             if canonical in resolved:
                 raise DesignError(name, value, f"given once (it duplicates {canonical!r})")
             resolved[canonical] = value
@@ -303,3 +299,44 @@ class Design:
             "drill_body_length_m": self.drill_body_length,
             "theta0_deg": math.degrees(self.theta0),
         }
+
+
+def canonical_name(name: str, value: Any = "?") -> str:
+    """The Design field name of a parameter name or alias (``value`` is only quoted in the error).
+
+    Raises:
+        DesignError: For an unknown name (with the list of valid ones).
+    """
+    canonical = ALIASES.get(name, name)
+    if canonical != "mobility" and canonical not in PARAMETERS:
+        valid = ("mobility", *PARAMETERS)
+        raise DesignError(
+            name, value, f"a known parameter name: {', '.join(valid)} (aliases {', '.join(ALIASES)})"
+        )
+    return canonical
+
+
+def check_value(name: str, value: Any) -> Any:
+    """A parameter value checked against its range spec (SI), with a hint for a unit slip.
+
+    Raises:
+        DesignError: For an unknown name, a mobility not in :data:`MOBILITIES`, or a number
+            outside the parameter's range (e.g. 50 rad for an angle: the hint says ``50deg``).
+    """
+    canonical = canonical_name(name)
+    if canonical == "mobility":
+        if value not in MOBILITIES:
+            raise DesignError(name, value, f"one of {', '.join(MOBILITIES)}")
+        return value
+    spec = PARAMETERS[canonical]
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise DesignError(name, value, spec.describe())
+    number = float(value)
+    if not math.isfinite(number) or not spec.contains(number):
+        hint = ""
+        if spec.unit == "rad" and math.isfinite(number) and spec.contains(math.radians(number)):
+            hint = f"; SI angles are radians: did you mean {number:g}deg?"
+        elif spec.unit == "m" and math.isfinite(number) and spec.contains(number * 1e-3):
+            hint = f"; SI lengths are metres: did you mean {number:g}mm?"
+        raise DesignError(name, value, spec.describe() + hint)
+    return number

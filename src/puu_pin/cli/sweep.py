@@ -38,7 +38,8 @@ def parse_axis(item: str) -> tuple[str, list[Any]]:
         SweepError: For an empty range, a count below 1 or a step that does not divide the range.
         ValueError: For malformed text.
     """
-    from puu_pin.studies.sweep import axis_values, canonical_name, check_value
+    from puu_pin.design import canonical_name, check_value
+    from puu_pin.studies.sweep import axis_values
 
     name, text = _split("--grid", item)
     canonical = canonical_name(name)
@@ -58,7 +59,7 @@ def parse_axis(item: str) -> tuple[str, list[Any]]:
 
 def parse_bounds(option: str, item: str) -> tuple[str, tuple[float, float]]:
     """``NAME=LO:HI`` (SI, or with suffixes mm / deg) to (name, (lo, hi)); checked by the caller."""
-    from puu_pin.studies.sweep import canonical_name
+    from puu_pin.design import canonical_name
 
     name, text = _split(option, item)
     canonical_name(name)

@@ -30,13 +30,12 @@ from typing import Any
 
 import numpy as np
 
-from puu_pin.design import Design
+from puu_pin.design import Design, canonical_name
 from puu_pin.exceptions import SweepError
 from puu_pin.studies.sweep import (
     CONNECT_TIMEOUT,
     CRITERIA,
     Options,
-    canonical_name,
     check_bounds,
     check_execution,
     connect,

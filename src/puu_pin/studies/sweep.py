@@ -64,7 +64,7 @@ from typing import Any
 import numpy as np
 
 from puu_pin.analysis.workspace_grid import MIN_INVERSE_CONDITION
-from puu_pin.design import ALIASES, MOBILITIES, PARAMETERS, Design
+from puu_pin.design import PARAMETERS, Design, canonical_name, check_value
 from puu_pin.exceptions import CriterionError, DesignError, PuuPinError, SchedulerUnreachableError, SweepError
 
 FORMAT = 1
@@ -502,47 +502,6 @@ def check_criteria(criteria: Iterable[str] | str) -> tuple[str, ...]:
 # ---------------------------------------------------------------------------------------------
 # Design sets
 # ---------------------------------------------------------------------------------------------
-def canonical_name(name: str) -> str:
-    """The Design field name of a parameter name or alias.
-
-    Raises:
-        DesignError: For an unknown name (with the list of valid ones).
-    """
-    canonical = ALIASES.get(name, name)
-    if canonical != "mobility" and canonical not in PARAMETERS:
-        valid = ("mobility", *PARAMETERS)
-        raise DesignError(
-            name, "?", f"a known parameter name: {', '.join(valid)} (aliases {', '.join(ALIASES)})"
-        )
-    return canonical
-
-
-def check_value(name: str, value: Any) -> Any:
-    """A parameter value checked against its range spec (SI), with a hint for a unit slip.
-
-    Raises:
-        DesignError: For an unknown name, a mobility not in :data:`MOBILITIES`, or a number
-            outside the parameter's range (e.g. 50 rad for an angle: the hint says ``50deg``).
-    """
-    canonical = canonical_name(name)
-    if canonical == "mobility":
-        if value not in MOBILITIES:
-            raise DesignError(name, value, f"one of {', '.join(MOBILITIES)}")
-        return value
-    spec = PARAMETERS[canonical]
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise DesignError(name, value, spec.describe())
-    number = float(value)
-    if not math.isfinite(number) or not spec.contains(number):
-        hint = ""
-        if spec.unit == "rad" and math.isfinite(number) and spec.contains(math.radians(number)):
-            hint = f"; SI angles are radians: did you mean {number:g}deg?"
-        elif spec.unit == "m" and math.isfinite(number) and spec.contains(number * 1e-3):
-            hint = f"; SI lengths are metres: did you mean {number:g}mm?"
-        raise DesignError(name, value, spec.describe() + hint)
-    return number
-
-
 def axis_values(
     name: str, low: float, high: float, count: int | None = None, step: float | None = None
 ) -> list[float]:
@@ -1392,11 +1351,9 @@ __all__ = [
     "Options",
     "SweepTable",
     "axis_values",
-    "canonical_name",
     "check_bounds",
     "check_criteria",
     "check_execution",
-    "check_value",
     "connect",
     "drilling_coverage",
     "evaluate",
