@@ -65,13 +65,13 @@ def main() -> None:
     args = parser.parse_args()
 
     robot = puu_pin.load()
-    scene = default_scene(robot)
+    scene = default_scene(robot.design)
     coords, d = sample(robot.design, args.poses, args.seed)
     evaluate(scene, coords[:100], d[:100], exact=False)  # warm up
 
     t_fast = best(lambda: evaluate(scene, coords, d, exact=False))
     t_exact = best(lambda: evaluate(scene, coords, d, exact=True), repeats=1)
-    t_from_d = best(lambda: collisions(robot, d, scene=scene), repeats=1)
+    t_from_d = best(lambda: collisions(robot.design, d, scene=scene), repeats=1)
 
     m = min(args.baseline_poses, len(coords))
     gm = geometry_model(robot.mechanism, scene)

@@ -21,14 +21,14 @@ def robot():
 
 @pytest.fixture(scope="module")
 def scene(robot):
-    return default_scene(robot)
+    return default_scene(robot.design)
 
 
 def tips_in_bone_frame(robot, plan):
     pl = placements(robot.design, plan.coords, plan.d)
     tip_base = pl.tip(plan.scene)
     tip_world = tip_base @ plan.base.rotation.T + plan.base.translation
-    bone = default_scene(robot).bone.bone  # the bone's placement before the base moved
+    bone = default_scene(robot.design).bone.bone  # the bone's placement before the base moved
     return (tip_world - bone.translation) @ bone.rotation
 
 
@@ -46,7 +46,7 @@ def check_plan(robot, plan):
     assert np.all(np.abs(plan.d) <= robot.design.stroke)
     # Independently re-checked in the placed scene: no collision, the bit drilling once inside.
     base_inv = plan.base.inverse()
-    bone = default_scene(robot).bone.bone
+    bone = default_scene(robot.design).bone.bone
     entry_w = bone.rotation @ plan.entry + bone.translation
     line = DrillLine(
         base_inv.act(entry_w),

@@ -4,6 +4,7 @@ import pinocchio as pin
 import pytest
 
 import puu_pin
+from puu_pin.analysis.holes import STUDY_HOLE, STUDY_HOLE_TILT_DEG
 from puu_pin.cli.main import main
 from puu_pin.report import study
 
@@ -235,7 +236,7 @@ def test_the_plan_dynamics_balance_tilted_gravity_and_the_thrust(quick_study):
     out, _report, _ = quick_study
     plan = json.loads((out / "drilling_plan.json").read_text())
     rotation = np.array(plan["base"]["rotation"])
-    assert abs(math.degrees(math.acos(rotation[2, 2])) - study.DRILL_TILT_DEG) < 1e-6  # base on the hole
+    assert abs(math.degrees(math.acos(rotation[2, 2])) - STUDY_HOLE_TILT_DEG) < 1e-6  # base on the hole
     g_base = rotation.T @ np.array([0.0, 0.0, -9.81])
     rows = list(csv.DictReader((out / "drilling_dynamics.csv").open()))
     thrust = DrillingLoad().thrust
@@ -328,7 +329,7 @@ def test_the_scene_falls_back_to_a_tilt_sweep_when_the_plan_is_infeasible(tmp_pa
     robot = puu_pin.load()
     ctx = study.StudyContext(robot=robot, out=tmp_path, quick=True)
     ctx.section = "scene"
-    plan = puu_pin.plan_drilling(robot, *study.default_hole())
+    plan = puu_pin.plan_drilling(robot, *STUDY_HOLE)
     plan.feasible, plan.reason = False, "made infeasible by the test"
     ctx.cache["plan"] = plan
     section = study.scene_section(ctx)

@@ -13,6 +13,7 @@ import pytest
 
 import puu_pin
 from puu_pin import Design, DesignError
+from puu_pin.analysis.holes import COVERAGE_HOLES
 from puu_pin.exceptions import SchedulerUnreachableError, SweepError
 from puu_pin.studies import sweep
 from puu_pin.studies.sweep import Options
@@ -170,10 +171,10 @@ def test_drilling_coverage_matches_plans_in_the_default_scene():
     for params, expected in (({}, 1.0), ({"drill_offset": 0.06, "bit_length": 0.03}, 0.6)):
         row = sweep.evaluate(params, ("drilling_coverage",))
         robot = puu_pin.load(**params)
-        scene = default_scene(robot)
+        scene = default_scene(robot.design)
         feasible = [
             plan_drilling(robot, e, t, scene=scene, yaws=4, heights=2, step=0.001).feasible
-            for e, t in sweep.DEFAULT_HOLES
+            for e, t in COVERAGE_HOLES
         ]
         assert row["drilling_coverage"] == pytest.approx(np.mean(feasible), abs=1e-15)
         assert row["drilling_coverage"] == pytest.approx(expected)

@@ -37,7 +37,7 @@ def test_statuses_agree_with_ik_singularity_and_collisions(robot, result):
     singular = result.status[ok] == ws.SINGULAR
     np.testing.assert_array_equal(singular, 1 / kappa < ws.MIN_INVERSE_CONDITION)
     rest = ok[~singular]
-    report = evaluate(default_scene(robot), c[rest], sol.d[rest], exact=True)
+    report = evaluate(default_scene(robot.design), c[rest], sol.d[rest], exact=True)
     np.testing.assert_array_equal(result.status[rest] == ws.COLLISION, report.any)
     hit = report.any
     np.testing.assert_array_equal(result.pair[rest[hit]], report.first[hit])

@@ -247,7 +247,7 @@ class Robot:
         """
         from puu_pin.collision import queries as collision
 
-        return collision.collisions(self, d, scene=scene, drill=drill)
+        return collision.collisions(self.design, d, scene=scene, drill=drill)
 
     def distances(self, d: np.ndarray, scene: Any = None):
         """Signed minimum distance [m] of every scene pair at d (3,) or (N, 3) [m].
@@ -256,7 +256,7 @@ class Robot:
         """
         from puu_pin.collision import queries as collision
 
-        return collision.distances(self, d, scene=scene)
+        return collision.distances(self.design, d, scene=scene)
 
 
 def load(design: Design | None = None, **params: Any) -> Robot:

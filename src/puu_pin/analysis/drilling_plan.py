@@ -200,7 +200,7 @@ def plan_drilling(
     from puu_pin.collision.queries import default_scene
 
     design: Design = robot.design
-    scene = default_scene(robot) if scene is None else scene
+    scene = default_scene(robot.design) if scene is None else scene
     if scene.bone is None:
         raise DrillingError("plan_drilling needs a scene with a bone")
     e_b, t_b = _vector("entry", entry), _vector("target", target)
@@ -487,7 +487,7 @@ def direction_map(
     """
     from puu_pin.collision.queries import default_scene
 
-    scene = default_scene(robot) if scene is None else scene
+    scene = default_scene(robot.design) if scene is None else scene
     e_b = _vector("entry", entry)
     if scene.bone is None:
         raise DrillingError("direction_map needs a scene with a bone")

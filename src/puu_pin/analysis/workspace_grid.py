@@ -431,7 +431,7 @@ def workspace(
         shape = None
         kind = {"kind": "random", "samples": int(samples), "seed": int(seed)}
     if collisions and scene is None:
-        scene = default_scene(robot)
+        scene = default_scene(robot.design)
     n = len(coords)
     has_bone = bool(collisions and scene is not None and scene.bone is not None)
     settings = {

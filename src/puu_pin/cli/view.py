@@ -48,9 +48,9 @@ def _path(robot, name: str, scene) -> tuple[object, float]:
     """The trajectory to play (anything :meth:`Viewer.play` takes) and its frame period [s]."""
     if name == "drill":
         from puu_pin.analysis.drilling_plan import plan_drilling
-        from puu_pin.report.study import default_hole
+        from puu_pin.analysis.holes import STUDY_HOLE
 
-        plan = plan_drilling(robot, *default_hole(), scene=scene)
+        plan = plan_drilling(robot, *STUDY_HOLE, scene=scene)
         if not plan.feasible:
             raise ValueError(f"--trajectory drill: the study's hole is not feasible here: {plan.reason}")
         return plan, 0.1

@@ -33,10 +33,9 @@ top to ``mouth`` before the entry) is clear of the bone.
 
 from __future__ import annotations
 
+import functools
 import math
-import weakref
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import coal
 import numpy as np
@@ -61,9 +60,6 @@ from puu_pin.kinematics.inverse import solve
 from puu_pin.kinematics.jacobians import full_pose
 from puu_pin.kinematics.legs import COS, LEG_ANGLES, SIN, rail_point, yaw_matrix
 from puu_pin.kinematics.pose import rotation_xyz
-
-if TYPE_CHECKING:
-    from puu_pin.robot import Robot
 
 GOLDEN_STEPS = 40
 """Golden-section steps along a capsule axis: the interval shrinks to 0.618^40 = 4.5e-9."""
@@ -684,35 +680,32 @@ def evaluate(
     return Collisions(pairs=names, colliding=colliding, drilling=drilling, valid=valid, distances=report)
 
 
-_DEFAULT_SCENES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+@functools.lru_cache(maxsize=4)
+def default_scene(design: Design) -> Scene:
+    """The scene of a design with the procedural bone at its default pose (cached per design).
+
+    A scene holds the bone's distance grid (about 12 MB), so only the last few are kept.
+    """
+    return build_scene(design, load_bone())
 
 
-def default_scene(robot: Robot) -> Scene:
-    """The scene of a robot with the procedural bone at its default pose (cached per robot)."""
-    scene = _DEFAULT_SCENES.get(robot)
-    if scene is None:
-        scene = build_scene(robot.design, load_bone())
-        _DEFAULT_SCENES[robot] = scene
-    return scene
-
-
-def _coords_from_actuators(robot: Robot, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _coords_from_actuators(design: Design, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     dd = np.atleast_2d(np.asarray(d, dtype=float))
     if dd.shape[-1] != 3 or dd.ndim != 2:
         raise ValueError(f"d must have shape (3,) or (N, 3) [m]; got {np.shape(d)}")
-    pose = fk(robot.design, dd, on_failure="nan")
-    coords = np.atleast_2d(pose.coordinates(robot.design.coordinates))
+    pose = fk(design, dd, on_failure="nan")
+    coords = np.atleast_2d(pose.coordinates(design.coordinates))
     mask = np.atleast_1d(pose.mask if pose.mask is not None else np.ones(len(dd), dtype=bool))
     return coords, dd, mask
 
 
 def collisions(
-    robot: Robot, d: np.ndarray, scene: Scene | None = None, drill: DrillLine | None = None
+    design: Design, d: np.ndarray, scene: Scene | None = None, drill: DrillLine | None = None
 ) -> Collisions:
     """Colliding pairs at actuator displacements d (3,) or (N, 3) [m].
 
     Args:
-        robot: The robot.
+        design: The design.
         d: Actuator displacements; the platform pose comes from the forward kinematics.
         scene: The scene; default: the procedural bone at its default pose.
         drill: A planned hole (world frame): a bit in it is reported as drilling.
@@ -721,17 +714,17 @@ def collisions(
         A :class:`Collisions`; ``result[k]`` lists the pair names colliding at pose k. Poses
         whose FK fails are marked invalid and collide with nothing.
     """
-    scene = default_scene(robot) if scene is None else scene
-    coords, dd, mask = _coords_from_actuators(robot, d)
+    scene = default_scene(design) if scene is None else scene
+    coords, dd, mask = _coords_from_actuators(design, d)
     coords = np.where(mask[:, None], coords, 0.0)
     result = evaluate(scene, coords, np.where(mask[:, None], dd, np.nan), exact=False, drill=drill)
     return result
 
 
-def distances(robot: Robot, d: np.ndarray, scene: Scene | None = None) -> Distances:
+def distances(design: Design, d: np.ndarray, scene: Scene | None = None) -> Distances:
     """Signed minimum distance of every scene pair at actuator displacements d (3,) or (N, 3) [m]."""
-    scene = default_scene(robot) if scene is None else scene
-    coords, dd, mask = _coords_from_actuators(robot, d)
+    scene = default_scene(design) if scene is None else scene
+    coords, dd, mask = _coords_from_actuators(design, d)
     coords = np.where(mask[:, None], coords, 0.0)
     return evaluate(scene, coords, np.where(mask[:, None], dd, np.nan), exact=True).distances
 

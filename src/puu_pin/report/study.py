@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from puu_pin.analysis.holes import SHAFT_TOP, STUDY_HOLE, STUDY_HOLE_DEPTH, STUDY_HOLE_TILT_DEG
 from puu_pin.design import PARAMETERS, Design
 from puu_pin.report.html import Section, image_html, scene_html, table_html, write
 
@@ -320,7 +321,7 @@ def scene_section(ctx: StudyContext) -> Section:
     robot = ctx.robot
     plan = ctx.cache.get("plan")
     if plan is None:
-        plan = plan_drilling(robot, *default_hole())
+        plan = plan_drilling(robot, *STUDY_HOLE)
     with Viewer(robot, announce=False) as viewer:
         viewer.show_closure_frames(axis_length=0.015)
         if plan.feasible:
@@ -559,34 +560,19 @@ def _figure5(design: Design):
     return fig
 
 
-DRILL_ENTRY = np.array([0.0, 0.0, 0.010])
-"""Entry of the study's hole: the top of the procedural bone's mid-shaft, bone frame [m]."""
-DRILL_TILT_DEG = 20.0
-"""The hole's angle from the bone frame's vertical [deg]."""
-DRILL_DEPTH = 0.012
-"""The hole's depth [m]."""
-
-
-def default_hole() -> tuple[np.ndarray, np.ndarray]:
-    """Entry and target [m] of the study's example hole in the procedural bone's frame."""
-    tilt = math.radians(DRILL_TILT_DEG)
-    direction = np.array([math.sin(tilt), 0.0, -math.cos(tilt)])
-    return DRILL_ENTRY.copy(), DRILL_ENTRY + DRILL_DEPTH * direction
-
-
 def drilling_section(ctx: StudyContext) -> Section:
     """A drilling plan into the default bone, the dynamics along it, and the drill-direction map."""
     from puu_pin.analysis.drilling_plan import direction_map, plan_drilling
 
     robot = ctx.robot
-    plan = plan_drilling(robot, *default_hole())
+    plan = plan_drilling(robot, *STUDY_HOLE)
     ctx.cache["plan"] = plan
     summary = plan.summary()
     (ctx.out / "drilling_plan.json").write_text(json.dumps(summary, indent=2, default=str))
     files = [ctx.out / "drilling_plan.json"]
     parts = [
-        f"<p>A {DRILL_DEPTH * 1e3:g} mm hole from the top of the shaft, {DRILL_TILT_DEG:g} deg from the "
-        "vertical in the bone frame. The platform feeds only along its base z at zero tilt, so the "
+        f"<p>A {STUDY_HOLE_DEPTH * 1e3:g} mm hole from the top of the shaft, {STUDY_HOLE_TILT_DEG:g} deg "
+        "from the vertical in the bone frame. The platform feeds only along its base z at zero tilt, so the "
         "planner places the base on the line.</p>",
         ctx.table(
             "plan",
@@ -602,7 +588,7 @@ def drilling_section(ctx: StudyContext) -> Section:
         ctx.results["drilling_plan_min_bone_clearance_m"] = float(plan.margins["bone_clearance_m"])
         parts.append(_plan_dynamics(ctx, plan, files))
     if not ctx.quick:
-        dmap = direction_map(robot, DRILL_ENTRY, 0.010)
+        dmap = direction_map(robot, SHAFT_TOP, 0.010)
         png = Path(dmap.plot(ctx.out / "figures" / "drilling_directions.png"))
         files.append(png)
         parts.append(ctx.png(png, "Feasible drill directions at the entry (10 mm holes)."))

@@ -40,7 +40,7 @@ gci                  1             global conditioning index: mean 1/kappa over 
 singularity_margin   1             smallest 1/kappa over every pose the IK reaches within the limits
 max_tilt_x_rad       rad           largest |alpha| at beta = 0 over all heights (paper_claims.max_tilt)
 max_tilt_y_rad       rad           largest |beta| at alpha = 0 over all heights
-drilling_coverage    1             fraction of ``holes`` (default :data:`DEFAULT_HOLES`) that
+drilling_coverage    1             fraction of ``holes`` (default :data:`.holes.COVERAGE_HOLES`) that
                                    :func:`~puu_pin.analysis.drilling_plan.plan_drilling` finds feasible
 peak_force_N         N             largest |f_i| of the three actuators along the default drilling feed
 ==================== ============= =====================================================================
@@ -63,6 +63,7 @@ from typing import Any
 
 import numpy as np
 
+from puu_pin.analysis.holes import COVERAGE_HOLES
 from puu_pin.analysis.workspace_grid import MIN_INVERSE_CONDITION
 from puu_pin.design import PARAMETERS, Design, canonical_name, check_value
 from puu_pin.exceptions import CriterionError, DesignError, PuuPinError, SchedulerUnreachableError, SweepError
@@ -80,28 +81,6 @@ BONE_LIFT_CLEARANCE = 0.001
 
 CONNECT_TIMEOUT = 10.0
 """Seconds to wait for an existing scheduler before :class:`SchedulerUnreachableError`."""
-
-_TOP = (0.0, 0.0, 0.010)  # top of the procedural bone's mid-shaft, bone frame [m]
-
-
-def _hole(tilt_deg: float, across: bool, depth: float = 0.010) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    s, c = math.sin(math.radians(tilt_deg)), math.cos(math.radians(tilt_deg))
-    u = (0.0, s, -c) if across else (s, 0.0, -c)
-    return _TOP, tuple(p + depth * q for p, q in zip(_TOP, u, strict=True))
-
-
-DEFAULT_HOLES: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = (
-    _hole(0.0, False),
-    _hole(30.0, False),
-    _hole(45.0, False),
-    _hole(60.0, False),
-    _hole(45.0, True),
-)
-"""Planned holes ``(entry, target)`` in the bone frame [m]: five 10 mm holes from the top of the
-procedural bone's mid-shaft, straight down, tilted 30, 45 and 60 deg along the shaft (bone x) and
-45 deg across it (bone y). The paper's design drills all five with the default planner settings;
-a 60 mm drill (bit 30 mm) drills three, r = 35 mm three, L = 50 mm three."""
-
 
 @dataclass(frozen=True)
 class Options:
@@ -142,7 +121,7 @@ class Options:
     bone_lift: bool = True
     min_inverse_condition: float = MIN_INVERSE_CONDITION
     u_joints: bool = True
-    holes: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = DEFAULT_HOLES
+    holes: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = COVERAGE_HOLES
     plan_yaws: int = 4
     plan_heights: int = 2
     plan_step: float = 0.001
@@ -230,7 +209,7 @@ def _bone(pose: tuple[float, ...] | None = None):
     """The procedural bone at ``pose`` (None: the default), once per process and pose.
 
     Its distance grid (about half a second to build) lives in the bone's cache, so every design
-    of a worker shares it; :func:`puu_pin.collision.queries.default_scene` would rebuild it per robot.
+    of a worker shares it; :func:`puu_pin.collision.queries.default_scene` would rebuild it per design.
     """
     from puu_pin.collision.bone import load_bone
 
@@ -1344,7 +1323,6 @@ def _shown(name: str, values: np.ndarray) -> tuple[np.ndarray, str]:
 __all__ = [
     "CRITERIA",
     "DEFAULT_CHUNK_SIZE",
-    "DEFAULT_HOLES",
     "Case",
     "Criterion",
     "CriterionError",

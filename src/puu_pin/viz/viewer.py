@@ -206,7 +206,7 @@ class Viewer:
         if bone is None:
             return build_scene(design, None)
         if bone == "default":
-            return default_scene(self.robot)
+            return default_scene(self.robot.design)
         raise ValueError(f"bone must be 'default', a Bone, a collision Scene or None; got {bone!r}")
 
     def _draw_bone(self) -> None:
