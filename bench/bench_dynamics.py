@@ -31,7 +31,7 @@ import puu_pin
 from puu_pin.dynamics import inverse as dynamics
 from puu_pin.dynamics import loads as drilling_loads
 from puu_pin.dynamics import simulation
-from puu_pin.dynamics.trajectory import DrillingPlan, drilling_feed
+from puu_pin.dynamics.trajectory import Feed, drilling_feed
 
 
 def best(fn, repeat=5, number=1):
@@ -76,7 +76,7 @@ def main() -> None:
     )
     row("Robot.inverse_dynamics(d, d_dot, d_ddot)", t_robot * 1e6, "us", "(FK + closure + kinematics + ID)")
 
-    plan = DrillingPlan()
+    plan = Feed()
     traj = drilling_feed(robot.design, plan, t=np.linspace(0.0, plan.duration, 10_000))
     tool = drilling_loads.along(robot.design, traj)
     t_traj = best(

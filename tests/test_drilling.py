@@ -10,6 +10,7 @@ import pytest
 import puu_pin
 from puu_pin.analysis.drilling_plan import MIN_DEPTH, DrillingError, _surface, direction_map, plan_drilling
 from puu_pin.collision.queries import DrillLine, default_scene, evaluate, placements
+from puu_pin.report.plots.drilling import plot_direction_map
 
 TOP = np.array([0.0, 0.0, 0.010])  # top of the procedural bone's mid-shaft, bone frame
 
@@ -149,7 +150,7 @@ def test_direction_map(robot, scene, tmp_path):
     u = -normal
     single = plan_drilling(robot, TOP, TOP + 0.012 * u, scene=scene, yaws=4, heights=2)
     assert m.clearance[0, 0] == pytest.approx(single.margins["bone_clearance_m"])
-    path = m.plot(tmp_path / "directions.png")
+    path = plot_direction_map(m, tmp_path / "directions.png")
     assert path.stat().st_size > 10_000
     with pytest.raises(DrillingError, match=r"at least one angle"):
         direction_map(robot, TOP, 0.01, polar_deg=(), scene=scene)

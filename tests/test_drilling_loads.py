@@ -6,12 +6,12 @@ import pytest
 from puu_pin import Design
 from puu_pin.dynamics import inverse as dy
 from puu_pin.dynamics import loads as dl
-from puu_pin.dynamics.trajectory import DrillingPlan, drilling_feed, minimum_jerk
+from puu_pin.dynamics.trajectory import Feed, drilling_feed, minimum_jerk
 
 
 def test_wrench_phases_direction_and_ramp(robot):
     design = robot.design
-    plan = DrillingPlan()
+    plan = Feed()
     traj = drilling_feed(design, plan)
     load = dl.DrillingLoad(thrust=25.0, torque=0.04)
     tool = dl.along(design, traj, load)

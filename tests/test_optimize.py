@@ -10,6 +10,7 @@ import pytest
 
 from puu_pin import DesignError
 from puu_pin.exceptions import SweepError
+from puu_pin.report.plots.optimize import write_plots
 from puu_pin.studies import sweep
 from puu_pin.studies.optimizer import PENALTY, Objective, optimize, pareto_front
 from puu_pin.studies.sweep import Options
@@ -96,6 +97,7 @@ def test_pareto_rows_are_non_dominated_and_files_are_written(tmp_path):
     for b in ok:
         if b["index"] not in front:
             assert any(dominates(a, b) for a in result.pareto)
+    write_plots(result, tmp_path)
     for name in ("evaluations.csv", "pareto.csv", "best.json", "convergence.png", "pareto.png"):
         assert (tmp_path / name).stat().st_size > 200, name
     best = json.loads((tmp_path / "best.json").read_text())

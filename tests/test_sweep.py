@@ -15,6 +15,7 @@ import puu_pin
 from puu_pin import Design, DesignError
 from puu_pin.analysis.holes import COVERAGE_HOLES
 from puu_pin.exceptions import SchedulerUnreachableError, SweepError
+from puu_pin.report.plots.sweep import plot_table
 from puu_pin.studies import sweep
 from puu_pin.studies.sweep import Options
 
@@ -151,12 +152,13 @@ def test_tilt_criteria_match_paper_claims_and_a_brute_force_scan():
 
 
 def test_force_criterion_matches_the_drilling_study():
-    from puu_pin.dynamics.feed import compute
+    from puu_pin.description.mechanism import build_mechanism
+    from puu_pin.dynamics.feed import feed_dynamics
 
     for params in ({}, {"drill_mass": 0.8, "mobility": "3T"}):
         row = sweep.evaluate(params, ("peak_force_N",))
-        figures = compute(Design(**params), rate_hz=100.0)
-        assert row["peak_force_N"] == pytest.approx(float(figures["envelope"].max_abs_force.max()), rel=1e-12)
+        feed = feed_dynamics(build_mechanism(Design(**params)), rate_hz=100.0)
+        assert row["peak_force_N"] == pytest.approx(float(feed.envelope.max_abs_force.max()), rel=1e-12)
     # The peak is in the constant feed at zero tilt, where the thrust pushes the platform up and
     # the three vertical sliders share its weight: 0.5 kg more drill lowers each |f| by m g / 3.
     heavier = sweep.evaluate({"drill_mass": 0.8}, ("peak_force_N",))["peak_force_N"]
@@ -343,5 +345,5 @@ def test_result_files_read_back_exactly(tmp_path):
     with np.load(tmp_path / "results.npz") as data:
         assert data["index"].tolist() == [0, 1, 2, 3] and data["mobility"].tolist() == ["2R1T", "3T"] * 2
         assert np.array_equal(data["gci"], table.column("gci"))
-    path = sweep.plot_table(table, tmp_path / "sweep.png")
+    path = plot_table(table, tmp_path / "sweep.png")
     assert path.stat().st_size > 20_000

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import puu_pin
-from puu_pin.dynamics.trajectory import PHASES, DrillingPlan, Trajectory, drilling_feed, minimum_jerk, quintic
+from puu_pin.dynamics.trajectory import PHASES, Feed, Trajectory, drilling_feed, minimum_jerk, quintic
 
 
 def test_quintic_meets_its_boundary_conditions():
@@ -36,7 +36,7 @@ def test_minimum_jerk_derivatives_and_peak_speed():
 
 def test_drilling_feed_phases_and_continuity(robot):
     design = robot.design
-    plan = DrillingPlan()
+    plan = Feed()
     traj = drilling_feed(design, plan)
     assert len(traj) == 2001 and traj.duration == pytest.approx(2.0)
     drill = traj.in_phase("drill")
@@ -58,10 +58,10 @@ def test_drilling_feed_phases_and_continuity(robot):
 
 def test_drilling_feed_rejects_a_tilted_2r1t_axis_and_bad_plans():
     with pytest.raises(ValueError, match="tilted"):
-        drilling_feed(puu_pin.Design(), DrillingPlan(hold=(0.1, 0.0)))
+        drilling_feed(puu_pin.Design(), Feed(hold=(0.1, 0.0)))
     with pytest.raises(ValueError, match="feed_rate"):
-        drilling_feed(puu_pin.Design(), DrillingPlan(feed_rate=0.0))
-    traj = drilling_feed(puu_pin.Design(mobility="3T"), DrillingPlan(hold=(0.005, -0.004)))
+        drilling_feed(puu_pin.Design(), Feed(feed_rate=0.0))
+    traj = drilling_feed(puu_pin.Design(mobility="3T"), Feed(hold=(0.005, -0.004)))
     assert np.allclose(traj.coords[:, :2], [0.005, -0.004])
     assert np.allclose(traj.meta["entry_tip_m"][:2], [0.005, -0.004])
 

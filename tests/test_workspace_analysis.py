@@ -12,6 +12,7 @@ from puu_pin.analysis import workspace_grid as ws
 from puu_pin.collision.queries import default_scene, evaluate
 from puu_pin.kinematics import inverse as ik
 from puu_pin.kinematics.singularities import singularity
+from puu_pin.report.plots.workspace import plot_cloud, plot_slices
 
 
 @pytest.fixture(scope="module")
@@ -200,14 +201,14 @@ def test_plots_are_written(tmp_path, result):
     import matplotlib.image as mpimg
 
     for color in ("condition", "reason"):
-        for fn in (ws.plot_slices, ws.plot_cloud):
+        for fn in (plot_slices, plot_cloud):
             path = fn(result, tmp_path / f"{fn.__name__}_{color}.png", color=color)
             image = mpimg.imread(path)
             assert image.shape[0] > 300 and image.shape[1] > 300
             # Not blank: several distinct colours.
             assert len(np.unique(image.reshape(-1, image.shape[2])[:, :3].round(2), axis=0)) > 5
     with pytest.raises(ValueError, match=r"color must be 'condition' or 'reason'"):
-        ws.plot_slices(result, tmp_path / "x.png", color="rainbow")
+        plot_slices(result, tmp_path / "x.png", color="rainbow")
 
 
 # Design sweeps (one workspace per design, on Dask) are puu_pin.studies.sweep's: tests/test_sweep.py.

@@ -444,25 +444,6 @@ class DirectionMap:
     clearance: np.ndarray
     reason: np.ndarray
 
-    def plot(self, path: Any) -> Any:
-        """A polar map of the feasible directions (Agg canvas), saved to ``path``."""
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-
-        fig = Figure(figsize=(6, 5.5), layout="constrained")
-        FigureCanvasAgg(fig)
-        ax = fig.add_subplot(projection="polar")
-        A, P = np.meshgrid(self.azimuth, np.degrees(self.polar))
-        value = np.where(self.feasible, self.clearance * 1e3, np.nan)
-        ax.scatter(A[~self.feasible], P[~self.feasible], c="#d62728", marker="x", s=30, label="infeasible")
-        m = ax.scatter(
-            A[self.feasible], P[self.feasible], c=value[self.feasible], cmap="viridis", s=40, label="feasible"
-        )
-        fig.colorbar(m, ax=ax, label="smallest clearance [mm]", shrink=0.7)
-        ax.set_title("drill directions at the entry (radius: angle from the inward normal [deg])", fontsize=9)
-        ax.legend(loc="lower left", fontsize=8)
-        fig.savefig(path, dpi=110)
-        return path
 
 
 def direction_map(

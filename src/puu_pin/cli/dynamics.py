@@ -57,37 +57,62 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin dynamics``; returns the exit status."""
     from puu_pin.cli.args import design_from_args
-    from puu_pin.dynamics.feed import compute, format_text, write_csv, write_plot
-    from puu_pin.dynamics.trajectory import DrillingPlan
+    from puu_pin.description.mechanism import build_mechanism
+    from puu_pin.dynamics.feed import feed_dynamics, write_csv
+    from puu_pin.dynamics.loads import DrillingLoad
+    from puu_pin.dynamics.trajectory import Feed
+    from puu_pin.paper.dynamics import compare
+    from puu_pin.report.plots.dynamics import plot_feed
 
-    plan = DrillingPlan(
+    plan = Feed(
         approach=args.approach_mm * 1e-3,
         depth=args.depth_mm * 1e-3,
         feed_rate=args.feed_mm_s * 1e-3,
         approach_time=args.approach_s,
         retract_time=args.retract_s,
     )
-    figures = compute(
-        design_from_args(args),
-        plan,
-        rate_hz=args.rate_hz,
-        thrust_n=args.thrust_n,
-        torque_nm=args.torque_nm,
-        apply_load=not args.no_load,
+    defaults = DrillingLoad()
+    load = DrillingLoad(
+        thrust=defaults.thrust if args.thrust_n is None else args.thrust_n,
+        torque=defaults.torque if args.torque_nm is None else args.torque_nm,
     )
+    mechanism = build_mechanism(design_from_args(args))
+    feed = feed_dynamics(mechanism, plan, rate_hz=args.rate_hz, load=load, apply_load=not args.no_load)
+    paper = compare(mechanism, feed.trajectory).summary()
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
-        write_csv(args.out / CSV_NAME, figures)
-        write_plot(args.out / PNG_NAME, figures)
+        write_csv(args.out / CSV_NAME, feed)
+        plot_feed(feed, args.out / PNG_NAME)
     if args.json:
-        out = {
-            "envelope": figures["envelope"].as_dict(),
-            "paper_eqs_11_13": figures["paper"],
-            "load": figures["load"],
-        }
+        out = {"envelope": feed.envelope.as_dict(), "paper_eqs_11_13": paper, "load": feed.load_dict()}
         print(json.dumps(out, indent=2, default=lambda x: np.asarray(x).tolist()))
     else:
-        print(format_text(figures))
+        print(format_text(feed, paper))
         if args.out is not None:
             print(f"wrote {args.out / CSV_NAME} and {args.out / PNG_NAME}")
     return 0
+
+
+def format_text(feed, paper: dict) -> str:
+    """The human-readable table of a :class:`~puu_pin.dynamics.feed.FeedDynamics` (units in every header)."""
+    env, traj, load = feed.envelope, feed.trajectory, feed.load_dict()
+    lines = [
+        f"drilling feed: {len(traj)} samples over {traj.duration:.3f} s, depth "
+        f"{traj.meta['depth_m'] * 1e3:.3g} mm at {traj.meta['feed_rate_m_s'] * 1e3:.3g} mm/s",
+        f"tool load: thrust {load['thrust_N']:g} N, torque {load['torque_Nm']:g} N m "
+        f"({'applied' if load['applied'] else 'not applied'}; defaults are assumptions, see drilling_loads)",
+        "",
+        f"{'actuator':<10}{'max |f| [N]':>14}{'RMS f [N]':>14}{'peak |P| [W]':>16}",
+    ]
+    for i in range(3):
+        lines.append(
+            f"{i + 1:<10}{env.max_abs_force[i]:>14.4f}{env.rms_force[i]:>14.4f}{env.peak_power[i]:>16.6f}"
+        )
+    lines += [
+        "",
+        f"peak total power [W]: {env.peak_total_power:.6f}",
+        f"net actuator work [J]: {env.energy:.6f}",
+        f"paper eqs 11-13 as printed vs exact: max |error| {paper['max_abs_error_N']:.4f} N, "
+        f"relative {paper['relative_error']:.3g}",
+    ]
+    return "\n".join(lines)

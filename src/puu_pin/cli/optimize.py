@@ -51,6 +51,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin optimize``; returns the exit status."""
+    from puu_pin.report.plots.optimize import write_plots
     from puu_pin.studies.optimizer import optimize
 
     base = design_from_args(args)
@@ -65,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
         population=args.population, seed=args.seed, scheduler=args.scheduler, workers=args.workers,
         timeout=args.timeout, progress=not args.no_progress, out=args.out,
     )
+    result.files += write_plots(result, args.out)
     terms = ", ".join(f"{o.criterion} ({o.sense}, weight {o.weight:g})" for o in result.objectives)
     print(f"{len(result.rows)} designs evaluated over {len(result.history)} generations on {where(args)}; "
           f"objective: {terms}; {result.message}")

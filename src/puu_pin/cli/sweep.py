@@ -201,7 +201,8 @@ def designs_from_args(args: argparse.Namespace) -> list[dict[str, Any]]:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin sweep``; returns the exit status."""
-    from puu_pin.studies.sweep import CRITERIA, DEFAULT_CHUNK_SIZE, check_criteria, plot_table, run_sweep
+    from puu_pin.report.plots.sweep import plot_table
+    from puu_pin.studies.sweep import CRITERIA, DEFAULT_CHUNK_SIZE, check_criteria, run_sweep
 
     base = design_from_args(args)
     designs = designs_from_args(args)

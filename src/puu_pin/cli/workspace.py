@@ -86,13 +86,8 @@ def _grid(text: str | None) -> tuple[int, int, int]:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin workspace``; returns the exit status."""
-    from puu_pin.analysis.workspace_grid import (
-        MIN_INVERSE_CONDITION,
-        WorkspaceError,
-        plot_cloud,
-        plot_slices,
-        workspace,
-    )
+    from puu_pin.analysis.workspace_grid import MIN_INVERSE_CONDITION, WorkspaceError, workspace
+    from puu_pin.report.plots.workspace import plot_cloud, plot_slices
     from puu_pin.robot import load
 
     design = design_from_args(args)

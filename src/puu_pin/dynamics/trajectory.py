@@ -154,7 +154,7 @@ def minimum_jerk(
 # Drilling feed
 # ---------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
-class DrillingPlan:
+class Feed:
     """Parameters of a drilling feed (SI).
 
     Attributes:
@@ -189,7 +189,7 @@ class DrillingPlan:
 
 def drilling_feed(
     design: Design,
-    plan: DrillingPlan | None = None,
+    feed: Feed | None = None,
     t: np.ndarray | None = None,
     rate: float = DEFAULT_RATE,
 ) -> Trajectory:
@@ -199,7 +199,7 @@ def drilling_feed(
 
     Args:
         design: The design (home height, mobility, drill offset).
-        plan: The :class:`DrillingPlan`; default ``DrillingPlan()``.
+        feed: The :class:`Feed`; default ``Feed()``.
         t: Sample times [s] (default a grid at ``rate`` over the plan's duration).
         rate: Samples per second of the default grid [Hz].
 
@@ -211,14 +211,14 @@ def drilling_feed(
     Raises:
         ValueError: Non-positive durations, distances or feed; a tilted 2R1T drill.
     """
-    plan = plan or DrillingPlan()
+    plan = feed or Feed()
     for name in ("approach", "depth", "feed_rate", "approach_time", "retract_time"):
         value = getattr(plan, name)
         if not (np.isfinite(value) and value > 0):
-            raise ValueError(f"DrillingPlan.{name} must be a positive finite number; got {value!r}")
+            raise ValueError(f"Feed.{name} must be a positive finite number; got {value!r}")
     hold = np.asarray(plan.hold, dtype=float).reshape(2)
     if not np.all(np.isfinite(hold)):
-        raise ValueError("DrillingPlan.hold must be finite")
+        raise ValueError("Feed.hold must be finite")
     if design.mobility == "2R1T" and np.any(hold != 0.0):
         raise ValueError(
             "a 2R1T platform at a fixed tilt can translate only along world z, not along a tilted "
@@ -231,7 +231,7 @@ def drilling_feed(
     t2 = t1 + plan.drill_time
     t3 = t2 + plan.retract_time
     tt = _grid(t3, rate) if t is None else np.asarray(t, dtype=float)
-    feed = -plan.feed_rate  # the platform moves down: the axis -e_z is the feed direction
+    down = -plan.feed_rate  # the platform moves down: the axis -e_z is the feed direction
 
     pos = np.zeros((tt.size, 3))
     vel = np.zeros_like(pos)
@@ -242,11 +242,11 @@ def drilling_feed(
     b = (tt >= t1) & (tt < t2)
     c = tt >= t2
     zero = np.zeros(1)
-    za, va, aa = quintic(tt[a], t1, [z_start], zero, zero, [z_entry], [feed], zero)
+    za, va, aa = quintic(tt[a], t1, [z_start], zero, zero, [z_entry], [down], zero)
     pos[a, 2], vel[a, 2], acc[a, 2] = za[:, 0], va[:, 0], aa[:, 0]
-    pos[b, 2] = z_entry + feed * (tt[b] - t1)
-    vel[b, 2] = feed
-    zc, vc, ac = quintic(tt[c] - t2, plan.retract_time, [z_bottom], [feed], zero, [z_start], zero, zero)
+    pos[b, 2] = z_entry + down * (tt[b] - t1)
+    vel[b, 2] = down
+    zc, vc, ac = quintic(tt[c] - t2, plan.retract_time, [z_bottom], [down], zero, [z_start], zero, zero)
     pos[c, 2], vel[c, 2], acc[c, 2] = zc[:, 0], vc[:, 0], ac[:, 0]
     phase[a], phase[b], phase[c] = PHASES.index("approach"), PHASES.index("drill"), PHASES.index("retract")
     phase[tt >= t3] = PHASES.index("hold")

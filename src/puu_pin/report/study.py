@@ -155,7 +155,7 @@ def assumptions_section(ctx: StudyContext) -> Section:
     from puu_pin.collision.bone import DEFAULT_POSE
     from puu_pin.description.mechanism import GRAVITY
     from puu_pin.dynamics.loads import DEFAULT_POINT_ANGLE, DrillingLoad
-    from puu_pin.dynamics.trajectory import DrillingPlan as Feed
+    from puu_pin.dynamics.trajectory import Feed
     from puu_pin.kinematics.singularities import THRESHOLD
 
     design: Design = ctx.robot.design
@@ -411,15 +411,19 @@ def paper_section(ctx: StudyContext) -> Section:
 
 def dynamics_section(ctx: StudyContext) -> Section:
     """Inverse dynamics over the default drilling feed with the drilling wrench."""
-    from puu_pin.dynamics.feed import compute, figure, write_csv
+    from puu_pin.dynamics.feed import feed_dynamics, write_csv
+    from puu_pin.paper.dynamics import compare
+    from puu_pin.report.plots.dynamics import feed_figure
 
-    figures = compute(ctx.robot.design, rate_hz=250.0 if ctx.quick else 1000.0)
+    mechanism = ctx.robot.mechanism
+    feed = feed_dynamics(mechanism, rate_hz=250.0 if ctx.quick else 1000.0)
+    paper = compare(mechanism, feed.trajectory).summary()
     path = ctx.out / "dynamics.csv"
-    write_csv(path, figures)
-    env = figures["envelope"]
+    write_csv(path, feed)
+    env = feed.envelope
     ctx.results["max_actuator_force_N"] = float(max(env.max_abs_force))
     ctx.results["peak_total_power_W"] = float(env.peak_total_power)
-    ctx.results["paper_eqs_11_13_relative_error"] = float(figures["paper"]["relative_error"])
+    ctx.results["paper_eqs_11_13_relative_error"] = float(paper["relative_error"])
     rows = [
         [f"actuator {i + 1}", float(env.max_abs_force[i]), float(env.rms_force[i]), float(env.peak_power[i])]
         for i in range(3)
@@ -435,20 +439,20 @@ def dynamics_section(ctx: StudyContext) -> Section:
             "feed",
             ["quantity", "value"],
             [
-                ["samples", len(figures["trajectory"])],
-                ["duration [s]", float(figures["trajectory"].duration)],
-                ["hole depth [m]", float(figures["trajectory"].meta["depth_m"])],
-                ["feed rate [m/s]", float(figures["trajectory"].meta["feed_rate_m_s"])],
-                ["thrust [N] (assumption)", float(figures["load"]["thrust_N"])],
-                ["drilling torque [N m] (assumption)", float(figures["load"]["torque_Nm"])],
+                ["samples", len(feed.trajectory)],
+                ["duration [s]", float(feed.trajectory.duration)],
+                ["hole depth [m]", float(feed.trajectory.meta["depth_m"])],
+                ["feed rate [m/s]", float(feed.trajectory.meta["feed_rate_m_s"])],
+                ["thrust [N] (assumption)", float(feed.load.thrust)],
+                ["drilling torque [N m] (assumption)", float(feed.load.torque)],
                 ["peak total power [W]", float(env.peak_total_power)],
                 ["net actuator work [J]", float(env.energy)],
-                ["paper eqs 11-13 vs exact: max |error| [N]", float(figures["paper"]["max_abs_error_N"])],
-                ["paper eqs 11-13 vs exact: relative error", float(figures["paper"]["relative_error"])],
+                ["paper eqs 11-13 vs exact: max |error| [N]", float(paper["max_abs_error_N"])],
+                ["paper eqs 11-13 vs exact: relative error", float(paper["relative_error"])],
             ],
         )
         + ctx.figure(
-            figure(figures), "dynamics_feed", "Actuator forces and powers; shaded: the constant-feed phase."
+            feed_figure(feed), "dynamics_feed", "Actuator forces and powers; shaded: the constant-feed phase."
         )
     )
     return Section("Dynamics of the drilling feed", body, [path])
@@ -456,7 +460,8 @@ def dynamics_section(ctx: StudyContext) -> Section:
 
 def workspace_section(ctx: StudyContext) -> Section:
     """The collision-aware workspace on a grid of the independent coordinates, with the bone."""
-    from puu_pin.analysis.workspace_grid import plot_cloud, plot_slices, workspace
+    from puu_pin.analysis.workspace_grid import workspace
+    from puu_pin.report.plots.workspace import plot_cloud, plot_slices
 
     grid = (21, 21, 11) if ctx.quick else (41, 41, 21)
     npz = ctx.out / "workspace.npz"
@@ -563,6 +568,7 @@ def _figure5(design: Design):
 def drilling_section(ctx: StudyContext) -> Section:
     """A drilling plan into the default bone, the dynamics along it, and the drill-direction map."""
     from puu_pin.analysis.drilling_plan import direction_map, plan_drilling
+    from puu_pin.report.plots.drilling import plot_direction_map
 
     robot = ctx.robot
     plan = plan_drilling(robot, *STUDY_HOLE)
@@ -589,7 +595,7 @@ def drilling_section(ctx: StudyContext) -> Section:
         parts.append(_plan_dynamics(ctx, plan, files))
     if not ctx.quick:
         dmap = direction_map(robot, SHAFT_TOP, 0.010)
-        png = Path(dmap.plot(ctx.out / "figures" / "drilling_directions.png"))
+        png = plot_direction_map(dmap, ctx.out / "figures" / "drilling_directions.png")
         files.append(png)
         parts.append(ctx.png(png, "Feasible drill directions at the entry (10 mm holes)."))
     return Section("Drilling plan", "".join(parts), files)
@@ -597,11 +603,10 @@ def drilling_section(ctx: StudyContext) -> Section:
 
 def _plan_dynamics(ctx: StudyContext, plan, files: list[Path]) -> str:
     """Forces, powers and joint reactions along a feasible plan's feed (the paper's Fig. 7)."""
-    from puu_pin.dynamics.feed import compute, write_csv
-    from puu_pin.dynamics.trajectory import DrillingPlan as Feed
+    from puu_pin.dynamics.feed import feed_dynamics, write_csv
+    from puu_pin.dynamics.trajectory import Feed
 
     plt = _matplotlib()
-    design: Design = ctx.robot.design
     approach = -float(plan.tip_depth[0])
     feed = Feed(start_z=float(plan.coords[0, 2]), approach=approach, depth=float(plan.depth))
     bottom = feed.start_z - approach - feed.depth
@@ -611,17 +616,12 @@ def _plan_dynamics(ctx: StudyContext, plan, files: list[Path]) -> str:
         )
     # The base is placed tilted to put its axis on the hole: gravity, seen from the base, tilts back.
     gravity = plan.base.rotation.T @ np.array([0.0, 0.0, -9.81])
-    figures = compute(
-        design,
-        plan=feed,
-        rate_hz=250.0 if ctx.quick else 1000.0,
-        gravity=gravity,
-        reactions=True,
-        paper=False,
+    dynamics = feed_dynamics(
+        ctx.robot.mechanism, feed, rate_hz=250.0 if ctx.quick else 1000.0, gravity=gravity, reactions=True
     )
-    write_csv(ctx.out / "drilling_dynamics.csv", figures)
+    write_csv(ctx.out / "drilling_dynamics.csv", dynamics)
     files.append(ctx.out / "drilling_dynamics.csv")
-    traj, result, env = figures["trajectory"], figures["result"], figures["envelope"]
+    traj, result, env = dynamics.trajectory, dynamics.result, dynamics.envelope
     names = result.joint_names
     u_joints = [n for n in names if n.startswith(("proximal", "distal"))]
     reaction = np.linalg.norm(result.joint_reactions[:, :, :3], axis=-1)  # (N, 15) force magnitude [N]

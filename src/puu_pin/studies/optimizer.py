@@ -320,7 +320,7 @@ def optimize(
 
 
 def write(result: OptimizeResult, out: str | Path) -> list[Path]:
-    """Write the evaluations, the Pareto rows, the best design and the plots into ``out``."""
+    """Write the evaluations, the Pareto rows and the best design into ``out`` (the plots: report.plots)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     files = [write_csv(out / "evaluations.csv", result.columns, result.rows)]
@@ -341,67 +341,7 @@ def write(result: OptimizeResult, out: str | Path) -> list[Path]:
     }
     (out / "best.json").write_text(json.dumps(summary, indent=2, default=float))
     files.append(out / "best.json")
-    files.append(plot_convergence(result, out / "convergence.png"))
-    if len(result.objectives) >= 2:
-        files.append(plot_pareto(result, out / "pareto.png"))
     return files
-
-
-def _figure(size: tuple[float, float]):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=size, layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig
-
-
-def plot_convergence(result: OptimizeResult, path: str | Path) -> Path:
-    """The objective of every evaluation and the best so far, against the generation."""
-    fig = _figure((6.5, 4.0))
-    ax = fig.add_subplot()
-    gen = np.array([r["generation"] for r in result.rows])
-    obj = np.array([r["objective"] for r in result.rows])
-    ok = obj < PENALTY
-    ax.plot(gen[ok], obj[ok], ".", color="0.6", ms=4, label="evaluations")
-    ax.plot(range(len(result.history)), result.history, "o-", color="C3", label="best so far")
-    terms = " + ".join(
-        f"{o.weight:g} x {'-' if o.sense == 'max' else ''}{o.criterion}" for o in result.objectives
-    )
-    ax.set(xlabel="generation (0: initial population)", ylabel=f"objective = {terms}",
-           title="differential evolution")
-    ax.legend(fontsize=8)
-    path = Path(path)
-    fig.savefig(path, dpi=100)
-    return path
-
-
-def plot_pareto(result: OptimizeResult, path: str | Path) -> Path:
-    """Every evaluated design and the Pareto front, for each pair of objectives."""
-    terms = result.objectives
-    if len(terms) < 2:
-        raise SweepError("a Pareto plot needs two or more objectives")
-    pairs = [(a, b) for a in range(len(terms)) for b in range(a + 1, len(terms))]
-    fig = _figure((5.0 * len(pairs), 4.2))
-    ok = [r for r in result.rows if r["status"] == "ok"]
-    for k, (a, b) in enumerate(pairs):
-        ax = fig.add_subplot(1, len(pairs), k + 1)
-        ca, cb = terms[a].criterion, terms[b].criterion
-        gens = np.array([r["generation"] for r in ok])
-        m = ax.scatter(
-            [r[ca] for r in ok], [r[cb] for r in ok], c=gens, cmap="viridis", s=10, label="evaluated"
-        )
-        front = sorted(result.pareto, key=lambda r: r[ca])
-        ax.plot([r[ca] for r in front], [r[cb] for r in front], "o-", color="C3", ms=5, mfc="none",
-                label=f"Pareto front ({len(front)})")
-        ax.plot([result.best[ca]], [result.best[cb]], "*", color="k", ms=12, label="best objective")
-        ax.set(xlabel=f"{ca} [{CRITERIA[ca].unit}] ({terms[a].sense})",
-               ylabel=f"{cb} [{CRITERIA[cb].unit}] ({terms[b].sense})")
-        ax.legend(fontsize=7)
-    fig.colorbar(m, ax=fig.axes, label="generation")
-    path = Path(path)
-    fig.savefig(path, dpi=100)
-    return path
 
 
 __all__ = [
@@ -410,7 +350,5 @@ __all__ = [
     "OptimizeResult",
     "optimize",
     "pareto_front",
-    "plot_convergence",
-    "plot_pareto",
     "write",
 ]

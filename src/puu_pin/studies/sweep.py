@@ -401,26 +401,17 @@ def drilling_coverage(case: Case) -> float:
 def peak_force_N(case: Case) -> float:  # noqa: N802 - the unit is part of the name
     """Largest actuator force |f_i| [N] along the default drilling feed, loaded.
 
-    The feed of :func:`puu_pin.dynamics.trajectory.drilling_feed` (10 mm approach, 3 mm at 3 mm/s,
-    retract; sampled at ``force_rate_hz``) under the drilling wrench of
-    :mod:`puu_pin.dynamics.loads` (defaults are assumptions, see there), by the inverse dynamics
-    of :func:`~puu_pin.dynamics.inverse.inverse_dynamics_pose`: what :func:`puu_pin.dynamics.feed.compute`
-    reports as ``envelope.max_abs_force``, without the paper's equations.
+    The default feed (10 mm approach, 3 mm at 3 mm/s, retract; sampled at ``force_rate_hz``)
+    under the default drilling wrench, by :func:`puu_pin.dynamics.feed.feed_dynamics`: the
+    largest entry of its ``envelope.max_abs_force``, as ``puu-pin dynamics`` prints it.
 
     Raises:
         UnreachablePoseError: When the feed leaves the design's reach or limits.
     """
-    from puu_pin.dynamics.inverse import inverse_dynamics_pose
-    from puu_pin.dynamics.loads import along
-    from puu_pin.dynamics.trajectory import drilling_feed
+    from puu_pin.dynamics.feed import feed_dynamics
 
-    design = case.design
-    traj = drilling_feed(design, rate=case.options.force_rate_hz)
-    wrench = along(design, traj).wrench
-    result = inverse_dynamics_pose(
-        case.robot.mechanism, traj.coords, traj.coords_dot, traj.coords_ddot, wrench
-    )
-    return float(np.max(np.abs(result.force)))
+    feed = feed_dynamics(case.robot.mechanism, rate_hz=case.options.force_rate_hz)
+    return float(np.max(feed.envelope.max_abs_force))
 
 
 @dataclass(frozen=True)
@@ -1261,65 +1252,6 @@ def load_table(out: str | Path) -> SweepTable:
     return table
 
 
-# ---------------------------------------------------------------------------------------------
-# Plots
-# ---------------------------------------------------------------------------------------------
-def plot_table(table: SweepTable, path: str | Path) -> Path:
-    """Each criterion against each numeric varied parameter (one panel each), failed rows as x.
-
-    Lengths are shown in mm and angles in deg (the axis labels say so); a single swept parameter
-    gets lines through the points.
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    numeric = [p for p in table.parameters if table.column(p).dtype.kind == "f"]
-    others = [p for p in table.parameters if p not in numeric]
-    if not numeric:
-        numeric = ["index"]
-    rows, cols = len(table.criteria), len(numeric)
-    fig = Figure(figsize=(3.6 * cols + 1.0, 2.6 * rows + 0.6), layout="constrained")
-    FigureCanvasAgg(fig)
-    ok = table.ok
-    groups = [("", np.ones(len(table), dtype=bool))]
-    if others:
-        keys = [" ".join(f"{o}={v}" for o, v in zip(others, combo, strict=True))
-                for combo in zip(*(table.column(o) for o in others), strict=True)]
-        groups = [(g, np.array([k == g for k in keys])) for g in dict.fromkeys(keys)]
-    for i, criterion in enumerate(table.criteria):
-        y = table.column(criterion)
-        for j, param in enumerate(numeric):
-            ax = fig.add_subplot(rows, cols, i * cols + j + 1)
-            x, label = _shown(param, table.column(param) if param != "index" else table.column("index"))
-            for name, mask in groups:
-                good = mask & np.isfinite(y)
-                style = "o-" if len(numeric) == 1 else "o"
-                ax.plot(x[good], y[good], style, ms=3, label=name or None)
-                bad = mask & ~ok
-                floor = np.nanmin(y) if np.isfinite(y).any() else 0.0  # failed rows without a value
-                ax.plot(x[bad], np.where(np.isfinite(y[bad]), y[bad], floor), "x", color="#d62728", ms=5)
-            if i == rows - 1:
-                ax.set_xlabel(label)
-            if j == 0:
-                ax.set_ylabel(f"{criterion}\n[{CRITERIA[criterion].unit}]", fontsize=8)
-            if others and i == 0 and j == cols - 1:
-                ax.legend(fontsize=7)
-    fig.suptitle(f"sweep of {len(table)} designs ({int(ok.sum())} ok; x: failed)")
-    path = Path(path)
-    fig.savefig(path, dpi=100)
-    return path
-
-
-def _shown(name: str, values: np.ndarray) -> tuple[np.ndarray, str]:
-    """Values and axis label in the units people read: mm for lengths, deg for angles."""
-    unit = PARAMETERS[name].unit if name in PARAMETERS else ""
-    if unit == "m":
-        return values * 1e3, f"{name} [mm]"
-    if unit == "rad":
-        return np.degrees(values), f"{name} [deg]"
-    return values, f"{name} [{unit}]" if unit else name
-
-
 __all__ = [
     "CRITERIA",
     "DEFAULT_CHUNK_SIZE",
@@ -1344,7 +1276,6 @@ __all__ = [
     "max_tilt_x_rad",
     "max_tilt_y_rad",
     "peak_force_N",
-    "plot_table",
     "random_designs",
     "run_sweep",
     "singularity_margin",

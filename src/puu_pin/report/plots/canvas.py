@@ -1,0 +1,22 @@
+"""The one way figures are made: matplotlib's Agg canvas, no pyplot state, the user's backend untouched."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+
+def new_figure(size: tuple[float, float] = (8.0, 6.0), layout: str | None = "constrained") -> Figure:
+    """A figure of ``size`` inches on its own Agg canvas (never shown, safe in threads and servers)."""
+    fig = Figure(figsize=size, layout=layout)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def save(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
+    """Write ``fig`` to ``path`` (PNG, PDF or SVG by suffix) and return the path."""
+    path = Path(path)
+    fig.savefig(path, dpi=dpi)
+    return path

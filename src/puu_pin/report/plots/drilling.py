@@ -1,0 +1,26 @@
+"""Figures of drilling: the map of feasible drill directions at an entry point."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from puu_pin.analysis.drilling_plan import DirectionMap
+from puu_pin.report.plots.canvas import new_figure, save
+
+
+def plot_direction_map(dmap: DirectionMap, path: str | Path) -> Path:
+    """A polar map of the feasible directions (Agg canvas), saved to ``path``."""
+    fig = new_figure((6, 5.5))
+    ax = fig.add_subplot(projection="polar")
+    A, P = np.meshgrid(dmap.azimuth, np.degrees(dmap.polar))
+    value = np.where(dmap.feasible, dmap.clearance * 1e3, np.nan)
+    ax.scatter(A[~dmap.feasible], P[~dmap.feasible], c="#d62728", marker="x", s=30, label="infeasible")
+    m = ax.scatter(
+        A[dmap.feasible], P[dmap.feasible], c=value[dmap.feasible], cmap="viridis", s=40, label="feasible"
+    )
+    fig.colorbar(m, ax=ax, label="smallest clearance [mm]", shrink=0.7)
+    ax.set_title("drill directions at the entry (radius: angle from the inward normal [deg])", fontsize=9)
+    ax.legend(loc="lower left", fontsize=8)
+    return save(fig, path, dpi=110)
