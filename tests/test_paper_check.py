@@ -188,7 +188,7 @@ def test_register_check_appends_a_section_with_its_own_columns(monkeypatch, grid
     assert out[-1].check == "dynamics_dummy"
     assert paper_check.column_unit("err_f1_N") == "N"
     assert "err_f1_N" in paper_check.error_columns(out)
-    assert "dynamics_dummy" in paper_check.format_table(out, DESIGN, grid)
+    assert "dynamics_dummy" in paper_check.format_checks(out, DESIGN, grid)
 
 
 def _read_csv(path):

@@ -16,7 +16,7 @@ from puu_pin.paper.claims import (
     angle_range,
     as_dicts,
     claims,
-    format_table,
+    format_claims,
     max_tilt,
     unlimited,
 )
@@ -100,7 +100,7 @@ def test_claims_table(design):
     assert first.paper == PAPER["alpha_range_deg"]
     home = angle_range(design, "alpha", "home")
     assert first.model["stroke+U, z0"] == pytest.approx(tuple(round(v, 2) for v in home.degrees()))
-    text = format_table(rows)
+    text = format_claims(rows)
     assert "paper: (-40.0, 60.0)" in text and "paper: (-75.0, 120.0)" in text
     assert "L 50 -> 100 mm" in text and "Fig 5a" in text and "Fig 5b" in text
     assert len(as_dicts(rows)) == len(rows)

@@ -11,15 +11,21 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.description.mechanism import Mechanism, build_mechanism
+from puu_pin.description import Mechanism, build_mechanism
 from puu_pin.design import Design
+from puu_pin.kinematics import (
+    Jacobians,
+    Pose,
+    Singularity,
+    full_pose,
+    singularity,
+    tool_ik,
+    tool_pose_from_actuators,
+    velocity_maps,
+)
 from puu_pin.kinematics import forward as _fk
 from puu_pin.kinematics import inverse as _ik
 from puu_pin.kinematics import manifold as _configuration
-from puu_pin.kinematics.jacobians import Jacobians, full_pose, velocity_maps
-from puu_pin.kinematics.pose import Pose
-from puu_pin.kinematics.singularities import Singularity, singularity
-from puu_pin.kinematics.tool import tool_ik, tool_pose_from_actuators
 
 
 class Robot:
@@ -67,7 +73,7 @@ class Robot:
 
     def mjcf(self) -> str:
         """The MJCF text of this design (tree, weld closures, slider actuators)."""
-        from puu_pin.description.mjcf import urdf_to_mjcf
+        from puu_pin.description import urdf_to_mjcf
 
         return urdf_to_mjcf(self.mechanism.urdf, self.design)
 

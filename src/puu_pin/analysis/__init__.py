@@ -1,1 +1,61 @@
-"""analysis layer of puu_pin."""
+"""The analysis layer.
+
+The collision-aware workspace, drilling plans and the example holes. Returns data only (figures are
+drawn in :mod:`puu_pin.report.plots`); imports the robot facade and below.
+"""
+
+from puu_pin.analysis.drilling_plan import (
+    DirectionMap,
+    DrillingError,
+    DrillingPlan,
+    direction_map,
+    plan_drilling,
+)
+from puu_pin.analysis.holes import (
+    COVERAGE_HOLES,
+    SHAFT_TOP,
+    STUDY_HOLE,
+    STUDY_HOLE_DEPTH,
+    STUDY_HOLE_TILT_DEG,
+    hole,
+)
+from puu_pin.analysis.workspace_grid import (
+    COLLISION,
+    MIN_INVERSE_CONDITION,
+    NOT_EVALUATED,
+    REACHABLE,
+    REASONS,
+    SINGULAR,
+    WorkspaceError,
+    WorkspaceResult,
+    condition_number,
+    default_ranges,
+    grid_coordinates,
+    workspace,
+)
+
+__all__ = [
+    "COLLISION",
+    "COVERAGE_HOLES",
+    "MIN_INVERSE_CONDITION",
+    "NOT_EVALUATED",
+    "REACHABLE",
+    "REASONS",
+    "SHAFT_TOP",
+    "SINGULAR",
+    "STUDY_HOLE",
+    "STUDY_HOLE_DEPTH",
+    "STUDY_HOLE_TILT_DEG",
+    "DirectionMap",
+    "DrillingError",
+    "DrillingPlan",
+    "WorkspaceError",
+    "WorkspaceResult",
+    "condition_number",
+    "default_ranges",
+    "direction_map",
+    "grid_coordinates",
+    "hole",
+    "plan_drilling",
+    "workspace",
+]

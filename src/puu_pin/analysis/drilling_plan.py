@@ -37,13 +37,11 @@ import numpy as np
 import pinocchio as pin
 
 from puu_pin.analysis.workspace_grid import MIN_INVERSE_CONDITION, condition_number
-from puu_pin.collision.bone import BoneError
-from puu_pin.collision.queries import DrillLine, evaluate
-from puu_pin.collision.scene import Scene, place_bone
+from puu_pin.collision import BoneError, DrillLine, Scene, evaluate, place_bone
 from puu_pin.design import Design
 from puu_pin.exceptions import PuuPinError
 from puu_pin.kinematics import inverse as ik
-from puu_pin.kinematics.jacobians import velocity_maps
+from puu_pin.kinematics import velocity_maps
 
 MIN_DEPTH = 1e-4
 """Shortest hole [m]: entry and target closer than this are one point."""
@@ -197,7 +195,7 @@ def plan_drilling(
             :data:`MIN_DEPTH` or longer than the bit, an entry off the bone surface, an entry
             too oblique, a bad mode or sampling.
     """
-    from puu_pin.collision.queries import default_scene
+    from puu_pin.collision import default_scene
 
     design: Design = robot.design
     scene = default_scene(robot.design) if scene is None else scene
@@ -466,7 +464,7 @@ def direction_map(
         scene: The scene (default: the procedural bone at its default pose).
         **options: Passed to :func:`plan_drilling` (``yaws``, ``heights``, ``step`` ...).
     """
-    from puu_pin.collision.queries import default_scene
+    from puu_pin.collision import default_scene
 
     scene = default_scene(robot.design) if scene is None else scene
     e_b = _vector("entry", entry)

@@ -29,12 +29,11 @@ from typing import Any
 
 import numpy as np
 
-from puu_pin.collision.queries import evaluate
-from puu_pin.collision.scene import Scene
+from puu_pin.collision import Scene, evaluate
 from puu_pin.design import Design
 from puu_pin.exceptions import PuuPinError
+from puu_pin.kinematics import full_pose, velocity_maps
 from puu_pin.kinematics import inverse as ik
-from puu_pin.kinematics.jacobians import full_pose, velocity_maps
 
 NOT_EVALUATED = -1
 REACHABLE = ik.OK
@@ -403,7 +402,7 @@ def workspace(
             bad ranges or a negative margin.
         WorkspaceError: When a block fails; ``error.partial`` holds the finished blocks.
     """
-    from puu_pin.collision.queries import default_scene
+    from puu_pin.collision import default_scene
 
     design: Design = robot.design
     if (grid is None) == (samples is None):

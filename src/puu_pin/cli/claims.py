@@ -25,7 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin claims``; returns the exit status."""
-    from puu_pin.paper.claims import ASSUMPTIONS, as_dicts, claims, format_table
+    from puu_pin.paper.claims import ASSUMPTIONS, as_dicts, claims, format_claims
 
     design = design_from_args(args)
     rows = claims(design)
@@ -44,5 +44,5 @@ def run(args: argparse.Namespace) -> int:
         f"  U-joint limits of this design: proximal +-{design.proximal_u_limit * 57.29577951308232:.1f} deg, "
         f"distal +-{design.distal_u_limit * 57.29577951308232:.1f} deg; stroke +-{design.stroke * 1e3:.1f} mm"
     )
-    print(format_table(rows))
+    print(format_claims(rows))
     return 0

@@ -57,11 +57,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin dynamics``; returns the exit status."""
     from puu_pin.cli.args import design_from_args
-    from puu_pin.description.mechanism import build_mechanism
-    from puu_pin.dynamics.feed import feed_dynamics, write_csv
-    from puu_pin.dynamics.loads import DrillingLoad
-    from puu_pin.dynamics.trajectory import Feed
-    from puu_pin.paper.dynamics import compare
+    from puu_pin.description import build_mechanism
+    from puu_pin.dynamics import DrillingLoad, Feed, feed_dynamics, write_feed_csv
+    from puu_pin.paper import compare
     from puu_pin.report.plots.dynamics import plot_feed
 
     plan = Feed(
@@ -81,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     paper = compare(mechanism, feed.trajectory).summary()
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
-        write_csv(args.out / CSV_NAME, feed)
+        write_feed_csv(args.out / CSV_NAME, feed)
         plot_feed(feed, args.out / PNG_NAME)
     if args.json:
         out = {"envelope": feed.envelope.as_dict(), "paper_eqs_11_13": paper, "load": feed.load_dict()}

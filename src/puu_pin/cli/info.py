@@ -31,8 +31,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def summary(design: Design) -> dict[str, Any]:
     """Everything ``info`` prints, SI units (machine-readable form)."""
-    from puu_pin.description.mechanism import constraint_jacobian
-    from puu_pin.description.mjcf import link_masses
+    from puu_pin.description import constraint_jacobian, link_masses
     from puu_pin.robot import load
 
     robot = load(design)

@@ -18,7 +18,7 @@ from puu_pin.cli.sweep import (
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``optimize`` subcommand to ``puu-pin``."""
-    from puu_pin.studies.sweep import CRITERIA
+    from puu_pin.studies import CRITERIA
 
     parser = subparsers.add_parser(
         "optimize",
@@ -52,7 +52,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin optimize``; returns the exit status."""
     from puu_pin.report.plots.optimize import write_plots
-    from puu_pin.studies.optimizer import optimize
+    from puu_pin.studies import optimize
 
     base = design_from_args(args)
     params = {}

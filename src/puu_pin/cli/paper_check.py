@@ -3,9 +3,9 @@
 Layer: CLI. :func:`register` adds the subcommand to a ``puu-pin`` subparsers object, as every
 module of :mod:`puu_pin.cli` does.
 
-Output: the table of :func:`puu_pin.paper.check.format_table` on stdout (units in its header
+Output: the table of :func:`puu_pin.paper.check.format_checks` on stdout (units in its header
 lines and ``unit`` column), and with ``--out`` / ``--csv`` the per-pose CSV of
-:func:`puu_pin.paper.check.write_csv` (units in the column names: ``err_d1_mm``,
+:func:`puu_pin.paper.check.write_checks_csv` (units in the column names: ``err_d1_mm``,
 ``err_alpha_deg``, ``relerr_J``).
 """
 
@@ -77,7 +77,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin paper-check``; returns the exit status."""
-    from puu_pin.paper.check import format_table, make_grid, run_checks, write_csv
+    from puu_pin.paper import format_checks, make_grid, run_checks, write_checks_csv
 
     design = design_from_args(args)
     if design.mobility != "2R1T":
@@ -85,10 +85,10 @@ def run(args: argparse.Namespace) -> int:
     grid = make_grid(design, args.angle_max_deg, args.angle_step_deg, args.z_offsets_mm)
     check_limits = not args.no_limits
     results = run_checks(design, grid, check_limits=check_limits)
-    table = format_table(results, design, grid, check_limits=check_limits)
+    table = format_checks(results, design, grid, check_limits=check_limits)
     comparisons = {}
     if not args.no_dynamics:
-        from puu_pin.paper.dynamics import check_trajectories, compare, format_comparisons
+        from puu_pin.paper import check_trajectories, compare, format_comparisons
         from puu_pin.robot import load
 
         mechanism = load(design).mechanism
@@ -99,13 +99,13 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / TABLE_NAME).write_text(table)
-        written += [args.out / TABLE_NAME, write_csv(results, args.out / CSV_NAME)]
+        written += [args.out / TABLE_NAME, write_checks_csv(results, args.out / CSV_NAME)]
         if comparisons:
-            from puu_pin.paper.dynamics import write_comparisons_csv
+            from puu_pin.paper import write_comparisons_csv
 
             written.append(write_comparisons_csv(comparisons, args.out / DYNAMICS_CSV_NAME))
     if args.csv is not None:
-        written.append(write_csv(results, args.csv))
+        written.append(write_checks_csv(results, args.csv))
     for path in written:
         print(f"wrote {path}")
     return 0

@@ -57,7 +57,7 @@ def _angles(text: str, name: str) -> list[float]:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin plan``; returns the exit status."""
-    from puu_pin.analysis.drilling_plan import direction_map, plan_drilling
+    from puu_pin.analysis import direction_map, plan_drilling
     from puu_pin.robot import load
 
     design = design_from_args(args)

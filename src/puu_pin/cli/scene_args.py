@@ -71,8 +71,7 @@ def parse_pose(text: str) -> list[float]:
 
 def scene_from_args(design: Any, args: argparse.Namespace):
     """The collision scene of ``design`` with the bone options of ``args``."""
-    from puu_pin.collision.bone import load_bone
-    from puu_pin.collision.scene import build_scene
+    from puu_pin.collision import build_scene, load_bone
 
     pose = parse_pose(args.bone_pose) if args.bone_pose else None
     bone = load_bone(args.bone, units=args.bone_units, pose=pose)

@@ -39,7 +39,7 @@ def parse_axis(item: str) -> tuple[str, list[Any]]:
         ValueError: For malformed text.
     """
     from puu_pin.design import canonical_name, check_value
-    from puu_pin.studies.sweep import axis_values
+    from puu_pin.studies import axis_values
 
     name, text = _split("--grid", item)
     canonical = canonical_name(name)
@@ -86,7 +86,7 @@ def add_option_arguments(parser: argparse.ArgumentParser) -> None:
 
 def options_from_args(args: argparse.Namespace, **extra: Any):
     """The :class:`puu_pin.studies.sweep.Options` of the flags of :func:`add_option_arguments`."""
-    from puu_pin.studies.sweep import Options
+    from puu_pin.studies import Options
 
     settings: dict[str, Any] = dict(extra)
     if args.workspace_grid:
@@ -122,7 +122,7 @@ def add_execution_arguments(parser: argparse.ArgumentParser) -> None:
 
 def where(args: argparse.Namespace) -> str:
     """Human-readable description of where the run goes."""
-    from puu_pin.studies.sweep import machine_workers
+    from puu_pin.studies import machine_workers
 
     if args.workers == 0:
         return "this process (serial)"
@@ -133,7 +133,7 @@ def where(args: argparse.Namespace) -> str:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``sweep`` subcommand to ``puu-pin``."""
-    from puu_pin.studies.sweep import CRITERIA
+    from puu_pin.studies import CRITERIA
 
     parser = subparsers.add_parser(
         "sweep",
@@ -170,7 +170,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def designs_from_args(args: argparse.Namespace) -> list[dict[str, Any]]:
     """The design list of ``--grid`` or of ``--lhs`` / ``--random`` with ``--bounds``."""
-    from puu_pin.studies.sweep import grid, latin_hypercube, random_designs
+    from puu_pin.studies import grid, latin_hypercube, random_designs
 
     sampled = args.lhs is not None or args.random is not None
     if args.grid and (sampled or args.bounds):
@@ -202,7 +202,7 @@ def designs_from_args(args: argparse.Namespace) -> list[dict[str, Any]]:
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin sweep``; returns the exit status."""
     from puu_pin.report.plots.sweep import plot_table
-    from puu_pin.studies.sweep import CRITERIA, DEFAULT_CHUNK_SIZE, check_criteria, run_sweep
+    from puu_pin.studies import CRITERIA, DEFAULT_CHUNK_SIZE, check_criteria, run_sweep
 
     base = design_from_args(args)
     designs = designs_from_args(args)
@@ -230,7 +230,7 @@ def run(args: argparse.Namespace) -> int:
 
 def print_summary(table, place: str) -> None:
     """The short summary of a finished sweep: counts, chunks, and each criterion's range and best."""
-    from puu_pin.studies.sweep import CRITERIA
+    from puu_pin.studies import CRITERIA
 
     ok = table.ok
     print(

@@ -24,8 +24,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin urdf``; returns the exit status."""
-    from puu_pin.description.mjcf import write_mjcf
-    from puu_pin.description.urdf import write_description
+    from puu_pin.description import write_description, write_mjcf
 
     design = design_from_args(args)
     paths = dict(write_description(design, args.out))

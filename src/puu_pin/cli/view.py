@@ -47,18 +47,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _path(robot, name: str, scene) -> tuple[object, float]:
     """The trajectory to play (anything :meth:`Viewer.play` takes) and its frame period [s]."""
     if name == "drill":
-        from puu_pin.analysis.drilling_plan import plan_drilling
-        from puu_pin.analysis.holes import STUDY_HOLE
+        from puu_pin.analysis import STUDY_HOLE, plan_drilling
 
         plan = plan_drilling(robot, *STUDY_HOLE, scene=scene)
         if not plan.feasible:
             raise ValueError(f"--trajectory drill: the study's hole is not feasible here: {plan.reason}")
         return plan, 0.1
     if name == "feed":
-        from puu_pin.dynamics.trajectory import drilling_feed
+        from puu_pin.dynamics import drilling_feed
 
         return drilling_feed(robot.design, rate=30.0), 1.0 / 30.0
-    from puu_pin.viz.viewer import tilt_sweep
+    from puu_pin.viz import tilt_sweep
 
     return tilt_sweep(robot), 1.0 / 30.0
 
@@ -66,7 +65,7 @@ def _path(robot, name: str, scene) -> tuple[object, float]:
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin view``; returns the exit status."""
     from puu_pin.robot import load
-    from puu_pin.viz.viewer import Viewer, export_html
+    from puu_pin.viz import Viewer, export_html
 
     if args.duration is not None and not args.duration > 0:
         raise ValueError(f"--duration {args.duration!r}: a positive number of seconds is needed")
@@ -77,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
         if args.closure_frames:
             viewer.show_closure_frames()
         if args.workspace:
-            from puu_pin.analysis.workspace_grid import workspace
+            from puu_pin.analysis import workspace
 
             viewer.show_workspace(workspace(robot, grid=(31, 31, 11), scene=scene, progress=False))
         if trajectory is not None and hasattr(trajectory, "feasible"):

@@ -59,7 +59,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _ranges(design, args):
-    from puu_pin.analysis.workspace_grid import default_ranges
+    from puu_pin.analysis import default_ranges
 
     r = default_ranges(design)
     unit0 = "deg" if design.mobility == "2R1T" else "mm"
@@ -86,7 +86,7 @@ def _grid(text: str | None) -> tuple[int, int, int]:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin workspace``; returns the exit status."""
-    from puu_pin.analysis.workspace_grid import MIN_INVERSE_CONDITION, WorkspaceError, workspace
+    from puu_pin.analysis import MIN_INVERSE_CONDITION, WorkspaceError, workspace
     from puu_pin.report.plots.workspace import plot_cloud, plot_slices
     from puu_pin.robot import load
 
@@ -190,7 +190,7 @@ WORKSPACE_CRITERIA = ("workspace_volume", "tip_volume_m3", "gci", "singularity_m
 
 
 def _run_sweep(args, design, options) -> int:
-    from puu_pin.studies.sweep import Options, run_sweep
+    from puu_pin.studies import Options, run_sweep
 
     name, sep, text = args.sweep.partition("=")
     name = name.strip()

@@ -55,11 +55,17 @@ from puu_pin.collision.scene import (
     pair_name,
 )
 from puu_pin.design import Design
-from puu_pin.kinematics.forward import fk
-from puu_pin.kinematics.inverse import solve
-from puu_pin.kinematics.jacobians import full_pose
-from puu_pin.kinematics.legs import COS, LEG_ANGLES, SIN, rail_point, yaw_matrix
-from puu_pin.kinematics.pose import rotation_xyz
+from puu_pin.kinematics import (
+    COS,
+    LEG_ANGLES,
+    SIN,
+    fk,
+    full_pose,
+    rail_point,
+    rotation_xyz,
+    solve,
+    yaw_matrix,
+)
 
 GOLDEN_STEPS = 40
 """Golden-section steps along a capsule axis: the interval shrinks to 0.618^40 = 4.5e-9."""

@@ -66,9 +66,9 @@ import numpy as np
 import pinocchio as pin
 
 from puu_pin.collision.bone import Bone, BoneError
-from puu_pin.description.mechanism import Mechanism
+from puu_pin.description import Mechanism
 from puu_pin.design import Design
-from puu_pin.kinematics.legs import LEG_ANGLES, rail_point, yaw_matrix
+from puu_pin.kinematics import LEG_ANGLES, rail_point, yaw_matrix
 
 LEG_NAMES = tuple(f"leg_{k}" for k in (1, 2, 3))
 SHAFT_NAMES = tuple(f"leg_{k}_shaft" for k in (1, 2, 3))

@@ -1,1 +1,77 @@
-"""dynamics layer of puu_pin."""
+"""The dynamics layer.
+
+Trajectories, closed-loop inverse dynamics, drilling loads, the drilling feed under load,
+constrained forward simulation and the exact Lagrangian (CasADi, loaded on first use). Imports only
+the kinematics layer and below.
+"""
+
+from puu_pin.dynamics.feed import FeedDynamics, feed_dynamics, write_feed_csv
+from puu_pin.dynamics.inverse import (
+    Envelope,
+    InverseDynamicsResult,
+    energies,
+    envelope,
+    inverse_dynamics,
+    inverse_dynamics_pose,
+    inverse_dynamics_sample,
+    inverse_dynamics_state,
+)
+from puu_pin.dynamics.loads import (
+    DEFAULT_POINT_ANGLE,
+    DEFAULT_THRUST,
+    DEFAULT_TORQUE,
+    DrillingLoad,
+    ToolLoad,
+    along,
+)
+from puu_pin.dynamics.simulation import ComputedTorque, SimulationResult, simulate
+from puu_pin.dynamics.trajectory import (
+    DEFAULT_RATE,
+    PHASES,
+    Feed,
+    Trajectory,
+    drilling_feed,
+    minimum_jerk,
+    quintic,
+)
+
+
+def __getattr__(name: str):
+    # LagrangianModel needs CasADi: imported only when asked for, so the layer stays light.
+    if name == "LagrangianModel":
+        from puu_pin.dynamics.lagrangian import LagrangianModel
+
+        return LagrangianModel
+    raise AttributeError(f"module 'puu_pin.dynamics' has no attribute {name!r}")
+
+
+__all__ = [
+    "DEFAULT_POINT_ANGLE",
+    "DEFAULT_RATE",
+    "DEFAULT_THRUST",
+    "DEFAULT_TORQUE",
+    "PHASES",
+    "ComputedTorque",
+    "DrillingLoad",
+    "Envelope",
+    "Feed",
+    "FeedDynamics",
+    "InverseDynamicsResult",
+    "LagrangianModel",
+    "SimulationResult",
+    "ToolLoad",
+    "Trajectory",
+    "along",
+    "drilling_feed",
+    "energies",
+    "envelope",
+    "feed_dynamics",
+    "inverse_dynamics",
+    "inverse_dynamics_pose",
+    "inverse_dynamics_sample",
+    "inverse_dynamics_state",
+    "minimum_jerk",
+    "quintic",
+    "simulate",
+    "write_feed_csv",
+]

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from puu_pin.description.mechanism import GRAVITY, Mechanism, build_mechanism
+from puu_pin.description import GRAVITY, Mechanism, build_mechanism
 from puu_pin.dynamics.inverse import Envelope, InverseDynamicsResult, envelope, inverse_dynamics_pose
 from puu_pin.dynamics.loads import DrillingLoad, ToolLoad, along
 from puu_pin.dynamics.trajectory import DEFAULT_RATE, PHASES, Feed, Trajectory, drilling_feed
@@ -96,7 +96,7 @@ def feed_dynamics(
     return FeedDynamics(trajectory, tool, result, envelope(result, trajectory.t), load, apply_load)
 
 
-def write_csv(path: str | Path, feed: FeedDynamics) -> Path:
+def write_feed_csv(path: str | Path, feed: FeedDynamics) -> Path:
     """One row per sample: time, phase, d, f, power and the load, SI units in the column names."""
     path = Path(path)
     traj, res, tool = feed.trajectory, feed.result, feed.tool

@@ -44,13 +44,17 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.description.mechanism import Mechanism
+from puu_pin.description import Mechanism
 from puu_pin.exceptions import KinematicsError, SingularPoseError
-from puu_pin.kinematics.forward import fk
-from puu_pin.kinematics.inverse import solve
-from puu_pin.kinematics.jacobians import full_pose
-from puu_pin.kinematics.manifold import CLOSURE_TOLERANCE, configuration, configuration_from_pose
-from puu_pin.kinematics.pose import Pose
+from puu_pin.kinematics import (
+    CLOSURE_TOLERANCE,
+    Pose,
+    configuration,
+    configuration_from_pose,
+    fk,
+    full_pose,
+    solve,
+)
 
 MAX_CONDITION = 1e8
 """Largest accepted 1-norm condition number of the scaled passive closure block Jc_p.

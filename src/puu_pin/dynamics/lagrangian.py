@@ -45,8 +45,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from puu_pin.description.mechanism import Mechanism
-from puu_pin.kinematics.legs import LEG_ANGLES
+from puu_pin.description import Mechanism
+from puu_pin.kinematics import LEG_ANGLES
 
 
 def _matrix(rows) -> ca.SX:
@@ -180,7 +180,7 @@ class LagrangianModel:
     """
 
     def __init__(self, mechanism: Mechanism) -> None:
-        from puu_pin.description.urdf import LEG_JOINTS
+        from puu_pin.description import LEG_JOINTS
 
         self.design = mechanism.design
         model = mechanism.model

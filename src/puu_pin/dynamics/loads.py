@@ -40,7 +40,7 @@ import numpy as np
 
 from puu_pin.design import Design
 from puu_pin.dynamics.trajectory import Trajectory
-from puu_pin.kinematics.jacobians import full_pose, velocity_maps
+from puu_pin.kinematics import full_pose, velocity_maps
 
 DEFAULT_THRUST = 30.0
 """ASSUMPTION: full thrust force [N] in cortical bone (order of magnitude, see module docstring)."""

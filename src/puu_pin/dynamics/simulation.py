@@ -27,12 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.description.mechanism import Mechanism, closure_residual
+from puu_pin.description import Mechanism, closure_residual
 from puu_pin.dynamics import inverse as _dyn
 from puu_pin.dynamics.trajectory import Trajectory
-from puu_pin.kinematics.manifold import acceleration as _closure_acceleration
-from puu_pin.kinematics.manifold import configuration as _configuration
-from puu_pin.kinematics.manifold import velocity as _closure_velocity
+from puu_pin.kinematics import acceleration as _closure_acceleration
+from puu_pin.kinematics import configuration as _configuration
+from puu_pin.kinematics import velocity as _closure_velocity
 
 BAUMGARTE_KP = 400.0
 """Default position gain of the closure corrector [1/s^2] (critically damped with KD)."""

@@ -257,7 +257,7 @@ def drilling_feed(
     if design.mobility == "3T":
         entry_tip[:2] = hold
     else:
-        from puu_pin.kinematics.inverse import parasitic_motion
+        from puu_pin.kinematics import parasitic_motion
 
         x, y, _ = parasitic_motion(0.0, 0.0, design.r)
         entry_tip[:2] = (float(x), float(y))

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.description.mechanism import Mechanism, closure_residual, constraint_jacobian
+from puu_pin.description import Mechanism, closure_residual, constraint_jacobian
 from puu_pin.exceptions import KinematicsError, SingularPoseError
 from puu_pin.kinematics.forward import check_actuators, fk, fk_single_with_angles
 from puu_pin.kinematics.inverse import solve

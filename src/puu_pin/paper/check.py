@@ -29,9 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from puu_pin.design import Design
-from puu_pin.kinematics.inverse import ik
-from puu_pin.kinematics.jacobians import full_pose, velocity_maps
-from puu_pin.kinematics.tool import tool_pose
+from puu_pin.kinematics import full_pose, ik, tool_pose, velocity_maps
 from puu_pin.paper import equations as paper
 
 KEY_COLUMNS = ("check", "equations", "variant", "alpha_deg", "beta_deg", "z_mm")
@@ -504,7 +502,7 @@ def rows(results: Sequence[CheckResult]) -> list[dict[str, object]]:
     return out
 
 
-def write_csv(results: Sequence[CheckResult], path: str | Path) -> Path:
+def write_checks_csv(results: Sequence[CheckResult], path: str | Path) -> Path:
     """Write :func:`rows` as CSV: empty cell = column unused by that check, ``nan`` = no value."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -566,7 +564,7 @@ def _fmt(x: float) -> str:
     return f"{x:.3g}" if abs(x) < 1e-3 or abs(x) >= 1e4 else f"{x:.4f}"
 
 
-def format_table(
+def format_checks(
     results: Sequence[CheckResult], design: Design, grid: Grid, check_limits: bool = True
 ) -> str:
     """The report: design, grid, one line per (check, variant, quantity) with units."""

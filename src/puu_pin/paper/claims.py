@@ -497,7 +497,7 @@ def _figure5_rows(base: Design) -> list[Row]:
     return rows
 
 
-def format_table(rows: list[Row]) -> str:
+def format_claims(rows: list[Row]) -> str:
     """The rows as plain text, one block per claim (units in the headers)."""
     lines = []
     for row in rows:
@@ -528,7 +528,7 @@ __all__ = [
     "angle_range",
     "as_dicts",
     "claims",
-    "format_table",
+    "format_claims",
     "leg_length_variants",
     "max_tilt",
     "percent_change",

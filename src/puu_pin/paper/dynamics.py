@@ -36,10 +36,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.description.mechanism import Mechanism
-from puu_pin.description.urdf import LEGS
+from puu_pin.description import LEGS, Mechanism
+from puu_pin.dynamics import Trajectory, drilling_feed
 from puu_pin.dynamics import inverse as _dyn
-from puu_pin.dynamics.trajectory import Trajectory, drilling_feed
 
 GRAVITY = 9.81
 """g [m/s^2] of the paper's equations."""
@@ -157,7 +156,7 @@ def check_trajectories(design) -> dict[str, Trajectory]:
     - ``tilt``: a 1.5 s minimum-jerk motion from home to alpha = 0.3, beta = -0.2 rad,
       z = z0 + 10 mm, which turns the legs.
     """
-    from puu_pin.dynamics.trajectory import minimum_jerk
+    from puu_pin.dynamics import minimum_jerk
 
     home = np.array([0.0, 0.0, design.home_height])
     step = [0.3, -0.2, 0.01] if design.mobility == "2R1T" else [0.01, -0.01, 0.01]

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from puu_pin.analysis.holes import SHAFT_TOP, STUDY_HOLE, STUDY_HOLE_DEPTH, STUDY_HOLE_TILT_DEG
+from puu_pin.analysis import SHAFT_TOP, STUDY_HOLE, STUDY_HOLE_DEPTH, STUDY_HOLE_TILT_DEG
 from puu_pin.design import PARAMETERS, Design
 from puu_pin.report.html import Section, image_html, scene_html, table_html, write
 
@@ -104,7 +104,7 @@ def design_section(ctx: StudyContext) -> Section:
     """Design parameters, derived quantities, masses and degrees of freedom."""
     import pinocchio as pin
 
-    from puu_pin.description.mechanism import constraint_jacobian
+    from puu_pin.description import constraint_jacobian
 
     robot = ctx.robot
     design: Design = robot.design
@@ -124,8 +124,7 @@ def design_section(ctx: StudyContext) -> Section:
     ctx.results["moving_mass_kg"] = float(sum(m for _n, m in masses))
     files = [ctx.out / "design.json"]
     files[0].write_text(json.dumps({"design": design.to_dict(), "derived": design.derived()}, indent=2))
-    from puu_pin.description.mjcf import write_mjcf
-    from puu_pin.description.urdf import write_description
+    from puu_pin.description import write_description, write_mjcf
 
     files += [*list(write_description(design, ctx.out).values()), write_mjcf(design, ctx.out)]
     body = (
@@ -151,12 +150,11 @@ def design_section(ctx: StudyContext) -> Section:
 
 def assumptions_section(ctx: StudyContext) -> Section:
     """Every assumption the numbers of this report rest on, with where it comes from."""
-    from puu_pin.analysis.workspace_grid import MIN_INVERSE_CONDITION
-    from puu_pin.collision.bone import DEFAULT_POSE
-    from puu_pin.description.mechanism import GRAVITY
-    from puu_pin.dynamics.loads import DEFAULT_POINT_ANGLE, DrillingLoad
-    from puu_pin.dynamics.trajectory import Feed
-    from puu_pin.kinematics.singularities import THRESHOLD
+    from puu_pin.analysis import MIN_INVERSE_CONDITION
+    from puu_pin.collision import DEFAULT_POSE
+    from puu_pin.description import GRAVITY
+    from puu_pin.dynamics import DEFAULT_POINT_ANGLE, DrillingLoad, Feed
+    from puu_pin.kinematics import THRESHOLD
 
     design: Design = ctx.robot.design
     load, feed = DrillingLoad(), Feed()
@@ -249,7 +247,7 @@ def kinematics_section(ctx: StudyContext) -> Section:
     d, ok = robot.ik(on_unreachable="nan", **dict(zip(robot.coordinates, coords.T, strict=True)))
     back = robot.fk(d[ok]).coordinates(robot.coordinates)
     error = float(np.abs(back - coords[ok]).max())
-    from puu_pin.description.mechanism import closure_residual
+    from puu_pin.description import closure_residual
 
     q = robot.configuration(d[ok][:200])
     closure = float(max(np.abs(closure_residual(robot.mechanism, qk)).max() for qk in q))
@@ -271,7 +269,7 @@ def kinematics_section(ctx: StudyContext) -> Section:
 
 def _singularity_maps(ctx: StudyContext) -> str:
     """Maps of cond(J), det A and det B over the first two coordinates at the home height."""
-    from puu_pin.kinematics.singularities import singularity
+    from puu_pin.kinematics import singularity
 
     plt = _matplotlib()
     design: Design = ctx.robot.design
@@ -315,8 +313,8 @@ def scene_section(ctx: StudyContext) -> Section:
 
     Falls back to a tilt sweep over the default bone when the drilling plan is infeasible.
     """
-    from puu_pin.analysis.drilling_plan import plan_drilling
-    from puu_pin.viz.viewer import Viewer, export_html, tilt_sweep
+    from puu_pin.analysis import plan_drilling
+    from puu_pin.viz import Viewer, export_html, tilt_sweep
 
     robot = ctx.robot
     plan = ctx.cache.get("plan")
@@ -346,14 +344,14 @@ def scene_section(ctx: StudyContext) -> Section:
 
 def paper_section(ctx: StudyContext) -> Section:
     """The paper's equations, as printed and as read, against the exact model."""
-    from puu_pin.paper.check import make_grid, run_checks, summarize, write_csv
+    from puu_pin.paper import make_grid, run_checks, summarize, write_checks_csv
 
     design: Design = ctx.robot.design
     if design.mobility != "2R1T":
         return Section("The paper's equations", "<p>The paper's equations model the 2R1T layout only.</p>")
     grid = make_grid(design)
     results = run_checks(design, grid)
-    path = write_csv(results, ctx.out / "paper_check.csv")
+    path = write_checks_csv(results, ctx.out / "paper_check.csv")
     lines = summarize(results)
     rows = [
         [s.check, s.equations, s.variant, s.quantity, s.unit, s.n, s.nan, float(s.max_abs), float(s.rms)]
@@ -369,7 +367,7 @@ def paper_section(ctx: StudyContext) -> Section:
             number_format="{:.4g}",
         )
     )
-    from puu_pin.paper.dynamics import check_trajectories, compare
+    from puu_pin.paper import check_trajectories, compare
 
     comparisons = {
         name: compare(ctx.robot.mechanism, traj).summary()
@@ -411,15 +409,15 @@ def paper_section(ctx: StudyContext) -> Section:
 
 def dynamics_section(ctx: StudyContext) -> Section:
     """Inverse dynamics over the default drilling feed with the drilling wrench."""
-    from puu_pin.dynamics.feed import feed_dynamics, write_csv
-    from puu_pin.paper.dynamics import compare
+    from puu_pin.dynamics import feed_dynamics, write_feed_csv
+    from puu_pin.paper import compare
     from puu_pin.report.plots.dynamics import feed_figure
 
     mechanism = ctx.robot.mechanism
     feed = feed_dynamics(mechanism, rate_hz=250.0 if ctx.quick else 1000.0)
     paper = compare(mechanism, feed.trajectory).summary()
     path = ctx.out / "dynamics.csv"
-    write_csv(path, feed)
+    write_feed_csv(path, feed)
     env = feed.envelope
     ctx.results["max_actuator_force_N"] = float(max(env.max_abs_force))
     ctx.results["peak_total_power_W"] = float(env.peak_total_power)
@@ -460,7 +458,7 @@ def dynamics_section(ctx: StudyContext) -> Section:
 
 def workspace_section(ctx: StudyContext) -> Section:
     """The collision-aware workspace on a grid of the independent coordinates, with the bone."""
-    from puu_pin.analysis.workspace_grid import workspace
+    from puu_pin.analysis import workspace
     from puu_pin.report.plots.workspace import plot_cloud, plot_slices
 
     grid = (21, 21, 11) if ctx.quick else (41, 41, 21)
@@ -543,7 +541,7 @@ def claims_section(ctx: StudyContext) -> Section:
 
 def _figure5(design: Design):
     """Actuator positions against each tilt for several initial angles (the paper's Fig. 5)."""
-    from puu_pin.paper.claims import actuator_curves
+    from puu_pin.paper import actuator_curves
 
     plt = _matplotlib()
     angles = np.linspace(-60.0, 60.0, 121)
@@ -567,7 +565,7 @@ def _figure5(design: Design):
 
 def drilling_section(ctx: StudyContext) -> Section:
     """A drilling plan into the default bone, the dynamics along it, and the drill-direction map."""
-    from puu_pin.analysis.drilling_plan import direction_map, plan_drilling
+    from puu_pin.analysis import direction_map, plan_drilling
     from puu_pin.report.plots.drilling import plot_direction_map
 
     robot = ctx.robot
@@ -603,8 +601,7 @@ def drilling_section(ctx: StudyContext) -> Section:
 
 def _plan_dynamics(ctx: StudyContext, plan, files: list[Path]) -> str:
     """Forces, powers and joint reactions along a feasible plan's feed (the paper's Fig. 7)."""
-    from puu_pin.dynamics.feed import feed_dynamics, write_csv
-    from puu_pin.dynamics.trajectory import Feed
+    from puu_pin.dynamics import Feed, feed_dynamics, write_feed_csv
 
     plt = _matplotlib()
     approach = -float(plan.tip_depth[0])
@@ -619,7 +616,7 @@ def _plan_dynamics(ctx: StudyContext, plan, files: list[Path]) -> str:
     dynamics = feed_dynamics(
         ctx.robot.mechanism, feed, rate_hz=250.0 if ctx.quick else 1000.0, gravity=gravity, reactions=True
     )
-    write_csv(ctx.out / "drilling_dynamics.csv", dynamics)
+    write_feed_csv(ctx.out / "drilling_dynamics.csv", dynamics)
     files.append(ctx.out / "drilling_dynamics.csv")
     traj, result, env = dynamics.trajectory, dynamics.result, dynamics.envelope
     names = result.joint_names

@@ -63,8 +63,7 @@ from typing import Any
 
 import numpy as np
 
-from puu_pin.analysis.holes import COVERAGE_HOLES
-from puu_pin.analysis.workspace_grid import MIN_INVERSE_CONDITION
+from puu_pin.analysis import COVERAGE_HOLES, MIN_INVERSE_CONDITION
 from puu_pin.design import PARAMETERS, Design, canonical_name, check_value
 from puu_pin.exceptions import CriterionError, DesignError, PuuPinError, SchedulerUnreachableError, SweepError
 
@@ -211,7 +210,7 @@ def _bone(pose: tuple[float, ...] | None = None):
     Its distance grid (about half a second to build) lives in the bone's cache, so every design
     of a worker shares it; :func:`puu_pin.collision.queries.default_scene` would rebuild it per design.
     """
-    from puu_pin.collision.bone import load_bone
+    from puu_pin.collision import load_bone
 
     return load_bone(pose=None if pose is None else list(pose))
 
@@ -247,8 +246,15 @@ class Case:
             BoneError: When the bone cuts through this design's base (rails, or beams without
                 ``bone_lift``).
         """
-        from puu_pin.collision.bone import BoneError
-        from puu_pin.collision.scene import PAIRS, Scene, bone_geometry, build_scene, dimensions, place_bone
+        from puu_pin.collision import (
+            PAIRS,
+            BoneError,
+            Scene,
+            bone_geometry,
+            build_scene,
+            dimensions,
+            place_bone,
+        )
 
         bone = _bone(self.options.bone_pose)
         try:
@@ -267,7 +273,7 @@ class Case:
     @functools.cached_property
     def workspace(self):
         """The :class:`~puu_pin.analysis.workspace_grid.WorkspaceResult` on the options' grid."""
-        from puu_pin.analysis.workspace_grid import workspace
+        from puu_pin.analysis import workspace
 
         o = self.options
         return workspace(
@@ -283,7 +289,7 @@ class Case:
     @functools.cached_property
     def tilt(self) -> dict[str, float]:
         """:func:`puu_pin.paper.claims.max_tilt` of the design (degrees, as that returns)."""
-        from puu_pin.paper.claims import max_tilt
+        from puu_pin.paper import max_tilt
 
         return max_tilt(self.design, self.options.u_joints)
 
@@ -383,7 +389,7 @@ def drilling_coverage(case: Case) -> float:
     Raises:
         DrillingError: For a malformed hole (an entry off the bone surface, too oblique, ...).
     """
-    from puu_pin.analysis.drilling_plan import plan_drilling
+    from puu_pin.analysis import plan_drilling
 
     o = case.options
     covered = 0
@@ -408,7 +414,7 @@ def peak_force_N(case: Case) -> float:  # noqa: N802 - the unit is part of the n
     Raises:
         UnreachablePoseError: When the feed leaves the design's reach or limits.
     """
-    from puu_pin.dynamics.feed import feed_dynamics
+    from puu_pin.dynamics import feed_dynamics
 
     feed = feed_dynamics(case.robot.mechanism, rate_hz=case.options.force_rate_hz)
     return float(np.max(feed.envelope.max_abs_force))

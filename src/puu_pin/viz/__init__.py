@@ -1,5 +1,9 @@
-"""viz layer of puu_pin: meshcat views of the closed loop."""
+"""The visualization layer.
 
-from puu_pin.viz.viewer import CLOSURE_FRAMES, Viewer, export_html, play, show, tilt_sweep
+Meshcat views of the closed loop, with the bone, overlays and export. Imports analysis and below;
+the report embeds its scenes.
+"""
 
-__all__ = ["CLOSURE_FRAMES", "Viewer", "export_html", "play", "show", "tilt_sweep"]
+from puu_pin.viz.viewer import CLOSURE_FRAMES, LOCALHOST, Viewer, export_html, play, show, tilt_sweep
+
+__all__ = ["CLOSURE_FRAMES", "LOCALHOST", "Viewer", "export_html", "play", "show", "tilt_sweep"]

@@ -25,12 +25,9 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.collision.bone import Bone
-from puu_pin.collision.queries import Collisions, DrillLine, default_scene
-from puu_pin.collision.scene import Scene, build_scene
-from puu_pin.description.mechanism import Mechanism
-from puu_pin.kinematics.forward import check_actuators, fk
-from puu_pin.kinematics.manifold import configuration_from_pose
+from puu_pin.collision import Bone, Collisions, DrillLine, Scene, build_scene, default_scene
+from puu_pin.description import Mechanism
+from puu_pin.kinematics import check_actuators, configuration_from_pose, fk
 
 LOCALHOST = "127.0.0.1"
 CLOSURE_FRAMES = ("platform_anchor_2", "leg_2_tip", "platform_anchor_3", "leg_3_tip")

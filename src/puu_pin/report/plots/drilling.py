@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from puu_pin.analysis.drilling_plan import DirectionMap
+from puu_pin.analysis import DirectionMap
 from puu_pin.report.plots.canvas import new_figure, save
 
 

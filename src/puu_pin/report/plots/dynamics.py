@@ -6,7 +6,7 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from puu_pin.dynamics.feed import FeedDynamics
+from puu_pin.dynamics import FeedDynamics
 from puu_pin.report.plots.canvas import new_figure, save
 
 

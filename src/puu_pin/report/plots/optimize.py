@@ -8,8 +8,7 @@ import numpy as np
 
 from puu_pin.exceptions import SweepError
 from puu_pin.report.plots.canvas import new_figure, save
-from puu_pin.studies.optimizer import PENALTY, OptimizeResult
-from puu_pin.studies.sweep import CRITERIA
+from puu_pin.studies import CRITERIA, PENALTY, OptimizeResult
 
 
 def plot_convergence(result: OptimizeResult, path: str | Path) -> Path:

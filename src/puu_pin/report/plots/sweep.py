@@ -8,7 +8,7 @@ import numpy as np
 
 from puu_pin.design import PARAMETERS
 from puu_pin.report.plots.canvas import new_figure, save
-from puu_pin.studies.sweep import CRITERIA, SweepTable
+from puu_pin.studies import CRITERIA, SweepTable
 
 
 def plot_table(table: SweepTable, path: str | Path) -> Path:

@@ -7,15 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from puu_pin.analysis.workspace_grid import (
-    COLLISION,
-    NOT_EVALUATED,
-    REACHABLE,
-    REASONS,
-    SINGULAR,
-    WorkspaceResult,
-)
-from puu_pin.kinematics.legs import BRANCH, REACH, STROKE, U_JOINT
+from puu_pin.analysis import COLLISION, NOT_EVALUATED, REACHABLE, REASONS, SINGULAR, WorkspaceResult
+from puu_pin.kinematics import BRANCH, REACH, STROKE, U_JOINT
 from puu_pin.report.plots.canvas import new_figure, save
 
 STATUS_COLOURS = {

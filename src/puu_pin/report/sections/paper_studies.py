@@ -16,16 +16,9 @@ from typing import Any
 import numpy as np
 
 from puu_pin.design import Design
-from puu_pin.paper.claims import (
-    LEG_STUDY_M,
-    PAPER,
-    THETA0_STUDY_DEG,
-    leg_length_variants,
-    percent_change,
-    trend,
-)
+from puu_pin.paper import LEG_STUDY_M, PAPER, THETA0_STUDY_DEG, leg_length_variants, percent_change, trend
 from puu_pin.report.html import Section
-from puu_pin.studies.sweep import Options, SweepTable, run_sweep
+from puu_pin.studies import Options, SweepTable, run_sweep
 
 CRITERIA = ("max_tilt_x_rad", "max_tilt_y_rad")
 """The criteria of the paper's studies: the largest tilt about x and about y, over all heights."""
