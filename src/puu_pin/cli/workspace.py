@@ -185,12 +185,8 @@ def _print(result, summary, out) -> None:
         print(f"results in {out}/ (workspace.npz, summary.json, plots)")
 
 
-WORKSPACE_CRITERIA = ("workspace_volume", "tip_volume_m3", "gci", "singularity_margin")
-"""What ``--sweep`` reports of each design (see :mod:`puu_pin.studies.sweep`)."""
-
-
 def _run_sweep(args, design, options) -> int:
-    from puu_pin.studies import Options, run_sweep
+    from puu_pin.studies import WORKSPACE_CRITERIA, Options, run_sweep
 
     name, sep, text = args.sweep.partition("=")
     name = name.strip()

@@ -8,6 +8,7 @@ from puu_pin.studies.optimizer import PENALTY, Objective, OptimizeResult, optimi
 from puu_pin.studies.sweep import (
     CRITERIA,
     DEFAULT_CHUNK_SIZE,
+    WORKSPACE_CRITERIA,
     Case,
     Criterion,
     Options,
@@ -32,6 +33,7 @@ __all__ = [
     "CRITERIA",
     "DEFAULT_CHUNK_SIZE",
     "PENALTY",
+    "WORKSPACE_CRITERIA",
     "Case",
     "Criterion",
     "Objective",

@@ -458,6 +458,10 @@ CRITERIA: dict[str, Criterion] = {
 """Every criterion by name, in table order."""
 
 
+WORKSPACE_CRITERIA = ("workspace_volume", "tip_volume_m3", "gci", "singularity_margin")
+"""The workspace criteria: what ``puu-pin workspace --sweep`` reports of each design."""
+
+
 def check_criteria(criteria: Iterable[str] | str) -> tuple[str, ...]:
     """Validated criterion names (a comma-separated string is accepted).
 
@@ -1261,6 +1265,7 @@ def load_table(out: str | Path) -> SweepTable:
 __all__ = [
     "CRITERIA",
     "DEFAULT_CHUNK_SIZE",
+    "WORKSPACE_CRITERIA",
     "Case",
     "Criterion",
     "CriterionError",
