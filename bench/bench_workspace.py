@@ -11,7 +11,7 @@ bone scene (all 42 pairs):
 - from d: :func:`puu_pin.collision.queries.collisions` from actuator displacements (FK included);
 - workspace: :func:`puu_pin.analysis.workspace_grid.workspace` on a 41 x 41 x 21 grid (every sample, most of
   them refused by the IK before any collision check);
-- baseline: ``pin.computeDistances`` per pose on :func:`puu_pin.collision.scene.geometry_model` (same
+- baseline: ``pin.computeDistances`` per pose on :func:`puu_pin.collision.reference.geometry_model` (same
   shapes, same pairs), the configuration built by ``configuration_from_pose``;
 
 and prints each rate with its ratio to the baseline measured in this run. Best of 3 repeats.
@@ -33,7 +33,7 @@ import pinocchio as pin  # noqa: E402
 
 import puu_pin  # noqa: E402
 from puu_pin.collision.queries import collisions, default_scene, evaluate  # noqa: E402
-from puu_pin.collision.scene import geometry_model  # noqa: E402
+from puu_pin.collision.reference import geometry_model  # noqa: E402
 from puu_pin.kinematics import inverse as ik  # noqa: E402
 from puu_pin.kinematics.jacobians import full_pose  # noqa: E402
 from puu_pin.kinematics.manifold import configuration_from_pose  # noqa: E402

@@ -1,4 +1,4 @@
-"""Tests of puu_pin.collision.queries: every fast path against coal / Pinocchio on seeded random poses."""
+"""Tests of the collision queries: every fast path against coal / Pinocchio on seeded random poses."""
 
 from __future__ import annotations
 
@@ -12,17 +12,18 @@ import trimesh
 
 import puu_pin
 from puu_pin.collision.bone import Bone, load_bone
-from puu_pin.collision.queries import (
-    DrillLine,
-    _box_sdf,
-    _cylinder_sdf,
-    _frame_z_along,
-    evaluate,
-    placements,
+from puu_pin.collision.drill_line import DrillLine
+from puu_pin.collision.moving_parts import placements
+from puu_pin.collision.queries import evaluate
+from puu_pin.collision.reference import geometry_model
+from puu_pin.collision.scene import build_scene
+from puu_pin.collision.segments import (
+    box_sdf,
+    cylinder_sdf,
+    frame_z_along,
     segment_convex_sdf,
     segment_segment_distance,
 )
-from puu_pin.collision.scene import build_scene, geometry_model
 from puu_pin.kinematics import inverse as ik
 from puu_pin.kinematics.jacobians import full_pose
 from puu_pin.kinematics.manifold import configuration_from_pose
@@ -59,7 +60,7 @@ def tight_request():
 
 
 def capsule_tf(p, q):
-    rot = _frame_z_along((q - p)[None])[0]
+    rot = frame_z_along((q - p)[None])[0]
     return coal.Transform3s(rot, 0.5 * (p + q))
 
 
@@ -96,10 +97,10 @@ def test_segment_against_convex_sdf_matches_coal(kind):
     n = 300
     if kind == "box":
         half = np.array([0.03, 0.01, 0.005])
-        shape_fn, shape, target = _box_sdf, half, coal.Box(*(2 * half))
+        shape_fn, shape, target = box_sdf, half, coal.Box(*(2 * half))
     else:
         shape = (0.05, 0.004)
-        shape_fn, target = _cylinder_sdf, coal.Cylinder(0.05, 0.008)
+        shape_fn, target = cylinder_sdf, coal.Cylinder(0.05, 0.008)
     p = rng.normal(0, 0.03, (n, 3))
     q = p + rng.normal(0, 0.04, (n, 3))
     radius = 0.003

@@ -9,7 +9,9 @@ import pytest
 
 import puu_pin
 from puu_pin.analysis.drilling_plan import MIN_DEPTH, DrillingError, _surface, direction_map, plan_drilling
-from puu_pin.collision.queries import DrillLine, default_scene, evaluate, placements
+from puu_pin.collision.drill_line import DrillLine
+from puu_pin.collision.moving_parts import placements
+from puu_pin.collision.queries import default_scene, evaluate
 from puu_pin.report.plots.drilling import plot_direction_map
 
 TOP = np.array([0.0, 0.0, 0.010])  # top of the procedural bone's mid-shaft, bone frame

@@ -1,4 +1,4 @@
-"""puu_pin.collision.scene: the pair list, the exclusions, the bone checks and the conservative bounds."""
+"""The collision scene: the pair list, the exclusions, the bone checks and the conservative bounds."""
 
 from __future__ import annotations
 
@@ -9,14 +9,11 @@ import trimesh
 
 import puu_pin
 from puu_pin.collision.bone import Bone, BoneError, load_bone
-from puu_pin.collision.scene import (
-    EXCLUDED,
-    PAIRS,
-    build_scene,
-    geometry_model,
-    signed_bone_distance,
-    slider_pose,
-)
+from puu_pin.collision.bone_model import signed_bone_distance
+from puu_pin.collision.parts import EXCLUDED, PAIRS
+from puu_pin.collision.reference import geometry_model
+from puu_pin.collision.scene import build_scene
+from puu_pin.collision.sliders import slider_pose
 from puu_pin.kinematics import inverse as ik
 from puu_pin.kinematics.jacobians import full_pose
 from puu_pin.kinematics.manifold import configuration_from_pose

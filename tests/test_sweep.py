@@ -87,7 +87,8 @@ def test_latin_hypercube_is_stratified_reproducible_and_in_bounds():
 def test_workspace_criteria_match_a_plain_workspace_run():
     from puu_pin.analysis.workspace_grid import workspace
     from puu_pin.collision.bone import DEFAULT_POSE, load_bone
-    from puu_pin.collision.scene import build_scene, dimensions
+    from puu_pin.collision.scene import build_scene
+    from puu_pin.collision.sizes import dimensions
     from puu_pin.kinematics.inverse import solve
     from puu_pin.kinematics.singularities import singularity
 

@@ -16,37 +16,16 @@ from puu_pin.collision.bone import (
     rotation_rpy,
     validate_mesh,
 )
-from puu_pin.collision.queries import (
-    GOLDEN_STEPS,
-    Collisions,
-    Distances,
-    DrillLine,
-    Placements,
-    collisions,
-    default_scene,
-    distances,
-    evaluate,
-    placements,
-    segment_convex_sdf,
-    segment_segment_distance,
-)
-from puu_pin.collision.scene import (
-    BONE_PARTS,
-    EXCLUDED,
-    PAIR_NAMES,
-    PAIRS,
-    BoneGeometry,
-    Dimensions,
-    Scene,
-    base_shapes,
-    bone_geometry,
-    build_scene,
-    dimensions,
-    distance_request,
-    geometry_model,
-    pair_name,
-    place_bone,
-)
+from puu_pin.collision.bone_model import BoneGeometry, bone_geometry, distance_request
+from puu_pin.collision.drill_line import DrillLine
+from puu_pin.collision.moving_parts import Placements, placements
+from puu_pin.collision.parts import BONE_PARTS, EXCLUDED, PAIR_NAMES, PAIRS, pair_name
+from puu_pin.collision.queries import collisions, default_scene, distances, evaluate
+from puu_pin.collision.reference import geometry_model
+from puu_pin.collision.results import Collisions, Distances
+from puu_pin.collision.scene import Scene, base_shapes, build_scene, place_bone
+from puu_pin.collision.segments import GOLDEN_STEPS, segment_convex_sdf, segment_segment_distance
+from puu_pin.collision.sizes import Dimensions, dimensions
 
 __all__ = [
     "BONE_PARTS",

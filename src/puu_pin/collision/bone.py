@@ -1,6 +1,6 @@
 """The bone in the scene: a procedural femur-like mesh or a user's STL/OBJ/PLY, with its pose.
 
-Layer: scene data (trimesh only; no Pinocchio, no kinematics).
+Needs trimesh only: no coal, no Pinocchio, no kinematics.
 
 Bone frame B: for the procedural bone, origin at the middle of the shaft, x along the shaft
 towards the distal condyles, z the anterior direction (up in the default placement), y = z x x.

@@ -1,0 +1,89 @@
+"""Placements of the moving parts at batches of poses, in closed form (no Pinocchio kinematics).
+
+Slider joint b_i = (R cos phi_i, R sin phi_i, d_i), platform joint a_i = p + r R u_i, drill axis
+-R e_z from O'; the capsule axes of the legs and the drill follow from them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from puu_pin.collision.parts import LEG_NAMES, SHAFT_NAMES
+from puu_pin.collision.scene import Scene
+from puu_pin.design import Design
+from puu_pin.kinematics import COS, SIN, full_pose, rotation_xyz, solve
+
+
+@dataclass
+class Placements:
+    """World geometry of the moving parts at N poses (all arrays lead with N).
+
+    Attributes:
+        a: (N, 3, 3) platform joint centres a_i [m], row i = leg i.
+        b: (N, 3, 3) slider joint centres b_i [m].
+        p: (N, 3) platform centre O' [m].
+        rot: (N, 3, 3) platform rotation (columns = platform axes in the world frame).
+        d: (N, 3) actuator displacements [m].
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    p: np.ndarray
+    rot: np.ndarray
+    d: np.ndarray
+
+    @property
+    def drill_axis(self) -> np.ndarray:
+        """(N, 3) unit drill direction, -R e_z (away from the platform)."""
+        return -self.rot[:, :, 2]
+
+    def segments(self, scene: Scene) -> dict[str, tuple[np.ndarray, np.ndarray, float]]:
+        """Capsule axes (start (N, 3), end (N, 3)) and radius of every moving capsule part."""
+        dims = scene.dims
+        k = self.drill_axis
+        out: dict[str, tuple[np.ndarray, np.ndarray, float]] = {}
+        L = scene.design.leg_length
+        for i in range(3):
+            a, b = self.a[:, i], self.b[:, i]
+            out[LEG_NAMES[i]] = (b, a, dims.leg_radius)
+            out[SHAFT_NAMES[i]] = (b, a - (dims.shaft_cut / L) * (a - b), dims.leg_radius)
+        body_end = self.p + dims.body_length * k
+        out["drill_body"] = (self.p, body_end, dims.body_radius)
+        out["drill_bit"] = (body_end, self.p + dims.drill_offset * k, dims.bit_radius)
+        return out
+
+    def tip(self, scene: Scene) -> np.ndarray:
+        """(N, 3) drill tip positions [m]."""
+        return self.p + scene.dims.drill_offset * self.drill_axis
+
+
+def placements(design: Design, coords: np.ndarray, d: np.ndarray | None = None) -> Placements:
+    """Closed-form placements at poses given by independent coordinates (N, 3).
+
+    Args:
+        design: The design.
+        coords: (N, 3) independent coordinates (SI).
+        d: (N, 3) actuator displacements of those poses, or None to compute them (IK, no limit
+            check; unreachable poses give NaN rows).
+    """
+    c = np.atleast_2d(np.asarray(coords, dtype=float))
+    pose = full_pose(design, c)
+    rot = rotation_xyz(pose.alpha, pose.beta, pose.gamma)
+    p = np.stack([pose.x, pose.y, pose.z], axis=-1)
+    if d is None:
+        names = design.coordinates
+        d = solve(design, check_limits=False, **{n: c[:, j] for j, n in enumerate(names)}).d
+    d = np.atleast_2d(np.asarray(d, dtype=float))
+    u = np.concatenate([COS, SIN], axis=1)  # (3 legs, 2)
+    ru = rot[:, None, :, 0] * u[None, :, 0:1] + rot[:, None, :, 1] * u[None, :, 1:2]  # R u_i, (N, 3, 3)
+    a = p[:, None, :] + design.r * ru
+    b = np.empty_like(a)
+    b[..., 0] = design.R * COS[:, 0]
+    b[..., 1] = design.R * SIN[:, 0]
+    b[..., 2] = d
+    return Placements(a=a, b=b, p=p, rot=rot, d=d)
+
+
+__all__ = ["Placements", "placements"]
