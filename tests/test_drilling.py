@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import puu_pin
-from puu_pin.analysis.drilling_plan import MIN_DEPTH, DrillingError, _surface, direction_map, plan_drilling
+from puu_pin.analysis.drill_directions import direction_map
+from puu_pin.analysis.drilling_plan import MIN_DEPTH, DrillingError, bone_surface, plan_drilling
 from puu_pin.collision.drill_line import DrillLine
 from puu_pin.collision.moving_parts import placements
 from puu_pin.collision.queries import default_scene, evaluate
@@ -148,7 +149,7 @@ def test_direction_map(robot, scene, tmp_path):
     assert not m.feasible[1].all()  # steep: the body meets the bone in some directions (see above)
     assert np.all(np.isfinite(m.clearance[m.feasible])) and np.all(np.isnan(m.clearance[~m.feasible]))
     # A cell equals the single plan in that direction (polar 0: along the inward facet normal).
-    _, normal = _surface(scene, TOP)
+    _, normal = bone_surface(scene, TOP)
     u = -normal
     single = plan_drilling(robot, TOP, TOP + 0.012 * u, scene=scene, yaws=4, heights=2)
     assert m.clearance[0, 0] == pytest.approx(single.margins["bone_clearance_m"])

@@ -84,7 +84,7 @@ def test_dynamics_section_forces_balance_weight_and_thrust_while_feeding(tmp_pat
 def test_workspace_claims_and_drilling_sections(tmp_path):
     import numpy as np
 
-    from puu_pin.analysis.workspace_grid import WorkspaceResult
+    from puu_pin.analysis.workspace_result import WorkspaceResult
     from puu_pin.paper.claims import PAPER
 
     _report, sections = study.run_study(

@@ -1,4 +1,4 @@
-"""puu_pin.analysis.workspace_grid: classification against the IK, singularity and collision layers."""
+"""The workspace: classification against the IK, singularity and collision layers."""
 
 from __future__ import annotations
 
@@ -9,6 +9,8 @@ import pytest
 
 import puu_pin
 from puu_pin.analysis import workspace_grid as ws
+from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION
+from puu_pin.analysis.workspace_result import COLLISION, NOT_EVALUATED, REACHABLE, SINGULAR, WorkspaceResult
 from puu_pin.collision.queries import default_scene, evaluate
 from puu_pin.kinematics import inverse as ik
 from puu_pin.kinematics.singularities import singularity
@@ -35,14 +37,14 @@ def test_statuses_agree_with_ik_singularity_and_collisions(robot, result):
     ok = np.flatnonzero(sol.ok)
     kappa = singularity(design, c[ok]).condition
     np.testing.assert_allclose(result.inverse_condition[ok], 1 / kappa, rtol=1e-12)
-    singular = result.status[ok] == ws.SINGULAR
-    np.testing.assert_array_equal(singular, 1 / kappa < ws.MIN_INVERSE_CONDITION)
+    singular = result.status[ok] == SINGULAR
+    np.testing.assert_array_equal(singular, 1 / kappa < MIN_INVERSE_CONDITION)
     rest = ok[~singular]
     report = evaluate(default_scene(robot.design), c[rest], sol.d[rest], exact=True)
-    np.testing.assert_array_equal(result.status[rest] == ws.COLLISION, report.any)
+    np.testing.assert_array_equal(result.status[rest] == COLLISION, report.any)
     hit = report.any
     np.testing.assert_array_equal(result.pair[rest[hit]], report.first[hit])
-    assert {ws.REACHABLE, ws.COLLISION, ik.REACH, ik.STROKE, ik.U_JOINT} <= set(np.unique(result.status))
+    assert {REACHABLE, COLLISION, ik.REACH, ik.STROKE, ik.U_JOINT} <= set(np.unique(result.status))
     assert result.complete and result.n_done == len(c)
     counts = result.counts()
     assert sum(v for k, v in counts.items() if not k.startswith("collision ")) == len(c)
@@ -63,13 +65,13 @@ def test_singularity_margin_and_collision_switch(robot):
     strict = ws.workspace(
         robot, grid=(15, 15, 5), collisions=False, min_inverse_condition=0.45, progress=False
     )
-    assert not np.any(loose.status == ws.COLLISION) and not np.any(loose.status == ws.SINGULAR)
-    became = (loose.status == ws.REACHABLE) & (strict.status == ws.SINGULAR)
+    assert not np.any(loose.status == COLLISION) and not np.any(loose.status == SINGULAR)
+    became = (loose.status == REACHABLE) & (strict.status == SINGULAR)
     assert became.sum() > 10
     assert np.all(strict.inverse_condition[became] < 0.45)
     assert np.all(strict.inverse_condition[strict.reachable] >= 0.45)
     with_bone = ws.workspace(robot, grid=(15, 15, 5), min_inverse_condition=0.0, progress=False)
-    np.testing.assert_array_equal(with_bone.reachable | (with_bone.status == ws.COLLISION), loose.reachable)
+    np.testing.assert_array_equal(with_bone.reachable | (with_bone.status == COLLISION), loose.reachable)
 
 
 def test_volume_gci_and_boundary_inside_the_reachable_set(robot):
@@ -133,7 +135,7 @@ def test_random_sample_is_seeded_and_has_a_boundary(robot):
 def test_save_and_load_round_trip(tmp_path, result):
     path = result.save(tmp_path / "ws")
     assert path.suffix == ".npz"
-    back = ws.WorkspaceResult.load(path)
+    back = WorkspaceResult.load(path)
     assert back.design == result.design
     assert back.settings == result.settings
     assert back.pair_names == result.pair_names
@@ -173,7 +175,7 @@ def test_interruption_keeps_the_finished_blocks(robot, monkeypatch):
     result = ws.workspace(robot, grid=(10, 10, 10), chunk=300, progress=False)
     assert not result.complete and result.error == "interrupted"
     assert result.n_done == 600
-    assert np.all(result.status[600:] == ws.NOT_EVALUATED) and np.all(result.status[:600] >= 0)
+    assert np.all(result.status[600:] == NOT_EVALUATED) and np.all(result.status[:600] >= 0)
     assert result.summary()["evaluated"] == 600
 
 
@@ -193,7 +195,7 @@ def test_failure_half_way_raises_with_the_partial_result_saved(robot, monkeypatc
     with pytest.raises(ws.WorkspaceError, match=message) as info:
         ws.workspace(robot, grid=(10, 10, 10), chunk=400, progress=False, out=out)
     assert info.value.partial.n_done == 400
-    saved = ws.WorkspaceResult.load(out)
+    saved = WorkspaceResult.load(out)
     assert not saved.complete and saved.n_done == 400 and "disk on fire" in saved.error
 
 
@@ -229,7 +231,7 @@ def test_cli_workspace(tmp_path, capsys):
         "cloud_reason.png",
     ):
         assert (out / name).stat().st_size > 0
-    saved = ws.WorkspaceResult.load(out / "workspace.npz")
+    saved = WorkspaceResult.load(out / "workspace.npz")
     assert saved.grid_shape == (9, 9, 5) and saved.settings["bone"] == "procedural"
     assert main(["workspace", "--grid", "0,3,3", "--no-progress"]) == 2
     assert "grid (0, 3, 3)" in capsys.readouterr().err

@@ -1,16 +1,13 @@
 """The analysis layer.
 
-The collision-aware workspace, drilling plans and the example holes. Returns data only (figures are
-drawn in :mod:`puu_pin.report.plots`); imports the robot facade and below.
+The collision-aware workspace and its conditioning measure, drilling plans and the example holes.
+Returns data only (figures are drawn in :mod:`puu_pin.report.plots`); imports the robot facade and
+below.
 """
 
-from puu_pin.analysis.drilling_plan import (
-    DirectionMap,
-    DrillingError,
-    DrillingPlan,
-    direction_map,
-    plan_drilling,
-)
+from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION, condition_number
+from puu_pin.analysis.drill_directions import DirectionMap, direction_map
+from puu_pin.analysis.drilling_plan import DrillingError, DrillingPlan, plan_drilling
 from puu_pin.analysis.holes import (
     COVERAGE_HOLES,
     SHAFT_TOP,
@@ -19,19 +16,14 @@ from puu_pin.analysis.holes import (
     STUDY_HOLE_TILT_DEG,
     hole,
 )
-from puu_pin.analysis.workspace_grid import (
+from puu_pin.analysis.workspace_grid import WorkspaceError, default_ranges, grid_coordinates, workspace
+from puu_pin.analysis.workspace_result import (
     COLLISION,
-    MIN_INVERSE_CONDITION,
     NOT_EVALUATED,
     REACHABLE,
     REASONS,
     SINGULAR,
-    WorkspaceError,
     WorkspaceResult,
-    condition_number,
-    default_ranges,
-    grid_coordinates,
-    workspace,
 )
 
 __all__ = [

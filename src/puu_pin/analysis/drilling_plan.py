@@ -1,7 +1,5 @@
 """Drilling plans: place the robot so its drill feeds along a planned line into the bone, and check it.
 
-Layer: analysis, above kinematics and collision; nothing here imports the CLI.
-
 Why the base moves. With the orientation held, the 2R1T platform (alpha, beta, z; x, y and gamma
 parasitic functions of alpha and beta) can only translate along the base z axis, and its drill
 axis is -R e_z. A feed along the drill axis therefore needs R e_z = e_z, i.e. alpha = beta = 0:
@@ -20,7 +18,8 @@ nominal orientation: only lines parallel to the base z axis can be drilled) and 
 Each candidate's feed, from ``approach`` before the entry to the target depth, every ``step``,
 is checked for reachability (IK with stroke and U-joint limits), singularity margin (1/kappa),
 and collisions of every scene pair; the bit in its hole counts as drilling
-(:class:`puu_pin.collision.queries.DrillLine`).
+(:class:`puu_pin.collision.DrillLine`). :mod:`puu_pin.analysis.drill_directions` maps the feasible
+directions at one entry.
 
 Frames. ``entry`` and ``target`` are points in the bone frame B. The scene's world frame is the
 nominal robot base; a plan's ``base`` is the pose of the placed robot base in that frame, and
@@ -35,9 +34,10 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+import trimesh
 
-from puu_pin.analysis.workspace_grid import MIN_INVERSE_CONDITION, condition_number
-from puu_pin.collision import BoneError, DrillLine, Scene, evaluate, place_bone
+from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION, condition_number
+from puu_pin.collision import BoneError, DrillLine, Scene, default_scene, evaluate, place_bone
 from puu_pin.design import Design
 from puu_pin.exceptions import PuuPinError
 from puu_pin.kinematics import inverse as ik
@@ -132,24 +132,23 @@ class DrillingPlan:
         }
 
 
-def _vector(name: str, value: Any) -> np.ndarray:
+def bone_point(name: str, value: Any) -> np.ndarray:
+    """A point (3,) in the bone frame [m], or a :class:`DrillingError` naming the input ``name``."""
     v = np.asarray(value, dtype=float)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise DrillingError(f"{name} must be three finite coordinates [m] in the bone frame; got {value!r}")
     return v
 
 
-def _surface(scene: Scene, point_b: np.ndarray) -> tuple[float, np.ndarray]:
+def bone_surface(scene: Scene, point_b: np.ndarray) -> tuple[float, np.ndarray]:
     """Signed distance [m] of a bone-frame point to the bone surface and the outward normal there."""
-    import trimesh
-
     mesh = scene.bone.bone.mesh  # type: ignore[union-attr]
     _, distance, face = trimesh.proximity.closest_point(mesh, point_b[None, :])
     inside = bool(mesh.contains(point_b[None, :])[0])
     return (-1.0 if inside else 1.0) * float(distance[0]), np.asarray(mesh.face_normals[face[0]])
 
 
-def _line_frame(direction_w: np.ndarray, yaw: float) -> np.ndarray:
+def line_frame(direction_w: np.ndarray, yaw: float) -> np.ndarray:
     """Base rotation whose z axis is -direction (the drill, pointing down the base z, feeds along it)."""
     z = -direction_w / np.linalg.norm(direction_w)
     helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
@@ -195,13 +194,11 @@ def plan_drilling(
             :data:`MIN_DEPTH` or longer than the bit, an entry off the bone surface, an entry
             too oblique, a bad mode or sampling.
     """
-    from puu_pin.collision import default_scene
-
     design: Design = robot.design
     scene = default_scene(robot.design) if scene is None else scene
     if scene.bone is None:
         raise DrillingError("plan_drilling needs a scene with a bone")
-    e_b, t_b = _vector("entry", entry), _vector("target", target)
+    e_b, t_b = bone_point("entry", entry), bone_point("target", target)
     if base not in ("free", "translate", "fixed"):
         raise DrillingError(f"base must be 'free', 'translate' or 'fixed'; got {base!r}")
     for name, value in (("approach", approach), ("step", step)):
@@ -219,7 +216,7 @@ def plan_drilling(
             "long: the drill body would enter the bone; plan a hole shorter than the bit"
         )
     u_b = (t_b - e_b) / depth
-    signed, normal = _surface(scene, e_b)
+    signed, normal = bone_surface(scene, e_b)
     if abs(signed) > ENTRY_TOLERANCE:
         raise DrillingError(
             f"entry {e_b.tolist()} m is {signed * 1e3:+.2f} mm from the bone surface (at most "
@@ -250,28 +247,12 @@ def plan_drilling(
     # Tip depth s at platform height z: s + z = c (the base is fixed during the feed).
     slack = 2 * stroke - span
     offsets = np.linspace(-0.45 * slack, 0.45 * slack, heights) if heights > 1 else np.zeros(1)
-    tries: list[tuple[float, float]] = []
+    plan.reason = _mode_refusal(base, e_w, u_w)
+    if plan.reason:
+        return plan
     if base == "free":
         tries = [(2 * math.pi * k / yaws, float(c)) for k in range(yaws) for c in offsets]
-    elif base == "translate":
-        if abs(abs(u_w[2]) - 1.0) > 1e-9 or u_w[2] > 0:
-            tilt = math.degrees(math.acos(max(-1.0, min(1.0, -u_w[2]))))
-            plan.reason = (
-                f"with the base's orientation kept, the drill feeds straight down the base z axis only "
-                f"(alpha = beta = 0, see the module doc); the planned line is {tilt:.2f} deg from it: "
-                "use base='free'"
-            )
-            return plan
-        tries = [(0.0, float(c)) for c in offsets]
     else:
-        off = e_w[:2]
-        if np.linalg.norm(off) > LINE_TOLERANCE or abs(u_w[2] + 1.0) > 1e-9:
-            plan.reason = (
-                f"with the nominal base the drill line is the base z axis only; the planned line is "
-                f"{np.linalg.norm(off) * 1e3:.2f} mm off it or not vertical: use base='translate' "
-                "or 'free'"
-            )
-            return plan
         tries = [(0.0, float(c)) for c in offsets]
 
     best: tuple[float, DrillingPlan] | None = None
@@ -300,6 +281,25 @@ def plan_drilling(
     return chosen
 
 
+def _mode_refusal(base: str, e_w: np.ndarray, u_w: np.ndarray) -> str:
+    """Why the ``base`` mode cannot put the drill on the line (entry, direction; world), or ``""``."""
+    if base == "translate" and (abs(abs(u_w[2]) - 1.0) > 1e-9 or u_w[2] > 0):
+        tilt = math.degrees(math.acos(max(-1.0, min(1.0, -u_w[2]))))
+        return (
+            f"with the base's orientation kept, the drill feeds straight down the base z axis only "
+            f"(alpha = beta = 0, see the module doc); the planned line is {tilt:.2f} deg from it: "
+            "use base='free'"
+        )
+    off = e_w[:2]
+    if base == "fixed" and (np.linalg.norm(off) > LINE_TOLERANCE or abs(u_w[2] + 1.0) > 1e-9):
+        return (
+            f"with the nominal base the drill line is the base z axis only; the planned line is "
+            f"{np.linalg.norm(off) * 1e3:.2f} mm off it or not vertical: use base='translate' "
+            "or 'free'"
+        )
+    return ""
+
+
 def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin):
     """Check one placement: base rotation from the line and ``yaw``, base height from ``c_mid``.
 
@@ -310,7 +310,7 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin):
     """
     design = robot.design
     D = design.drill_offset
-    R_wb = _line_frame(u_w, yaw) if mode == "free" else np.eye(3)
+    R_wb = line_frame(u_w, yaw) if mode == "free" else np.eye(3)
     c = float(e_w[2] + D) if mode == "fixed" else float(c_mid)
     z = c - feed
     t_wb = e_w + (c - D) * u_w
@@ -414,91 +414,4 @@ def _common_reason(candidates: list[Candidate]) -> str:
     return f"no placement of the {len(candidates)} tried works; most fail as: {first}"
 
 
-# ---------------------------------------------------------------------------------------------
-# Feasible drill directions at an entry point
-# ---------------------------------------------------------------------------------------------
-@dataclass
-class DirectionMap:
-    """Which drilling directions at one entry point give a feasible plan.
-
-    Directions are u = Rz(azimuth) Ry(polar) (-n), n the outward surface normal's frame at the
-    entry (bone frame): polar 0 drills straight along the inward normal.
-
-    Attributes:
-        entry: (3,) entry point (bone frame) [m].
-        depth: Hole depth [m].
-        polar: (P,) angles from the inward normal [rad].
-        azimuth: (A,) angles about the normal [rad].
-        feasible: (P, A) bool.
-        clearance: (P, A) smallest clearance to the bone of the feasible plans [m] (else NaN).
-        reason: (P, A) object array of the plans' reasons.
-    """
-
-    entry: np.ndarray
-    depth: float
-    polar: np.ndarray
-    azimuth: np.ndarray
-    feasible: np.ndarray
-    clearance: np.ndarray
-    reason: np.ndarray
-
-
-
-def direction_map(
-    robot: Any,
-    entry: Any,
-    depth: float,
-    polar_deg: Any = (0.0, 15.0, 30.0, 45.0),
-    azimuth_deg: Any = tuple(range(0, 360, 45)),
-    scene: Scene | None = None,
-    **options: Any,
-) -> DirectionMap:
-    """Plan a hole of ``depth`` in each direction of a polar x azimuth grid at ``entry``.
-
-    Args:
-        robot: The robot.
-        entry: (3,) entry on the bone surface (bone frame) [m].
-        depth: Hole depth [m].
-        polar_deg: Angles from the inward surface normal [deg].
-        azimuth_deg: Angles about the normal [deg].
-        scene: The scene (default: the procedural bone at its default pose).
-        **options: Passed to :func:`plan_drilling` (``yaws``, ``heights``, ``step`` ...).
-    """
-    from puu_pin.collision import default_scene
-
-    scene = default_scene(robot.design) if scene is None else scene
-    e_b = _vector("entry", entry)
-    if scene.bone is None:
-        raise DrillingError("direction_map needs a scene with a bone")
-    _, normal = _surface(scene, e_b)
-    polar = np.radians(np.atleast_1d(np.asarray(polar_deg, dtype=float)))
-    azimuth = np.radians(np.atleast_1d(np.asarray(azimuth_deg, dtype=float)))
-    if polar.size == 0 or azimuth.size == 0:
-        raise DrillingError("polar_deg and azimuth_deg need at least one angle each")
-    frame = _line_frame(normal, 0.0)  # z axis = -normal (inward)
-    feasible = np.zeros((polar.size, azimuth.size), dtype=bool)
-    clearance = np.full(feasible.shape, np.nan)
-    reason = np.empty(feasible.shape, dtype=object)
-    for i, p in enumerate(polar):
-        for j, a in enumerate(azimuth):
-            local = np.array([math.sin(p) * math.cos(a), math.sin(p) * math.sin(a), math.cos(p)])
-            u = frame @ local
-            try:
-                plan = plan_drilling(robot, e_b, e_b + depth * u, scene=scene, **options)
-            except DrillingError as error:
-                reason[i, j] = str(error)
-                continue
-            feasible[i, j] = plan.feasible
-            reason[i, j] = plan.reason
-            if plan.feasible:
-                clearance[i, j] = plan.margins["bone_clearance_m"]
-    return DirectionMap(e_b, float(depth), polar, azimuth, feasible, clearance, reason)
-
-
-__all__ = [
-    "DirectionMap",
-    "DrillingError",
-    "DrillingPlan",
-    "direction_map",
-    "plan_drilling",
-]
+__all__ = ["DrillingError", "DrillingPlan", "plan_drilling"]

@@ -47,3 +47,6 @@ COVERAGE_HOLES: tuple[Hole, ...] = (
 mid-shaft, straight down, tilted 30, 45 and 60 deg along the shaft (bone x) and 45 deg across it
 (bone y). The paper's design drills all five with the default planner settings; a 60 mm drill
 (bit 30 mm) drills three, r = 35 mm three, L = 50 mm three."""
+
+
+__all__ = ["COVERAGE_HOLES", "SHAFT_TOP", "STUDY_HOLE", "STUDY_HOLE_DEPTH", "STUDY_HOLE_TILT_DEG", "hole"]
