@@ -4,6 +4,7 @@ The legs, poses, closed-form IK, FK, closed configurations, velocity maps, singu
 drill-tip kinematics. Imports only the description layer and below.
 """
 
+from puu_pin.kinematics.coordinates import coordinate_arrays
 from puu_pin.kinematics.forward import check_actuators, fk, home_coordinates, solve_fk
 from puu_pin.kinematics.inverse import IKResult, ik, parasitic_motion, solve
 from puu_pin.kinematics.jacobians import Jacobians, full_pose, velocity_maps
@@ -67,6 +68,7 @@ __all__ = [
     "check_actuators",
     "configuration",
     "configuration_from_pose",
+    "coordinate_arrays",
     "drill_axis",
     "fk",
     "full_pose",

@@ -1,9 +1,9 @@
 """Forward kinematics: vectorized Newton on the reduced closure d(coords) = d.
 
-Layer: kinematics. The unknowns are the three independent coordinates; the residual is the
-closed-form IK (:mod:`puu_pin.kinematics.inverse`) minus the given actuator displacements, and the Newton
-matrix is the exact J = A^-1 B of :mod:`puu_pin.kinematics.jacobians`. Poses that do not converge from the
-seed are retried by continuation from the home pose along the straight line in d.
+The unknowns are the three independent coordinates; the residual is the closed-form IK
+(:mod:`puu_pin.kinematics.inverse`) minus the given actuator displacements, and the Newton matrix
+is the exact J = A^-1 B of :mod:`puu_pin.kinematics.jacobians`. Poses that do not converge from
+the seed are retried by continuation from the home pose along the straight line in d.
 """
 
 from __future__ import annotations
@@ -15,8 +15,10 @@ import numpy as np
 from puu_pin.design import Design
 from puu_pin.exceptions import KinematicsError, UnreachablePoseError
 from puu_pin.kinematics import scalar as scalar_kinematics
-from puu_pin.kinematics.inverse import _rotation_2r1t, solve
-from puu_pin.kinematics.jacobians import _solve3, full_pose
+from puu_pin.kinematics.cramer import solve3_stack
+from puu_pin.kinematics.inverse import solve
+from puu_pin.kinematics.jacobians import full_pose
+from puu_pin.kinematics.leg_planes import constrained_rotation, parasitic_translation, third_row
 from puu_pin.kinematics.legs import COS, OK, REASONS, SIN, STROKE
 from puu_pin.kinematics.pose import Pose
 
@@ -55,12 +57,10 @@ def _residual_and_jacobian(design: Design, coords: np.ndarray, d: np.ndarray):
         jac[:, 0] = -(g * COS + tau * SIN) / hv
         jac[:, 1] = -(g * SIN - tau * COS) / hv
         return z - hv - d.T, jac
-    ca, sa, cb, sb, num, den, cg, sg, r11, r12, r22 = _rotation_2r1t(c0, c1)
+    ca, sa, cb, sb, num, den, _h, cg, sg, r11, r12, r22 = constrained_rotation(c0, c1)
     h2 = num * num + den * den
-    r31 = sa * sg - ca * sb * cg
-    r32 = sa * cg + ca * sb * sg
-    x = 0.5 * r * (r11 - r22)
-    y = -r * r12
+    r31, r32 = third_row(ca, sa, cb, sb, cg, sg)
+    x, y = parasitic_translation(r, r11, r12, r22)
     qx = r * (r11 * COS + r12 * SIN)
     qy = r * (r12 * COS + r22 * SIN)
     qz = r * (r31 * COS + r32 * SIN)
@@ -112,7 +112,7 @@ def _newton(
             active, c, f, jac = active[keep], c[keep], f[:, keep], jac[..., keep]
             if active.size == 0:
                 break
-            step, _det = _solve3(jac, f)
+            step, _det = solve3_stack(jac, f)
             scale = np.maximum(1.0, np.maximum(np.abs(step[0]), np.abs(step[1])) / cap)
             coords[active] = c - (step / scale).T
     return coords, residual
@@ -272,7 +272,7 @@ def fk_single_with_angles(design: Design, d: np.ndarray, seed, on_failure: str, 
             # The batch path adds the continuation from home; use it for the hard cases.
             c, res = solve_fk(design, d[None, :], None if seed is None else np.array(start)[None, :])
             coords, residual = tuple(c[0]), float(res[0])
-            legs = scalar_kinematics._legs(design, *coords, False)[0] if residual < TOLERANCE else None
+            legs = scalar_kinematics.solve_legs(design, *coords, False)[0] if residual < TOLERANCE else None
         if not residual < TOLERANCE:
             failure = KinematicsError(
                 f"forward kinematics did not converge: residual {residual:.3g} m for d = {dl} m",
@@ -294,7 +294,7 @@ def fk_single_with_angles(design: Design, d: np.ndarray, seed, on_failure: str, 
 @lru_cache(maxsize=32)
 def _home_inverse_jacobian(design: Design) -> np.ndarray:
     home = home_coordinates(design)
-    _legs, _code, _leg, rows = scalar_kinematics._legs(design, *home, True)
+    _legs, _code, _leg, rows = scalar_kinematics.solve_legs(design, *home, True)
     return np.linalg.inv(np.array(rows))
 
 

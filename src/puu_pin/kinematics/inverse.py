@@ -1,13 +1,10 @@
 """Closed-form inverse kinematics of the 3-PUU, with the parasitic motion of the 2R1T layout.
 
-Layer: kinematics. Pure numpy on design numbers; no Pinocchio here.
+Pure numpy on design numbers; no Pinocchio here.
 
 2R1T (each leg a P-R-S chain): the proximal revolute about t_i keeps platform joint a_i in the
-plane of rail i, t_i . a_i = 0. With R = Rx(alpha) Ry(beta) Rz(gamma) and legs at 0/120/240 deg
-the three plane constraints give, exactly (the classic 3-PRS result),
-
-    gamma = atan2(-sin(alpha) sin(beta), cos(alpha) + cos(beta))      (R12 = R21)
-    x = r (R11 - R22) / 2,   y = -r R12.
+plane of rail i, t_i . a_i = 0, which fixes gamma, x and y as functions of alpha and beta
+(:mod:`puu_pin.kinematics.leg_planes`).
 
 Each leg's length then fixes its slider: with g_i = R - u_i . a_i the horizontal gap from the
 rail, d_i = a_iz - sqrt(L^2 - g_i^2), the root of the home assembly (platform above the slider).
@@ -25,6 +22,8 @@ import numpy as np
 from puu_pin.design import Design
 from puu_pin.exceptions import UnreachablePoseError
 from puu_pin.kinematics import scalar
+from puu_pin.kinematics.coordinates import coordinate_arrays, scalar_coordinates
+from puu_pin.kinematics.leg_planes import constrained_rotation, parasitic_translation, third_row
 from puu_pin.kinematics.legs import BRANCH, COS, OK, REACH, REASONS, SIN, STROKE, U_JOINT
 
 CHUNK = 4096
@@ -71,24 +70,10 @@ class IKResult:
 # ---------------------------------------------------------------------------------------------
 # 2R1T
 # ---------------------------------------------------------------------------------------------
-def _rotation_2r1t(alpha, beta):
-    """Trigonometry and first-row/second-row entries of R = Rx Ry Rz on the 2R1T constraint.
-
-    Returns (ca, sa, cb, sb, num, den, cg, sg, r11, r12, r22) with gamma = atan2(num, den)
-    and r12 = R12 = R21.
-    """
-    ca, sa, cb, sb = np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta)
-    num = -sa * sb
-    den = ca + cb
-    h = np.hypot(num, den)
-    sg, cg = num / h, den / h
-    return ca, sa, cb, sb, num, den, cg, sg, cb * cg, -cb * sg, ca * cg + num * sg
-
-
 def parasitic_motion(alpha, beta, r: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Parasitic x [m], y [m] and gamma [rad] of the 2R1T layout for given alpha, beta [rad]."""
-    *_, num, den, _cg, _sg, r11, r12, r22 = _rotation_2r1t(alpha, beta)
-    return 0.5 * r * (r11 - r22), -r * r12, np.arctan2(num, den)
+    *_, num, den, _h, _cg, _sg, r11, r12, r22 = constrained_rotation(alpha, beta)
+    return (*parasitic_translation(r, r11, r12, r22), np.arctan2(num, den))
 
 
 def _rotation_entries(alpha, beta):
@@ -97,9 +82,8 @@ def _rotation_entries(alpha, beta):
     Returns (branch, rot) with branch = cos(alpha) + cos(beta) (> 0 on the home branch) and
     ``rot`` = (r11, r12 (= R21), r22, r31, r32, r13, r23, r33, p00, p20).
     """
-    ca, sa, cb, sb, _num, den, cg, sg, r11, r12, r22 = _rotation_2r1t(alpha, beta)
-    r31 = sa * sg - ca * sb * cg
-    r32 = sa * cg + ca * sb * sg
+    ca, sa, cb, sb, _num, den, _h, cg, sg, r11, r12, r22 = constrained_rotation(alpha, beta)
+    r31, r32 = third_row(ca, sa, cb, sb, cg, sg)
     p00 = COS**2 * r11 + (2 * COS * SIN) * r12 + SIN**2 * r22
     p20 = COS * r31 + SIN * r32
     return den, (r11, r12, r22, r31, r32, sb, -sa * cb, ca * cb, p00, p20)
@@ -112,8 +96,7 @@ def _platform_2r1t(r, alpha, beta, z):
     """
     den, rot = _rotation_entries(alpha, beta)
     r11, r12, r22, p00, p20 = rot[0], rot[1], rot[2], rot[8], rot[9]
-    x = 0.5 * r * (r11 - r22)
-    y = -r * r12
+    x, y = parasitic_translation(r, r11, r12, r22)
     rho = COS * x + SIN * y + r * p00
     az = z + r * p20
     return rho, az, den, rot
@@ -176,38 +159,10 @@ def _passive_angles_3t(design: Design, g, tau, hv):
 # ---------------------------------------------------------------------------------------------
 # Shared solve
 # ---------------------------------------------------------------------------------------------
-def scalar_coordinates(design: Design, coords: dict[str, object]) -> tuple[float, float, float] | None:
-    """The coordinates as three finite floats when all are scalars, else None (batch path)."""
-    names = design.coordinates
-    if len(coords) != 3:
-        return None
-    try:
-        values = tuple(float(coords[n]) for n in names if np.ndim(coords[n]) == 0)
-    except (KeyError, TypeError, ValueError):
-        return None
-    if len(values) != 3 or not all(math.isfinite(v) for v in values):
-        return None
-    return values  # type: ignore[return-value]
-
-
 def _as_flat(design: Design, coords: dict[str, object]) -> tuple[list[np.ndarray], tuple[int, ...]]:
-    names = design.coordinates
-    unknown = set(coords) - set(names)
-    missing = [n for n in names if n not in coords]
-    if unknown or missing:
-        raise ValueError(
-            f"ik of a {design.mobility} robot takes the coordinates {', '.join(names)} as keywords; "
-            f"unknown: {sorted(unknown) or 'none'}, missing: {missing or 'none'}"
-        )
-    arrays = np.broadcast_arrays(*(np.asarray(coords[n], dtype=float) for n in names))
-    for name, a in zip(names, arrays, strict=True):
-        if not np.all(np.isfinite(a)):
-            bad = np.flatnonzero(~np.isfinite(a.ravel()))[0]
-            raise ValueError(
-                f"coordinate {name!r} must be finite; got {a.ravel()[bad]!r} at flat index {bad}"
-            )
-    shape = arrays[0].shape
-    return [np.ascontiguousarray(a, dtype=float).ravel() for a in arrays], shape
+    """The keyword coordinates checked (:func:`coordinate_arrays`), flattened, and their shape."""
+    arrays = coordinate_arrays(design, coords)
+    return [np.ascontiguousarray(a, dtype=float).ravel() for a in arrays], arrays[0].shape
 
 
 def _leg_geometry(design: Design, c0, c1, c2):

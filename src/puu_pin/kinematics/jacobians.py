@@ -1,7 +1,7 @@
 """Velocity kinematics of the closed loop: A d_dot = B v, J = A^-1 B, and the platform twist.
 
-Layer: kinematics. Arrays are "structure of arrays" inside (component axes first, poses last)
-and (N, ...) at the interface.
+Arrays are "structure of arrays" inside (component axes first, poses last) and (N, ...) at the
+interface.
 
 Derivation (exact, from the closure). Leg i closes when |a_i - b_i|^2 = L^2 with a_i the platform
 joint and b_i = (R cos phi_i, R sin phi_i, d_i) the slider joint. Differentiating,
@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from puu_pin.design import Design
+from puu_pin.kinematics.cramer import solve3_stack
 from puu_pin.kinematics.inverse import parasitic_motion
 from puu_pin.kinematics.legs import COS, SIN
 from puu_pin.kinematics.pose import Pose, rotation_xyz
@@ -64,23 +65,6 @@ def _cross(a, b):
     return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
-def _solve3(K, rhs):
-    """Solve K x = rhs for stacks of 3 x 3 systems by Cramer's rule; K (3, 3, ...), rhs (3, ...)."""
-    c00 = K[1, 1] * K[2, 2] - K[1, 2] * K[2, 1]
-    c01 = K[1, 2] * K[2, 0] - K[1, 0] * K[2, 2]
-    c02 = K[1, 0] * K[2, 1] - K[1, 1] * K[2, 0]
-    det = K[0, 0] * c00 + K[0, 1] * c01 + K[0, 2] * c02
-    inv = np.empty_like(K)
-    inv[0, 0], inv[1, 0], inv[2, 0] = c00, c01, c02
-    inv[0, 1] = K[0, 2] * K[2, 1] - K[0, 1] * K[2, 2]
-    inv[0, 2] = K[0, 1] * K[1, 2] - K[0, 2] * K[1, 1]
-    inv[1, 1] = K[0, 0] * K[2, 2] - K[0, 2] * K[2, 0]
-    inv[1, 2] = K[0, 2] * K[1, 0] - K[0, 0] * K[1, 2]
-    inv[2, 1] = K[0, 1] * K[2, 0] - K[0, 0] * K[2, 1]
-    inv[2, 2] = K[0, 0] * K[1, 1] - K[0, 1] * K[1, 0]
-    return np.einsum("ij...,j...->i...", inv, rhs) / det, det
-
-
 def velocity_maps(design: Design, coords: np.ndarray, d: np.ndarray | None = None) -> Jacobians:
     """A, B, J and the twist map at poses given by independent coordinates (N, 3).
 
@@ -119,7 +103,7 @@ def velocity_maps(design: Design, coords: np.ndarray, d: np.ndarray | None = Non
         K = np.stack([t[0], t[1], np.einsum("k...,k...->...", t, ez_x_q)], axis=1)  # (3 leg, 3 unk, N)
         rhs_alpha = -np.einsum("k...,k...->...", t, _cross(ex[:, None, :], q))
         rhs_beta = -np.einsum("k...,k...->...", t, _cross(ey[:, None, :], q))
-        sol, _ = _solve3(K, np.stack([rhs_alpha, rhs_beta], axis=1))  # (3 unk, 2, N)
+        sol, _ = solve3_stack(K, np.stack([rhs_alpha, rhs_beta], axis=1))  # (3 unk, 2, N)
         for j, axis in enumerate((ex, ey)):
             twist[0, j], twist[1, j] = sol[0, j], sol[1, j]
             twist[3:, j] = axis + sol[2, j] * ez

@@ -1,10 +1,9 @@
 """Full Pinocchio configurations of the closed loop: q, q_dot and q_ddot from the actuators.
 
-Layer: kinematics (uses the model layer). q comes in closed form from the pose: each leg's
-passive angles follow from its leg direction and the platform orientation (see
-:func:`puu_pin.kinematics.inverse._passive_angles_2r1t`).
-Velocities and accelerations solve the closure exactly
-with Pinocchio's constraint Jacobian Jc (12 x 15) and the actuator selection S (3 x 15):
+q comes in closed form from the pose: each leg's passive angles follow from its leg direction
+and the platform orientation (the ``joint_angles`` of :func:`puu_pin.kinematics.inverse.solve`).
+Velocities and accelerations solve the closure exactly with Pinocchio's constraint Jacobian Jc
+(12 x 15) and the actuator selection S (3 x 15):
 
     [Jc; S] q_dot = [0; d_dot],      [Jc; S] q_ddot = [-drift; d_ddot],
 

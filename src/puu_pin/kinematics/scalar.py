@@ -1,11 +1,11 @@
 """Single-pose fast paths in plain Python floats: IK, its Jacobian, FK and passive angles.
 
-Layer: kinematics. numpy costs about a microsecond a call, which dominates one pose; these
-functions do the same mathematics with ``math`` and are tested against the batch paths of
+numpy costs about a microsecond a call, which dominates one pose; these functions do the same
+mathematics with ``math`` and are tested against the batch paths of
 :mod:`puu_pin.kinematics.inverse`, :mod:`puu_pin.kinematics.jacobians` and
-:mod:`puu_pin.kinematics.forward`. The Jacobian here is an
-independent derivation: it differentiates the closed-form parasitic motion instead of solving
-the differentiated leg-plane constraints.
+:mod:`puu_pin.kinematics.forward`. The Jacobian here is an independent derivation: it
+differentiates the closed-form parasitic motion instead of solving the differentiated
+leg-plane constraints.
 """
 
 from __future__ import annotations
@@ -13,37 +13,25 @@ from __future__ import annotations
 import math
 
 from puu_pin.design import Design
+from puu_pin.kinematics.cramer import solve3
+from puu_pin.kinematics.leg_planes import constrained_rotation, parasitic_translation, third_row
 from puu_pin.kinematics.legs import BRANCH, LEG_DIRECTIONS, OK, REACH, STROKE, U_JOINT
-
-
-def _rotation_2r1t(alpha: float, beta: float):
-    ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
-    num, den = -sa * sb, ca + cb
-    h = math.hypot(num, den)
-    sg, cg = num / h, den / h
-    return ca, sa, cb, sb, cg, sg, num, den, h
 
 
 def parasitic(alpha: float, beta: float, r: float) -> tuple[float, float, float]:
     """Parasitic x [m], y [m], gamma [rad] of the 2R1T layout."""
-    ca, _sa, cb, _sb, cg, sg, num, den, _h = _rotation_2r1t(alpha, beta)
-    r11, r12 = cb * cg, -cb * sg
-    r22 = ca * cg + num * sg
-    return 0.5 * r * (r11 - r22), -r * r12, math.atan2(num, den)
+    *_, num, den, _h, _cg, _sg, r11, r12, r22 = constrained_rotation(alpha, beta, math)
+    return (*parasitic_translation(r, r11, r12, r22), math.atan2(num, den))
 
 
 def legs_2r1t(design: Design, alpha: float, beta: float, z: float, jacobian: bool = False):
     """Per leg (rho, az, g, hv, d) and optionally the 3 x 3 Jacobian dd/d(alpha, beta, z)."""
     r, R, L = design.r, design.R, design.leg_length
-    ca, sa, cb, sb, cg, sg, num, den, h = _rotation_2r1t(alpha, beta)
+    ca, sa, cb, sb, num, den, h, cg, sg, r11, r12, r22 = constrained_rotation(alpha, beta, math)
     if den <= 0.0:
         return None, BRANCH, -1, den
-    r11, r12 = cb * cg, -cb * sg
-    r22 = ca * cg + num * sg
-    r31 = sa * sg - ca * sb * cg
-    r32 = sa * cg + ca * sb * sg
-    x = 0.5 * r * (r11 - r22)
-    y = -r * r12
+    r31, r32 = third_row(ca, sa, cb, sb, cg, sg)
+    x, y = parasitic_translation(r, r11, r12, r22)
     out = []
     for c, s in LEG_DIRECTIONS:
         wx, wy, wz = r11 * c + r12 * s, r12 * c + r22 * s, r31 * c + r32 * s
@@ -108,7 +96,8 @@ def legs_3t(design: Design, x: float, y: float, z: float, jacobian: bool = False
     return out, OK, -1, rows
 
 
-def _legs(design: Design, c0: float, c1: float, c2: float, jacobian: bool):
+def solve_legs(design: Design, c0: float, c1: float, c2: float, jacobian: bool):
+    """:func:`legs_2r1t` or :func:`legs_3t`, by the design's mobility."""
     if design.mobility == "2R1T":
         return legs_2r1t(design, c0, c1, c2, jacobian)
     return legs_3t(design, c0, c1, c2, jacobian)
@@ -124,11 +113,8 @@ def passive_angles(design: Design, c0: float, c1: float, legs) -> list[tuple[flo
             t2 = -math.asin(max(-1.0, min(1.0, tau / L)))
             out.append((t1, t2, -t2, -t1))
         return out
-    ca, sa, cb, sb, cg, sg, num, _den, _h = _rotation_2r1t(c0, c1)
-    r11, r12 = cb * cg, -cb * sg
-    r22 = ca * cg + num * sg
-    r31 = sa * sg - ca * sb * cg
-    r32 = sa * cg + ca * sb * sg
+    ca, sa, cb, sb, _num, _den, _h, cg, sg, r11, r12, r22 = constrained_rotation(c0, c1, math)
+    r31, r32 = third_row(ca, sa, cb, sb, cg, sg)
     r13, r23, r33 = sb, -sa * cb, ca * cb
     c_psi, s_psi = math.sin(theta0), -math.cos(theta0)
     out = []
@@ -177,24 +163,13 @@ def check(design: Design, c0: float, c1: float, legs, check_limits: bool):
 
 def ik(design: Design, c0: float, c1: float, c2: float, check_limits: bool = True):
     """(d, code, leg, margin) for one pose; d is None when the pose fails."""
-    legs, code, leg, margin = _legs(design, c0, c1, c2, False)
+    legs, code, leg, margin = solve_legs(design, c0, c1, c2, False)
     if code != OK:
         return None, code, leg, margin
     code, leg, margin, _angles = check(design, c0, c1, legs, check_limits)
     if code != OK:
         return None, code, leg, margin
     return [leg_data[4] for leg_data in legs], OK, -1, math.nan
-
-
-def solve3(J, f):
-    """Solve the 3 x 3 system J x = f (lists) by Cramer's rule."""
-    (a, b, c), (d, e, g), (h, i, k) = J
-    co0, co1, co2 = e * k - g * i, g * h - d * k, d * i - e * h
-    det = a * co0 + b * co1 + c * co2
-    x0 = (f[0] * co0 + b * (g * f[2] - f[1] * k) + c * (f[1] * i - e * f[2])) / det
-    x1 = (a * (f[1] * k - g * f[2]) + f[0] * co1 + c * (d * f[2] - f[1] * h)) / det
-    x2 = (a * (e * f[2] - f[1] * i) + b * (f[1] * h - d * f[2]) + f[0] * co2) / det
-    return x0, x1, x2
 
 
 def fk(design: Design, d, seed, tolerance: float, iterations: int, angle_step: float):
@@ -205,7 +180,7 @@ def fk(design: Design, d, seed, tolerance: float, iterations: int, angle_step: f
     c0, c1, c2 = seed
     cap = angle_step if design.mobility == "2R1T" else math.inf
     for _ in range(iterations):
-        legs, code, _leg, rows = _legs(design, c0, c1, c2, True)
+        legs, code, _leg, rows = solve_legs(design, c0, c1, c2, True)
         if code != OK:
             return (c0, c1, c2), math.inf, None
         f = [legs[i][4] - d[i] for i in range(3)]
@@ -215,7 +190,7 @@ def fk(design: Design, d, seed, tolerance: float, iterations: int, angle_step: f
         s0, s1, s2 = solve3(rows, f)
         scale = max(1.0, abs(s0) / cap, abs(s1) / cap)
         c0, c1, c2 = c0 - s0 / scale, c1 - s1 / scale, c2 - s2 / scale
-    legs, code, _leg, _ = _legs(design, c0, c1, c2, False)
+    legs, code, _leg, _ = solve_legs(design, c0, c1, c2, False)
     if code != OK:
         return (c0, c1, c2), math.inf, None
     return (c0, c1, c2), max(abs(legs[i][4] - d[i]) for i in range(3)), legs

@@ -1,7 +1,5 @@
 """Singularities of the closed loop: det A, det B, conditioning and the 6 x 6 wrench matrix.
 
-Layer: kinematics.
-
 - Type I (inverse kinematic, serial): det A = 0, a leg is horizontal, the platform can stay
   while a slider moves.
 - Type II (forward kinematic, parallel): det B = 0, or the actuation and constraint wrenches

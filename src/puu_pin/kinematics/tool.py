@@ -1,7 +1,7 @@
 """Tool (drill) kinematics, the exact form of the paper's eqs 4-6.
 
-Layer: kinematics. The drill hangs from O' along -z' of the platform; the tool tip is the frame
-``drill_tip`` at ``drill_offset`` from O', its z axis along the drill, away from the platform:
+The drill hangs from O' along -z' of the platform; the tool tip is the frame ``drill_tip`` at
+``drill_offset`` from O', its z axis along the drill, away from the platform:
 
     tip = p - drill_offset * R e_z,   axis k = -R e_z,   R_tip = R @ Rx(pi).
 
