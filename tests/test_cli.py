@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from puu_pin.cli.main import COMMANDS, main
-from puu_pin.description.urdf import CLOSURES
+from puu_pin.description import CLOSURES
 from puu_pin.design import PARAMETERS
 
 

@@ -14,13 +14,13 @@ from pinocchio.robot_wrapper import RobotWrapper
 from support import MOBILITIES, random_design
 
 import puu_pin
-from puu_pin.description.mjcf import link_masses
-from puu_pin.description.urdf import (
+from puu_pin.description import (
     ACTUATED_JOINTS,
     CLOSURES,
     CLOSURES_NAME,
     URDF_NAME,
     closures_document,
+    link_masses,
     read_closures,
     render_urdf,
     write_description,

@@ -6,7 +6,7 @@ import pinocchio as pin
 import pytest
 import sympy as sp
 
-from puu_pin.description.urdf import LEG_JOINTS
+from puu_pin.description import LEG_JOINTS
 from puu_pin.dynamics import inverse as dy
 from puu_pin.dynamics import lagrangian as lg
 from puu_pin.dynamics.trajectory import minimum_jerk

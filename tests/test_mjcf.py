@@ -13,9 +13,16 @@ import pytest
 from support import MOBILITIES, random_closed_configuration, random_design
 
 import puu_pin
+from puu_pin.description import (
+    ACTUATED_JOINTS,
+    CLOSURES,
+    MJCF_NAME,
+    link_masses,
+    render_urdf,
+    urdf_to_mjcf,
+    write_mjcf,
+)
 from puu_pin.description.mechanism import constraint_jacobian
-from puu_pin.description.mjcf import MJCF_NAME, link_masses, urdf_to_mjcf, write_mjcf
-from puu_pin.description.urdf import ACTUATED_JOINTS, CLOSURES, render_urdf
 
 GRAVITY_CHECK_SECONDS = 1.0
 

@@ -15,8 +15,8 @@ from scipy.linalg import null_space
 from support import MOBILITIES, newton_close, random_closed_configuration, random_design
 
 import puu_pin
+from puu_pin.description import LEGS
 from puu_pin.description.mechanism import closure_residual, constraint_jacobian
-from puu_pin.description.urdf import LEGS
 from puu_pin.kinematics.legs import LEG_ANGLES
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED

@@ -1,9 +1,11 @@
 """The description layer.
 
-The design rendered to a tree URDF, its loop closures, the Pinocchio mechanism and the MJCF export.
-Imports only :mod:`puu_pin.design` and :mod:`puu_pin.exceptions`.
+The names of legs, joints, frames and closures, the design rendered to a tree URDF, its closure
+file, the Pinocchio mechanism and the MJCF export. Imports only :mod:`puu_pin.design` and
+:mod:`puu_pin.exceptions`.
 """
 
+from puu_pin.description.closures import closures_document, read_closures, write_description
 from puu_pin.description.mechanism import (
     GRAVITY,
     Mechanism,
@@ -12,28 +14,35 @@ from puu_pin.description.mechanism import (
     constraint_jacobian,
 )
 from puu_pin.description.mjcf import link_masses, urdf_to_mjcf, write_mjcf
-from puu_pin.description.urdf import (
+from puu_pin.description.names import (
     ACTUATED_JOINTS,
     CLOSURE_FRAMES,
     CLOSURES,
+    CLOSURES_NAME,
     LEG_JOINTS,
     LEGS,
+    MJCF_NAME,
+    PLATFORM_FRAME,
+    TOOL_FRAME,
+    URDF_NAME,
+    XACRO_NAME,
     Closure,
-    closures_document,
-    read_closures,
-    render_urdf,
-    write_description,
-    xacro_arguments,
-    xacro_path,
 )
+from puu_pin.description.urdf import render_urdf, xacro_arguments, xacro_path
 
 __all__ = [
     "ACTUATED_JOINTS",
     "CLOSURES",
+    "CLOSURES_NAME",
     "CLOSURE_FRAMES",
     "GRAVITY",
     "LEGS",
     "LEG_JOINTS",
+    "MJCF_NAME",
+    "PLATFORM_FRAME",
+    "TOOL_FRAME",
+    "URDF_NAME",
+    "XACRO_NAME",
     "Closure",
     "Mechanism",
     "build_mechanism",

@@ -1,17 +1,18 @@
 """Pinocchio objects of a design: the tree model, its geometry and the loop-closure constraints.
 
-Layer: description -> **model** -> kinematics. Nothing here knows the closed-form kinematics;
-this module only builds what any Pinocchio tool needs and measures closure residuals.
+Nothing here knows the closed-form kinematics; this module only builds what any Pinocchio tool
+needs and measures closure residuals.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.description.urdf import ACTUATED_JOINTS, CLOSURES, LEG_JOINTS, LEGS, render_urdf
+from puu_pin.description.names import ACTUATED_JOINTS, CLOSURES, LEG_JOINTS, LEGS
+from puu_pin.description.urdf import render_urdf
 from puu_pin.design import Design
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -36,15 +37,17 @@ def _rename_geometry(geometry_model: pin.GeometryModel) -> None:
 class Mechanism:
     """The Pinocchio model of a design with its closures.
 
+    Built by :func:`build_mechanism`; the datas and the joint indices follow from the model.
+
     Attributes:
         design: The design this was built from.
         urdf: The rendered tree URDF text.
         model: Tree model, nq = nv = 15, gravity -9.81 m/s^2 along world z.
-        data: A data of ``model``.
         visual_model: Visual geometry (primitives).
         collision_model: Collision geometry (primitives, no pairs registered).
         constraint_models: The two 6D loop closures, ``StdVec_RigidConstraintModel`` of
             ``CONTACT_6D`` in the LOCAL frame of the platform anchor (frame 1).
+        data: A data of ``model``.
         constraint_datas: Matching datas.
         actuated_joints: Joint ids of ``actuator_1..3``.
         actuated_q: Indices in q of the actuators.
@@ -55,15 +58,31 @@ class Mechanism:
     design: Design
     urdf: str
     model: pin.Model
-    data: pin.Data
     visual_model: pin.GeometryModel
     collision_model: pin.GeometryModel
     constraint_models: pin.StdVec_RigidConstraintModel
-    constraint_datas: pin.StdVec_RigidConstraintData
-    actuated_joints: tuple[int, int, int]
-    actuated_q: np.ndarray
-    actuated_v: np.ndarray
-    leg_q: np.ndarray
+    data: pin.Data = field(init=False)
+    constraint_datas: pin.StdVec_RigidConstraintData = field(init=False)
+    actuated_joints: tuple[int, int, int] = field(init=False)
+    actuated_q: np.ndarray = field(init=False)
+    actuated_v: np.ndarray = field(init=False)
+    leg_q: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        model = self.model
+        self.data, self.constraint_datas = self.new_datas()
+        self.actuated_joints = tuple(model.getJointId(name) for name in ACTUATED_JOINTS)  # type: ignore[assignment]
+        self.actuated_q = np.array([model.joints[j].idx_q for j in self.actuated_joints])
+        self.actuated_v = np.array([model.joints[j].idx_v for j in self.actuated_joints])
+        self.leg_q = np.array([[model.joints[model.getJointId(n)].idx_q for n in leg] for leg in LEG_JOINTS])
+        assert self.leg_q.shape == (len(LEGS), 5)
+
+    def new_datas(self) -> tuple[pin.Data, pin.StdVec_RigidConstraintData]:
+        """A fresh data of the model and fresh constraint datas, for a solver that keeps its own."""
+        constraint_datas = pin.StdVec_RigidConstraintData()
+        for constraint in self.constraint_models:
+            constraint_datas.append(constraint.createData())
+        return self.model.createData(), constraint_datas
 
     def frame_id(self, name: str) -> int:
         """Id of a frame, with a clear error for an unknown name."""
@@ -98,27 +117,7 @@ def build_mechanism(design: Design) -> Mechanism:
         )
         constraint.name = f"{closure.frame1}={closure.frame2}"
         constraint_models.append(constraint)
-    constraint_datas = pin.StdVec_RigidConstraintData()
-    for constraint in constraint_models:
-        constraint_datas.append(constraint.createData())
-
-    actuated = tuple(model.getJointId(name) for name in ACTUATED_JOINTS)
-    leg_q = np.array([[model.joints[model.getJointId(n)].idx_q for n in leg] for leg in LEG_JOINTS])
-    assert leg_q.shape == (len(LEGS), 5)
-    return Mechanism(
-        design=design,
-        urdf=urdf,
-        model=model,
-        data=model.createData(),
-        visual_model=visual_model,
-        collision_model=collision_model,
-        constraint_models=constraint_models,
-        constraint_datas=constraint_datas,
-        actuated_joints=actuated,  # type: ignore[arg-type]
-        actuated_q=np.array([model.joints[j].idx_q for j in actuated]),
-        actuated_v=np.array([model.joints[j].idx_v for j in actuated]),
-        leg_q=leg_q,
-    )
+    return Mechanism(design, urdf, model, visual_model, collision_model, constraint_models)
 
 
 def closure_residual(mechanism: Mechanism, q: np.ndarray) -> np.ndarray:

@@ -1,8 +1,8 @@
 """MJCF export: the rendered tree URDF converted to a MuJoCo model with weld loop closures.
 
-Layer: description. The converter reads the URDF text that :func:`~puu_pin.description.urdf.render_urdf`
-produces (revolute, prismatic and fixed joints; box, cylinder and sphere geometry; inertials;
-materials) and writes one MJCF document:
+The converter reads the URDF text that :func:`~puu_pin.description.urdf.render_urdf` produces
+(revolute, prismatic and fixed joints; box, cylinder and sphere geometry; inertials; materials)
+and writes one MJCF document:
 
 - one root body ``base`` under ``<worldbody>`` holding the three leg chains (Pinocchio 4.1's MJCF
   parser reads only the first top-level body);
@@ -11,7 +11,7 @@ materials) and writes one MJCF document:
   MuJoCo and Pinocchio;
 - every body carries an explicit ``<inertial>`` (``inertiafromgeom="false"``), so masses and
   inertias equal the URDF's and geometry never adds mass;
-- ``<equality><weld>`` for each loop closure of :data:`~puu_pin.description.urdf.CLOSURES`, with an
+- ``<equality><weld>`` for each loop closure of :data:`~puu_pin.description.names.CLOSURES`, with an
   explicit identity ``relpose`` (the two frames coincide when the loop is closed);
 - ``<actuator><motor>`` on each slider, a force actuator with ``ctrlrange`` = +- the URDF effort [N].
 
@@ -30,11 +30,10 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.description.urdf import CLOSURES, render_urdf
+from puu_pin.description.names import CLOSURES, MJCF_NAME
+from puu_pin.description.urdf import render_urdf
 from puu_pin.design import Design
 from puu_pin.exceptions import DesignError
-
-MJCF_NAME = "3puu.xml"
 
 TIMESTEP = 5e-4
 """Integration step [s]."""

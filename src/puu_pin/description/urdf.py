@@ -1,49 +1,17 @@
-"""Robot description: the xacro rendered to a tree URDF, and the loop closures beside it.
-
-The closures are written in the convention of Gepetto's example-parallel-robots (a YAML file
-with ``closed_loop`` frame pairs, their ``type`` and the actuated joint names ``name_mot``), so
-tools that already read that convention can load the robot. See ``docs/closures.md``.
-"""
+"""The parametric xacro rendered to the tree URDF of a design."""
 
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
-import yaml
+import xacro
 
+from puu_pin.description.names import XACRO_NAME
 from puu_pin.design import PARAMETERS, Design
 from puu_pin.exceptions import DesignError
-
-LEGS = (1, 2, 3)
-
-ACTUATED_JOINTS = tuple(f"actuator_{i}" for i in LEGS)
-LEG_JOINTS = tuple(
-    (f"actuator_{i}", f"proximal_{i}a", f"proximal_{i}b", f"distal_{i}a", f"distal_{i}b") for i in LEGS
-)
-"""Per leg, its five joints in tree order: actuator, proximal a/b, distal a/b."""
-
-CLOSURE_FRAMES = (("platform_anchor_2", "leg_2_tip"), ("platform_anchor_3", "leg_3_tip"))
-"""Frame pairs welded (6D) by the loop closures: (frame on the platform, frame ending a leg)."""
-
-XACRO_NAME = "3puu.urdf.xacro"
-URDF_NAME = "3puu.urdf"
-CLOSURES_NAME = "3puu.yaml"
-
-
-@dataclass(frozen=True)
-class Closure:
-    """One loop closure: two frames that coincide (position and orientation) when closed."""
-
-    frame1: str
-    frame2: str
-    type: str = "6d"
-
-
-CLOSURES = tuple(Closure(a, b) for a, b in CLOSURE_FRAMES)
 
 
 def xacro_path() -> Path:
@@ -62,8 +30,6 @@ def xacro_arguments(design: Design) -> dict[str, str]:
 
 @lru_cache(maxsize=64)
 def _render(arguments: tuple[tuple[str, str], ...]) -> str:
-    import xacro
-
     document = xacro.process_file(str(xacro_path()), mappings=dict(arguments))
     return document.toprettyxml(indent="  ")
 
@@ -82,44 +48,3 @@ def render_urdf(design: Design) -> str:
     if match:
         raise DesignError("design", design, f"a geometry without NaN/inf (rendered {match.group(0)!r})")
     return text
-
-
-def closures_document(design: Design) -> dict:
-    """The closure sidecar content (example-parallel-robots convention plus puu_pin keys)."""
-    return {
-        "closed_loop": [[c.frame1, c.frame2] for c in CLOSURES],
-        "type": [c.type for c in CLOSURES],
-        "name_mot": list(ACTUATED_JOINTS),
-        "joint_name": [],
-        "joint_type": [],
-        "puu_pin": {
-            "urdf": URDF_NAME,
-            "mobility": design.mobility,
-            "coordinates": list(design.coordinates),
-            "design": {k: v for k, v in design.to_dict().items()},
-            "base_radius_m": design.R,
-        },
-    }
-
-
-def write_description(design: Design, out_dir: str | Path) -> dict[str, Path]:
-    """Write ``3puu.urdf`` and the closure file ``3puu.yaml`` into ``out_dir``.
-
-    Returns:
-        Mapping ``{"urdf": path, "closures": path}``.
-    """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    urdf_path = out / URDF_NAME
-    closures_path = out / CLOSURES_NAME
-    urdf_path.write_text(render_urdf(design))
-    closures_path.write_text(yaml.safe_dump(closures_document(design), sort_keys=False))
-    return {"urdf": urdf_path, "closures": closures_path}
-
-
-def read_closures(path: str | Path) -> list[Closure]:
-    """Read the frame pairs of a closure file in the example-parallel-robots convention."""
-    content = yaml.safe_load(Path(path).read_text())
-    pairs = content.get("closed_loop", [])
-    types = content.get("type", ["6d"] * len(pairs))
-    return [Closure(a, b, t.lower()) for (a, b), t in zip(pairs, types, strict=True)]
