@@ -4,7 +4,7 @@ one forward-dynamics step.
 Every figure is the best of 5 runs, measured in this run on this machine:
 - pin.rnea on the 15-DOF tree (the baseline of the ratio);
 - one ID sample from a closed state (q, q_dot, q_ddot): rnea + closure multipliers + Type II
-  check (puu_pin.dynamics.inverse.inverse_dynamics_sample), and the checked single-sample call
+  check (puu_pin.dynamics.joint_space.inverse_dynamics_sample), and the checked single-sample call
   (inverse_dynamics_state) and Robot.inverse_dynamics(d, d_dot, d_ddot) (FK + closure check +
   velocities + accelerations + ID) for comparison;
 - 10 000 samples of a drilling feed with the drilling wrench: inverse_dynamics_pose (closed-form
@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 import puu_pin
-from puu_pin.dynamics import inverse as dynamics
+from puu_pin import dynamics
 from puu_pin.dynamics import loads as drilling_loads
 from puu_pin.dynamics import simulation
 from puu_pin.dynamics.trajectory import Feed, drilling_feed

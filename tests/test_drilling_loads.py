@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from puu_pin import Design
-from puu_pin.dynamics import inverse as dy
+from puu_pin import dynamics as dy
 from puu_pin.dynamics import loads as dl
 from puu_pin.dynamics.trajectory import Feed, drilling_feed, minimum_jerk
 

@@ -5,7 +5,7 @@ from scipy.optimize import brentq
 
 import puu_pin
 from puu_pin import KinematicsError, SingularPoseError, UnreachablePoseError
-from puu_pin.dynamics import inverse as dy
+from puu_pin import dynamics as dy
 from puu_pin.dynamics.trajectory import minimum_jerk
 from puu_pin.kinematics import manifold as cfg
 

@@ -6,8 +6,8 @@ import pinocchio as pin
 import pytest
 import sympy as sp
 
+from puu_pin import dynamics as dy
 from puu_pin.description import LEG_JOINTS
-from puu_pin.dynamics import inverse as dy
 from puu_pin.dynamics import lagrangian as lg
 from puu_pin.dynamics.trajectory import minimum_jerk
 

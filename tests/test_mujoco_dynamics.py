@@ -10,7 +10,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from puu_pin.dynamics import inverse as dy
+from puu_pin import dynamics as dy
 from puu_pin.dynamics.trajectory import minimum_jerk
 
 mujoco = pytest.importorskip("mujoco")

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from puu_pin.dynamics import inverse as dy
+from puu_pin import dynamics as dy
 from puu_pin.dynamics.trajectory import minimum_jerk
 from puu_pin.paper import dynamics as pd
 

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from puu_pin.dynamics import inverse as dy
+from puu_pin import dynamics as dy
 from puu_pin.dynamics import simulation as sim
 from puu_pin.dynamics.trajectory import drilling_feed, minimum_jerk
 

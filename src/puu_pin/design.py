@@ -182,32 +182,18 @@ class Design:
         self._check_consistency()
 
     def _check_consistency(self) -> None:
-        if self.bit_length >= self.drill_offset:
-            raise DesignError(
-                "bit_length",
-                self.bit_length,
-                f"less than drill_offset = {self.drill_offset:g} m (the drill body has positive length)",
-            )
-        if self.leg_radius >= self.leg_length / 2:
-            raise DesignError(
-                "leg_radius", self.leg_radius, f"less than leg_length / 2 = {self.leg_length / 2:g} m"
-            )
-        if self.bit_radius >= self.drill_body_radius:
-            raise DesignError(
-                "bit_radius", self.bit_radius, f"less than drill_body_radius = {self.drill_body_radius:g} m"
-            )
-        if self.drill_body_radius >= self.platform_radius:
-            raise DesignError(
-                "drill_body_radius",
-                self.drill_body_radius,
-                f"less than platform_radius = {self.platform_radius:g} m",
-            )
-        if self.joint_radius >= self.platform_radius / 2:
-            raise DesignError(
-                "joint_radius",
-                self.joint_radius,
-                f"less than platform_radius / 2 = {self.platform_radius / 2:g} m",
-            )
+        # (parameter, what it must stay below, that bound [m], why): the parts must fit together.
+        bounds = (
+            ("bit_length", "drill_offset", self.drill_offset, " (the drill body has positive length)"),
+            ("leg_radius", "leg_length / 2", self.leg_length / 2, ""),
+            ("bit_radius", "drill_body_radius", self.drill_body_radius, ""),
+            ("drill_body_radius", "platform_radius", self.platform_radius, ""),
+            ("joint_radius", "platform_radius / 2", self.platform_radius / 2, ""),
+        )
+        for name, bound_name, bound, why in bounds:
+            value = getattr(self, name)
+            if value >= bound:
+                raise DesignError(name, value, f"less than {bound_name} = {bound:g} m{why}")
 
     # -- construction helpers -------------------------------------------------------------
     @classmethod

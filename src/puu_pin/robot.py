@@ -1,31 +1,27 @@
 """The :class:`Robot` facade: one object holding a design's Pinocchio model and its methods.
 
-Layer: the facade sits on top of description, model, kinematics and the higher layers and only
-delegates to them; nothing below imports it.
+A thin layer over the description, kinematics, dynamics and collision layers: every method
+delegates to the function that owns the computation, and every model attribute is the
+mechanism's own (:class:`~puu_pin.description.Mechanism`).
 """
 
 from __future__ import annotations
 
+from operator import attrgetter
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.description import Mechanism, build_mechanism
+from puu_pin import kinematics
+from puu_pin.description import Mechanism, build_mechanism, urdf_to_mjcf
 from puu_pin.design import Design
-from puu_pin.kinematics import (
-    Jacobians,
-    Pose,
-    Singularity,
-    full_pose,
-    singularity,
-    tool_ik,
-    tool_pose_from_actuators,
-    velocity_maps,
-)
-from puu_pin.kinematics import forward as _fk
-from puu_pin.kinematics import inverse as _ik
-from puu_pin.kinematics import manifold as _configuration
+from puu_pin.kinematics import Jacobians, Pose, Singularity
+
+
+def _mechanism_attribute(name: str) -> property:
+    """The read-only attribute ``name`` of the robot's mechanism."""
+    return property(attrgetter(f"mechanism.{name}"))
 
 
 class Robot:
@@ -33,7 +29,8 @@ class Robot:
 
     Attributes:
         design: The validated :class:`~puu_pin.Design`.
-        mechanism: The underlying :class:`~puu_pin.description.mechanism.Mechanism`.
+        mechanism: The underlying :class:`~puu_pin.description.Mechanism`; the attributes below
+            are its own.
         model: Pinocchio tree model (nq = nv = 15).
         data: A Pinocchio data of ``model``.
         visual_model: Visual geometry model.
@@ -47,20 +44,20 @@ class Robot:
             ``("x", "y", "z")`` for 3T.
     """
 
+    design = _mechanism_attribute("design")
+    model = _mechanism_attribute("model")
+    data = _mechanism_attribute("data")
+    visual_model = _mechanism_attribute("visual_model")
+    collision_model = _mechanism_attribute("collision_model")
+    constraint_models = _mechanism_attribute("constraint_models")
+    constraint_datas = _mechanism_attribute("constraint_datas")
+    actuated_joints = _mechanism_attribute("actuated_joints")
+    actuated_q = _mechanism_attribute("actuated_q")
+    actuated_v = _mechanism_attribute("actuated_v")
+    coordinates = _mechanism_attribute("design.coordinates")
+
     def __init__(self, design: Design) -> None:
-        self.design = design
         self.mechanism: Mechanism = build_mechanism(design)
-        m = self.mechanism
-        self.model: pin.Model = m.model
-        self.data: pin.Data = m.data
-        self.visual_model = m.visual_model
-        self.collision_model = m.collision_model
-        self.constraint_models = m.constraint_models
-        self.constraint_datas = m.constraint_datas
-        self.actuated_joints = m.actuated_joints
-        self.actuated_q = m.actuated_q
-        self.actuated_v = m.actuated_v
-        self.coordinates = design.coordinates
 
     def __repr__(self) -> str:
         closures = len(self.constraint_models)
@@ -73,8 +70,6 @@ class Robot:
 
     def mjcf(self) -> str:
         """The MJCF text of this design (tree, weld closures, slider actuators)."""
-        from puu_pin.description import urdf_to_mjcf
-
         return urdf_to_mjcf(self.mechanism.urdf, self.design)
 
     def neutral(self) -> np.ndarray:
@@ -94,32 +89,21 @@ class Robot:
             UnreachablePoseError: Naming the leg, the reason and the margin.
             ValueError: Unknown/missing coordinates, NaN or infinite input.
         """
-        return _ik.ik(self.design, on_unreachable=on_unreachable, check_limits=check_limits, **coords)
+        return kinematics.ik(self.design, on_unreachable=on_unreachable, check_limits=check_limits, **coords)
 
     def platform_pose(self, **coords: Any) -> tuple[Pose, pin.SE3 | list[pin.SE3]]:
         """Full pose (x, y, z, alpha, beta, gamma) and SE3 of ``platform`` for the coordinates."""
-        names = self._coordinate_names(coords)
-        arrays = np.broadcast_arrays(*(np.asarray(coords[n], dtype=float) for n in names))
-        for name, array in zip(names, arrays, strict=True):
-            if not np.all(np.isfinite(array)):
-                raise ValueError(f"coordinate {name!r} must be finite; got {array.tolist()!r}")
-        pose = full_pose(self.design, np.stack(arrays, axis=-1))
+        pose = kinematics.full_pose(
+            self.design, np.stack(kinematics.coordinate_arrays(self.design, coords), -1)
+        )
         return pose, pose.se3()
-
-    def _coordinate_names(self, coords: dict[str, Any]) -> tuple[str, ...]:
-        names = self.coordinates
-        if set(coords) != set(names):
-            raise ValueError(
-                f"expected the coordinates {', '.join(names)}; got {', '.join(sorted(coords)) or 'none'}"
-            )
-        return names
 
     def fk(self, d: np.ndarray, seed: Pose | np.ndarray | None = None, on_failure: str = "raise") -> Pose:
         """Platform pose for actuator displacements d (3,) or (N, 3) [m].
 
         See :func:`puu_pin.kinematics.forward.fk`.
         """
-        return _fk.fk(self.design, d, seed=seed, on_failure=on_failure)
+        return kinematics.fk(self.design, d, seed=seed, on_failure=on_failure)
 
     def configuration(
         self,
@@ -129,19 +113,17 @@ class Robot:
         on_failure: str = "raise",
     ) -> np.ndarray:
         """Closed Pinocchio configuration q (nq,) or (N, nq) for actuator displacements d [m]."""
-        return _configuration.configuration(
-            self.mechanism, d, seed=seed, verify=verify, on_failure=on_failure
-        )
+        return kinematics.configuration(self.mechanism, d, seed=seed, verify=verify, on_failure=on_failure)
 
     def configuration_velocity(self, d: np.ndarray, d_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q_dot) on the constraint manifold for d [m] and d_dot [m/s], (3,) or (N, 3)."""
-        return _configuration.manifold_states(self.mechanism, d, d_dot)
+        return kinematics.manifold_states(self.mechanism, d, d_dot)
 
     def configuration_acceleration(
         self, d: np.ndarray, d_dot: np.ndarray, d_ddot: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, q_dot, q_ddot) on the constraint manifold for d, d_dot, d_ddot, (3,) or (N, 3), SI."""
-        return _configuration.manifold_states(self.mechanism, d, d_dot, d_ddot)
+        return kinematics.manifold_states(self.mechanism, d, d_dot, d_ddot)
 
     def jacobians(self, pose: Pose | np.ndarray | None = None, **coords: Any) -> Jacobians:
         """A, B, J = A^-1 B and the 6 x 3 platform twist map (:mod:`puu_pin.kinematics.jacobians`).
@@ -150,7 +132,7 @@ class Robot:
             pose: A :class:`Pose`, or independent coordinates (..., 3); or give them as keywords.
             **coords: The independent coordinates as keywords, instead of ``pose``.
         """
-        return velocity_maps(self.design, self._coords_array(pose, coords))
+        return kinematics.velocity_maps(self.design, self._coords_array(pose, coords))
 
     def singularity(
         self, pose: Pose | np.ndarray | None = None, threshold: float = 1e-6, **coords: Any
@@ -160,24 +142,22 @@ class Robot:
         det A, det B (normalised), cond(J) (angle columns / r), the wrench singular values and
         the Type I / II / III / constraint class.
         """
-        return singularity(self.design, self._coords_array(pose, coords), threshold)
+        return kinematics.singularity(self.design, self._coords_array(pose, coords), threshold)
 
     def drill_tip(self, d: np.ndarray, **fk_options: Any) -> tuple[np.ndarray, np.ndarray]:
         """Position [m] and rotation of the ``drill_tip`` frame (world) for actuator displacements d."""
-        return tool_pose_from_actuators(self.design, d, **fk_options)
+        return kinematics.tool_pose_from_actuators(self.design, d, **fk_options)
 
     def tool_ik(self, tip_z: Any, on_unreachable: str = "raise", **direction: Any):
         """Actuator displacements for a drill direction and a tool-tip height tip_z [m].
 
         The direction is ``alpha=, beta=`` or ``axis=`` (2R1T), ``x=, y=`` (3T).
         """
-        return tool_ik(self.design, tip_z, on_unreachable=on_unreachable, **direction)
+        return kinematics.tool_ik(self.design, tip_z, on_unreachable=on_unreachable, **direction)
 
     def _coords_array(self, pose: Pose | np.ndarray | None, coords: dict[str, Any]) -> np.ndarray:
         if pose is None:
-            names = self._coordinate_names(coords)
-            arrays = np.broadcast_arrays(*(np.asarray(coords[n], dtype=float) for n in names))
-            c = np.stack(arrays, axis=-1)
+            c = np.stack(kinematics.coordinate_arrays(self.design, coords), axis=-1)
         elif isinstance(pose, Pose):
             c = pose.coordinates(self.coordinates)
         else:
@@ -201,12 +181,13 @@ class Robot:
 
         ``tool_wrench`` (6,) or (N, 6) is (force [N]; torque [N m]) on the tool at ``drill_tip``,
         world frame. With ``details`` (or ``reactions``) returns the full
-        :class:`~puu_pin.dynamics.inverse.InverseDynamicsResult` (closure wrenches, joint reactions).
-        See :func:`puu_pin.dynamics.inverse.inverse_dynamics`.
+        :class:`~puu_pin.dynamics.InverseDynamicsResult` (closure wrenches, joint reactions).
+        See :func:`puu_pin.dynamics.joint_space.inverse_dynamics`.
         """
-        from puu_pin.dynamics import inverse as dynamics
+        # lazy: the dynamics layer loads scipy.linalg (~0.15 s), kept out of ``import puu_pin``
+        from puu_pin.dynamics import inverse_dynamics
 
-        result = dynamics.inverse_dynamics(self.mechanism, d, d_dot, d_ddot, tool_wrench, reactions=reactions)
+        result = inverse_dynamics(self.mechanism, d, d_dot, d_ddot, tool_wrench, reactions=reactions)
         if details or reactions:
             return result
         return result.force[0] if np.ndim(d) == 1 else result.force
@@ -225,13 +206,12 @@ class Robot:
 
         ``coords`` (3,) or (N, 3) is (alpha, beta, z) or (x, y, z) with its rates and
         accelerations, or a :class:`~puu_pin.dynamics.trajectory.Trajectory` (then leave them None).
-        See :func:`puu_pin.dynamics.inverse.inverse_dynamics_pose`.
+        See :func:`puu_pin.dynamics.task_space.inverse_dynamics_pose`.
         """
-        from puu_pin.dynamics import inverse as dynamics
+        # lazy: the dynamics layer loads scipy.linalg (~0.15 s), kept out of ``import puu_pin``
+        from puu_pin.dynamics import Trajectory, inverse_dynamics_pose
 
-        if hasattr(coords, "coords_ddot"):
-            coords, coords_dot, coords_ddot = coords.coords, coords.coords_dot, coords.coords_ddot
-        result = dynamics.inverse_dynamics_pose(
+        result = inverse_dynamics_pose(
             self.mechanism,
             coords,
             coords_dot,
@@ -242,7 +222,9 @@ class Robot:
         )
         if details or reactions:
             return result
-        return result.force[0] if np.ndim(coords) == 1 else result.force
+        return (
+            result.force[0] if not isinstance(coords, Trajectory) and np.ndim(coords) == 1 else result.force
+        )
 
     # -- collision ------------------------------------------------------------------------
     def collisions(self, d: np.ndarray, scene: Any = None, drill: Any = None):
@@ -251,18 +233,20 @@ class Robot:
         Default scene: the procedural bone at its default pose.
         See :func:`puu_pin.collision.queries.collisions`.
         """
-        from puu_pin.collision import queries as collision
+        # lazy: the collision layer loads trimesh and builds the bone grid, kept out of ``import puu_pin``
+        from puu_pin.collision import collisions
 
-        return collision.collisions(self.design, d, scene=scene, drill=drill)
+        return collisions(self.design, d, scene=scene, drill=drill)
 
     def distances(self, d: np.ndarray, scene: Any = None):
         """Signed minimum distance [m] of every scene pair at d (3,) or (N, 3) [m].
 
         See :func:`puu_pin.collision.queries.distances`.
         """
-        from puu_pin.collision import queries as collision
+        # lazy: the collision layer loads trimesh and builds the bone grid, kept out of ``import puu_pin``
+        from puu_pin.collision import distances
 
-        return collision.distances(self.design, d, scene=scene)
+        return distances(self.design, d, scene=scene)
 
 
 def load(design: Design | None = None, **params: Any) -> Robot:

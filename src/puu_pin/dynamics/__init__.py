@@ -5,14 +5,11 @@ constrained forward simulation and the exact Lagrangian (CasADi, loaded on first
 the kinematics layer and below.
 """
 
+from puu_pin.dynamics.energy import Envelope, energies, envelope
 from puu_pin.dynamics.feed import FeedDynamics, feed_dynamics, write_feed_csv
-from puu_pin.dynamics.inverse import (
-    Envelope,
+from puu_pin.dynamics.joint_space import (
     InverseDynamicsResult,
-    energies,
-    envelope,
     inverse_dynamics,
-    inverse_dynamics_pose,
     inverse_dynamics_sample,
     inverse_dynamics_state,
 )
@@ -25,6 +22,8 @@ from puu_pin.dynamics.loads import (
     along,
 )
 from puu_pin.dynamics.simulation import ComputedTorque, SimulationResult, simulate
+from puu_pin.dynamics.solver import MAX_CONDITION, SolverCache, solver_cache
+from puu_pin.dynamics.task_space import configurations_of_coordinates, inverse_dynamics_pose
 from puu_pin.dynamics.trajectory import (
     DEFAULT_RATE,
     PHASES,
@@ -50,6 +49,7 @@ __all__ = [
     "DEFAULT_RATE",
     "DEFAULT_THRUST",
     "DEFAULT_TORQUE",
+    "MAX_CONDITION",
     "PHASES",
     "ComputedTorque",
     "DrillingLoad",
@@ -59,9 +59,11 @@ __all__ = [
     "InverseDynamicsResult",
     "LagrangianModel",
     "SimulationResult",
+    "SolverCache",
     "ToolLoad",
     "Trajectory",
     "along",
+    "configurations_of_coordinates",
     "drilling_feed",
     "energies",
     "envelope",
@@ -73,5 +75,6 @@ __all__ = [
     "minimum_jerk",
     "quintic",
     "simulate",
+    "solver_cache",
     "write_feed_csv",
 ]

@@ -3,7 +3,7 @@
 The feed of :func:`~puu_pin.dynamics.trajectory.drilling_feed` (approach, constant feed along the
 drill axis, retract), the drilling wrench along it (:func:`~puu_pin.dynamics.loads.along`; the
 default magnitudes are labelled assumptions there), the inverse dynamics of every sample
-(:func:`~puu_pin.dynamics.inverse.inverse_dynamics_pose`) and its force and power envelope.
+(:func:`~puu_pin.dynamics.task_space.inverse_dynamics_pose`) and its force and power envelope.
 ``puu-pin dynamics``, the study's dynamics and drilling-plan sections and the sweeps'
 ``peak_force_N`` criterion all call :func:`feed_dynamics`.
 """
@@ -17,8 +17,10 @@ from pathlib import Path
 import numpy as np
 
 from puu_pin.description import GRAVITY, Mechanism, build_mechanism
-from puu_pin.dynamics.inverse import Envelope, InverseDynamicsResult, envelope, inverse_dynamics_pose
+from puu_pin.dynamics.energy import Envelope, envelope
+from puu_pin.dynamics.joint_space import InverseDynamicsResult
 from puu_pin.dynamics.loads import DrillingLoad, ToolLoad, along
+from puu_pin.dynamics.task_space import inverse_dynamics_pose
 from puu_pin.dynamics.trajectory import DEFAULT_RATE, PHASES, Feed, Trajectory, drilling_feed
 
 

@@ -1,7 +1,8 @@
 """The exact Lagrangian model of the 3-PUU in its independent coordinates.
 
-Layer: dynamics. A second formulation, independent of RNEA and of Pinocchio's kinematics, that
-:mod:`puu_pin.dynamics.inverse` is tested against. Only the mass model (mass, centre of mass and
+A second formulation, independent of RNEA and of Pinocchio's kinematics, that the inverse
+dynamics of :mod:`puu_pin.dynamics.joint_space` and :mod:`puu_pin.dynamics.task_space` are
+tested against. Only the mass model (mass, centre of mass and
 rotational inertia of each body, in its body frame) is read from the Pinocchio model, so both
 routes use the same bodies.
 
@@ -45,7 +46,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from puu_pin.description import Mechanism
+from puu_pin.description import LEG_JOINTS, Mechanism
 from puu_pin.kinematics import LEG_ANGLES
 
 
@@ -180,8 +181,6 @@ class LagrangianModel:
     """
 
     def __init__(self, mechanism: Mechanism) -> None:
-        from puu_pin.description import LEG_JOINTS
-
         self.design = mechanism.design
         model = mechanism.model
         self.gravity = np.array(model.gravity.linear)

@@ -1,7 +1,5 @@
 """Tool wrench of bone drilling: thrust along the drill axis and drilling torque about it.
 
-Layer: dynamics inputs (uses the kinematics layer; no Pinocchio).
-
 Model. While the drill advances into the bone (tip past the entry point along the axis and
 moving forward), the bone pushes back on the bit with a thrust force T along -k and resists
 its rotation with a torque Mz about -spin k, k the drill axis (unit, from the platform to the

@@ -1,7 +1,5 @@
 """Forward dynamics of the closed loop: pin.constraintDynamics with Baumgarte stabilization.
 
-Layer: dynamics (uses model, kinematics and :mod:`puu_pin.dynamics.inverse`).
-
 Each step solves the KKT system of the tree with the two 6D welds exactly
 (``ProximalSettings`` with mu = 0, one iteration; see PINOCCHIO4-NOTES.md) for the
 accelerations, with the closure acceleration target set by Baumgarte's corrector,
@@ -27,8 +25,10 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.description import Mechanism, closure_residual
-from puu_pin.dynamics import inverse as _dyn
+from puu_pin.description import TOOL_FRAME, Mechanism, closure_residual
+from puu_pin.dynamics.joint_space import inverse_dynamics_sample
+from puu_pin.dynamics.solver import solver_cache
+from puu_pin.dynamics.task_space import inverse_dynamics_pose
 from puu_pin.dynamics.trajectory import Trajectory
 from puu_pin.kinematics import acceleration as _closure_acceleration
 from puu_pin.kinematics import configuration as _configuration
@@ -96,7 +96,7 @@ class _Stepper:
         pin.initConstraintDynamics(model, self.data, self.cms, self.cds)
         self.settings = pin.ProximalSettings(1e-14, 0.0, 1)
         self.act = np.asarray(mechanism.actuated_v)
-        self.tool_id = mechanism.frame_id(_dyn.TOOL_FRAME)
+        self.tool_id = mechanism.frame_id(TOOL_FRAME)
         self.tau = np.zeros(model.nv)
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, f: np.ndarray, w: np.ndarray | None) -> np.ndarray:
@@ -205,7 +205,7 @@ class ComputedTorque:
     """Computed-torque tracking of a task-space trajectory, in actuator space.
 
     The reference (d, d_dot, d_ddot) and feed-forward forces come from
-    :func:`puu_pin.dynamics.inverse.inverse_dynamics_pose` along the trajectory. At a state (q, q_dot)
+    :func:`puu_pin.dynamics.task_space.inverse_dynamics_pose` along the trajectory. At a state (q, q_dot)
     the controller commands d_ddot_cmd = d_ddot_ref + kd (d_dot_ref - d_dot) + kp (d_ref - d),
     turns it into the closure acceleration q_ddot_cmd and returns f = ID(q, q_dot, q_ddot_cmd)
     with the modelled tool wrench: with a perfect model the error obeys e'' + kd e' + kp e = 0.
@@ -230,11 +230,11 @@ class ComputedTorque:
         self.mechanism = mechanism
         self.trajectory = trajectory
         self.kp, self.kd = float(kp), float(kd)
-        self.reference = _dyn.inverse_dynamics_pose(
+        self.reference = inverse_dynamics_pose(
             mechanism, trajectory.coords, trajectory.coords_dot, trajectory.coords_ddot, tool_wrench
         )
         self.tool_wrench = None if tool_wrench is None else self.reference.tool_wrench
-        self._ws = _dyn.solver_cache(mechanism)
+        self._ws = solver_cache(mechanism)
 
     def index(self, t: float) -> int:
         """Index of the reference sample at or before t (rounded to 1e-9 s)."""
@@ -254,4 +254,4 @@ class ComputedTorque:
         d_ddot = ref.d_ddot[k] + self.kd * (ref.d_dot[k] - q_dot[act]) + self.kp * (ref.d[k] - q[act])
         q_ddot = _closure_acceleration(self.mechanism, q, q_dot, d_ddot)
         w = None if self.tool_wrench is None else self.tool_wrench[k]
-        return _dyn.inverse_dynamics_sample(self._ws, q, q_dot, q_ddot, tool_wrench=w)
+        return inverse_dynamics_sample(self._ws, q, q_dot, q_ddot, tool_wrench=w)

@@ -1,7 +1,5 @@
 """Trajectories in task coordinates: minimum-jerk motions and a drilling feed.
 
-Layer: kinematics-free planning on design numbers (numpy only, no Pinocchio).
-
 A :class:`Trajectory` holds sample times and the task coordinates with their first two
 derivatives: (alpha, beta, z) [rad, rad, m] for the 2R1T layout, (x, y, z) [m] for 3T
 (``Design.coordinates``). Every segment is a polynomial in time evaluated in closed form, so
@@ -23,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from puu_pin.design import Design
+from puu_pin.kinematics import parasitic_motion
 
 PHASES = ("hold", "approach", "drill", "retract")
 """Names of the phase codes of :attr:`Trajectory.phase`."""
@@ -257,8 +256,6 @@ def drilling_feed(
     if design.mobility == "3T":
         entry_tip[:2] = hold
     else:
-        from puu_pin.kinematics import parasitic_motion
-
         x, y, _ = parasitic_motion(0.0, 0.0, design.r)
         entry_tip[:2] = (float(x), float(y))
     meta = {

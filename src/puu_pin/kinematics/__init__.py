@@ -1,7 +1,8 @@
 """The kinematics layer.
 
-The legs, poses, closed-form IK, FK, closed configurations, velocity maps, singularities and the
-drill-tip kinematics. Imports only the description layer and below.
+The legs, poses, keyword coordinates, the 2R1T leg-plane constraint, closed-form IK, FK, closed
+configurations, velocity maps, singularities and the drill-tip kinematics. Imports only the
+description layer and below.
 """
 
 from puu_pin.kinematics.coordinates import coordinate_arrays

@@ -36,9 +36,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from puu_pin import dynamics as _dyn
 from puu_pin.description import LEGS, Mechanism
 from puu_pin.dynamics import Trajectory, drilling_feed
-from puu_pin.dynamics import inverse as _dyn
 
 GRAVITY = 9.81
 """g [m/s^2] of the paper's equations."""

@@ -1,0 +1,51 @@
+"""Batched spatial algebra in numpy: matrix-vector products, motion actions and cross products.
+
+Motions are (linear; angular) 6-vectors, Pinocchio's order; every function works on stacks
+(leading axes) so that one numpy call serves all the samples of a trajectory.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Batched matrix-vector products A @ x for (N, m, k) and (N, k)."""
+    return (A @ x[..., None])[..., 0]
+
+
+def mtv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Batched A^T @ x for (N, k, m) and (N, k)."""
+    return (x[..., None, :] @ A)[..., 0, :]
+
+
+def motion_action(H: np.ndarray) -> np.ndarray:
+    """(..., 6, 6) motion action matrices of homogeneous transforms (..., 4, 4)."""
+    R, p = H[..., :3, :3], H[..., :3, 3]
+    out = np.zeros((*H.shape[:-2], 6, 6))
+    out[..., :3, :3] = R
+    out[..., 3:, 3:] = R
+    out[..., :3, 3:] = skew(p) @ R
+    return out
+
+
+def skew(p: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) cross-product matrices [p]x of (..., 3) vectors."""
+    out = np.zeros((*p.shape[:-1], 3, 3))
+    out[..., 0, 1], out[..., 0, 2] = -p[..., 2], p[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = p[..., 2], -p[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -p[..., 1], p[..., 0]
+    return out
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of (..., 3) arrays; np.cross costs tens of microseconds of axis handling."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def motion_cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Spatial motion cross product a x b of (..., 6) motions (linear; angular)."""
+    va, wa, vb, wb = a[..., :3], a[..., 3:], b[..., :3], b[..., 3:]
+    return np.concatenate([cross(wa, vb) + cross(va, wb), cross(wa, wb)], axis=-1)
