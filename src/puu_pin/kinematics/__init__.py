@@ -1,9 +1,11 @@
 """The kinematics layer.
 
-The legs, poses, closed-form IK, FK, closed configurations, velocity maps, singularities and the
-drill-tip kinematics. Imports only the description layer and below.
+The legs, poses, keyword coordinates, the 2R1T leg-plane constraint, closed-form IK, FK, closed
+configurations, velocity maps, singularities and the drill-tip kinematics. Imports only the
+description layer and below.
 """
 
+from puu_pin.kinematics.coordinates import coordinate_arrays
 from puu_pin.kinematics.forward import check_actuators, fk, home_coordinates, solve_fk
 from puu_pin.kinematics.inverse import IKResult, ik, parasitic_motion, solve
 from puu_pin.kinematics.jacobians import Jacobians, full_pose, velocity_maps
@@ -67,6 +69,7 @@ __all__ = [
     "check_actuators",
     "configuration",
     "configuration_from_pose",
+    "coordinate_arrays",
     "drill_axis",
     "fk",
     "full_pose",
