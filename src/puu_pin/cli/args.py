@@ -1,6 +1,8 @@
-"""Subcommands of ``puu-pin``, one module each, and the helpers they share.
+"""The argument groups the ``puu-pin`` subcommands share: the design and the collision scene.
 
-Each module defines ``register(subparsers)``; :mod:`puu_pin.cli.main` lists the modules.
+Every subcommand takes the design (``--design FILE.toml``, ``--set NAME=VALUE``; added by
+:class:`puu_pin.cli.command.Command`); those that check collisions take the bone options of
+:func:`add_bone_arguments`.
 """
 
 from __future__ import annotations
@@ -9,13 +11,14 @@ import argparse
 import math
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from puu_pin.design import ALIASES, PARAMETERS, Design
+from puu_pin.cli.values import parse_pose, parse_value
+from puu_pin.design import ALIASES, Design
 from puu_pin.exceptions import DesignError
 
-_SUFFIXES = {"mm": ("m", 1e-3), "deg": ("rad", math.pi / 180.0)}
-"""Unit suffix -> (SI unit of the parameters it applies to, factor to SI)."""
+if TYPE_CHECKING:
+    from puu_pin.collision import Scene
 
 
 def add_design_arguments(parser: argparse.ArgumentParser) -> None:
@@ -38,33 +41,6 @@ def add_design_arguments(parser: argparse.ArgumentParser) -> None:
         "r=50mm, theta0=70deg, stroke=0.04, mobility=3T. The names r, L, R and home_leg_angle "
         "(theta0) are accepted.",
     )
-
-
-def parse_value(name: str, text: str) -> Any:
-    """Turn the text of ``--set name=text`` into an SI value (str for ``mobility``).
-
-    Raises:
-        DesignError: For a non-numeric value or a unit suffix that does not fit the parameter.
-    """
-    canonical = ALIASES.get(name, name)
-    if canonical not in PARAMETERS:
-        # mobility (a string), or an unknown name that Design.from_params reports with the list.
-        return text
-    spec = PARAMETERS[canonical]
-    number, factor = text, 1.0
-    for suffix, (unit, scale) in _SUFFIXES.items():
-        if text.endswith(suffix):
-            if spec.unit != unit:
-                raise DesignError(
-                    name, text, f"{spec.describe()}; the suffix {suffix} applies to {unit} only"
-                )
-            number, factor = text[: -len(suffix)].strip(), scale
-            break
-    try:
-        value = float(number)
-    except ValueError:
-        raise DesignError(name, text, f"{spec.describe()} (SI, or with suffix mm / deg)") from None
-    return value * factor
 
 
 def parse_assignments(items: list[str]) -> dict[str, Any]:
@@ -132,3 +108,35 @@ def design_from_args(args: argparse.Namespace) -> Design:
     canonical = {ALIASES.get(k, k): k for k in overrides}
     params = {k: v for k, v in params.items() if ALIASES.get(k, k) not in canonical}
     return Design.from_params(**params, **overrides)
+
+
+def add_bone_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--bone``, ``--bone-units``, ``--bone-pose`` and ``--clearance-mm``."""
+    group = parser.add_argument_group("bone and scene")
+    group.add_argument(
+        "--bone", metavar="FILE", help="bone mesh (STL, OBJ or PLY); default: the procedural femur"
+    )
+    group.add_argument(
+        "--bone-units", default="m", metavar="UNIT", help="unit of the mesh file: m or mm (default m)"
+    )
+    group.add_argument(
+        "--bone-pose",
+        metavar="X,Y,Z,ROLL,PITCH,YAW",
+        help="pose of the bone frame in the world: SI (m, rad), or each value with suffix mm / deg, "
+        "e.g. 0,0,-55mm,0,0,-90deg; R = Rz(yaw) Ry(pitch) Rx(roll). Default: the documented "
+        "placement of the procedural bone, the identity for a file",
+    )
+    group.add_argument(
+        "--clearance-mm", type=float, default=0.0, help="safety distance counted as contact [mm]"
+    )
+
+
+def scene_from_args(design: Design, args: argparse.Namespace) -> Scene:
+    """The collision scene of ``design`` with the bone options of ``args`` (bone frame SI in the world)."""
+    from puu_pin.collision import build_scene, load_bone  # loads trimesh: not at `puu-pin --help`
+
+    pose = parse_pose(args.bone_pose) if args.bone_pose else None
+    bone = load_bone(args.bone, units=args.bone_units, pose=pose)
+    if not (math.isfinite(args.clearance_mm) and args.clearance_mm >= 0):
+        raise ValueError(f"--clearance-mm {args.clearance_mm!r}: a distance >= 0 mm is needed")
+    return build_scene(design, bone, clearance=args.clearance_mm * 1e-3)

@@ -4,30 +4,23 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 
-from puu_pin.cli.args import add_design_arguments, design_from_args
+from puu_pin.cli.command import Command
+from puu_pin.design import Design
+
+# run() imports puu_pin.paper inside: it loads scipy, which `puu-pin --help` must not wait for.
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``claims`` subcommand to ``puu-pin``."""
-    parser = subparsers.add_parser(
-        "claims",
-        help="the paper's workspace claims beside the exact model, with the assumptions that change them",
-        description="Tabulate the paper's Section 7 and Conclusions claims (alpha and beta ranges, maximum "
-        "tilt, leg length and initial angle effects, Fig. 5 actuator curves) beside the exact model "
-        "under each stated assumption (stroke only or with the U-joint limits, at z0 or any z, and the "
-        "paper's own eqs 1-3). Nothing is fitted.",
-    )
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """The options of ``puu-pin claims``."""
     parser.add_argument("--json", action="store_true", help="print JSON rows instead of the table")
-    add_design_arguments(parser)
-    parser.set_defaults(run=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``puu-pin claims``; returns the exit status."""
+def run(args: argparse.Namespace, design: Design) -> int:
+    """Run ``puu-pin claims`` on ``design``; returns the exit status."""
     from puu_pin.paper.claims import ASSUMPTIONS, as_dicts, claims, format_claims
 
-    design = design_from_args(args)
     rows = claims(design)
     if args.json:
         print(json.dumps({"assumptions": ASSUMPTIONS, "rows": as_dicts(rows)}, indent=2, default=str))
@@ -41,8 +34,20 @@ def run(args: argparse.Namespace) -> int:
         model = "exact model" if spec["model"] == "exact" else "paper's eqs 1-3 as read"
         print(f"  {name:<16} {model}, {limits}, {height}")
     print(
-        f"  U-joint limits of this design: proximal +-{design.proximal_u_limit * 57.29577951308232:.1f} deg, "
-        f"distal +-{design.distal_u_limit * 57.29577951308232:.1f} deg; stroke +-{design.stroke * 1e3:.1f} mm"
+        f"  U-joint limits of this design: proximal +-{math.degrees(design.proximal_u_limit):.1f} deg, "
+        f"distal +-{math.degrees(design.distal_u_limit):.1f} deg; stroke +-{design.stroke * 1e3:.1f} mm"
     )
     print(format_claims(rows))
     return 0
+
+
+COMMAND = Command(
+    "claims",
+    help="the paper's workspace claims beside the exact model, with the assumptions that change them",
+    description="Tabulate the paper's Section 7 and Conclusions claims (alpha and beta ranges, maximum "
+    "tilt, leg length and initial angle effects, Fig. 5 actuator curves) beside the exact model "
+    "under each stated assumption (stroke only or with the U-joint limits, at z0 or any z, and the "
+    "paper's own eqs 1-3). Nothing is fitted.",
+    options=add_options,
+    run=run,
+)

@@ -1,15 +1,13 @@
 """``puu-pin dynamics``: actuator force and power envelope over the drilling feed.
 
-Layer: CLI. :func:`register` adds the subcommand to a ``puu-pin`` subparsers object, as every
-module of :mod:`puu_pin.cli` does.
-
-It builds the default drilling feed (:func:`puu_pin.dynamics.trajectory.drilling_feed`, options in mm
-and mm/s), the drilling wrench (:mod:`puu_pin.dynamics.loads`, thrust in N, torque in N m;
-the defaults are labelled assumptions there), runs the inverse dynamics over every sample and
-prints per leg max |f| [N], RMS f [N], peak power [W], the net work [J], and the error of the
-paper's eqs 11-13 (:mod:`puu_pin.paper.dynamics`). With ``--out DIR`` it writes
-``dynamics.csv`` (one row per sample, SI units in the column names) and ``dynamics.png``
-(forces and powers against time). ``--json`` prints the figures as one JSON object (SI).
+It builds the drilling feed (:class:`puu_pin.dynamics.Feed`, options in mm, mm/s and s), the
+drilling wrench (:class:`puu_pin.dynamics.DrillingLoad`, thrust in N, torque in N m; the defaults
+are labelled assumptions there), runs the inverse dynamics over every sample
+(:func:`puu_pin.dynamics.feed_dynamics`) and prints per leg max |f| [N], RMS f [N], peak power
+[W], the net work [J], and the error of the paper's eqs 11-13 (:func:`puu_pin.paper.compare`).
+With ``--out DIR`` it writes ``dynamics.csv`` (one row per sample, SI units in the column names)
+and ``dynamics.png`` (forces and powers against time). ``--json`` prints the figures as one JSON
+object (SI).
 """
 
 from __future__ import annotations
@@ -20,21 +18,18 @@ from pathlib import Path
 
 import numpy as np
 
+from puu_pin.cli.command import Command
+from puu_pin.design import Design
+
+# run() imports its layers inside: paper loads scipy and report.plots matplotlib, which
+# `puu-pin --help` must not wait for.
+
 CSV_NAME = "dynamics.csv"
 PNG_NAME = "dynamics.png"
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``dynamics`` subcommand to ``puu-pin``."""
-    from puu_pin.cli.args import add_design_arguments
-
-    parser = subparsers.add_parser(
-        "dynamics",
-        help="actuator force and power envelope over the drilling feed (CSV + PNG with --out)",
-        description="Inverse dynamics (RNEA + closure multipliers) over the drilling feed: approach, "
-        "constant feed along the drill axis, retract, with the drilling thrust and torque on the tool. "
-        "Prints max |f|, RMS f and peak power per actuator and the error of the paper's eqs 11-13.",
-    )
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """The options of ``puu-pin dynamics``: the feed (mm, mm/s, s), the load (N, N m) and the output."""
     parser.add_argument("--approach-mm", type=float, default=10.0, help="approach distance [mm] (10)")
     parser.add_argument("--depth-mm", type=float, default=3.0, help="hole depth [mm] (3)")
     parser.add_argument("--feed-mm-s", type=float, default=3.0, help="feed speed [mm/s] (3)")
@@ -50,13 +45,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--out", type=Path, metavar="DIR", help=f"write {CSV_NAME} and {PNG_NAME} here")
     parser.add_argument("--json", action="store_true", help="print one JSON object (SI units in key names)")
-    add_design_arguments(parser)
-    parser.set_defaults(run=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``puu-pin dynamics``; returns the exit status."""
-    from puu_pin.cli.args import design_from_args
+def run(args: argparse.Namespace, design: Design) -> int:
+    """Run ``puu-pin dynamics`` on ``design``; returns the exit status."""
     from puu_pin.description import build_mechanism
     from puu_pin.dynamics import DrillingLoad, Feed, feed_dynamics, write_feed_csv
     from puu_pin.paper import compare
@@ -74,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
         thrust=defaults.thrust if args.thrust_n is None else args.thrust_n,
         torque=defaults.torque if args.torque_nm is None else args.torque_nm,
     )
-    mechanism = build_mechanism(design_from_args(args))
+    mechanism = build_mechanism(design)
     feed = feed_dynamics(mechanism, plan, rate_hz=args.rate_hz, load=load, apply_load=not args.no_load)
     paper = compare(mechanism, feed.trajectory).summary()
     if args.out is not None:
@@ -92,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def format_text(feed, paper: dict) -> str:
-    """The human-readable table of a :class:`~puu_pin.dynamics.feed.FeedDynamics` (units in every header)."""
+    """The human-readable table of a :class:`~puu_pin.dynamics.FeedDynamics` (units in every header)."""
     env, traj, load = feed.envelope, feed.trajectory, feed.load_dict()
     lines = [
         f"drilling feed: {len(traj)} samples over {traj.duration:.3f} s, depth "
@@ -114,3 +106,14 @@ def format_text(feed, paper: dict) -> str:
         f"relative {paper['relative_error']:.3g}",
     ]
     return "\n".join(lines)
+
+
+COMMAND = Command(
+    "dynamics",
+    help="actuator force and power envelope over the drilling feed (CSV + PNG with --out)",
+    description="Inverse dynamics (RNEA + closure multipliers) over the drilling feed: approach, "
+    "constant feed along the drill axis, retract, with the drilling thrust and torque on the tool. "
+    "Prints max |f|, RMS f and peak power per actuator and the error of the paper's eqs 11-13.",
+    options=add_options,
+    run=run,
+)

@@ -9,31 +9,22 @@ from typing import Any
 
 import numpy as np
 
-from puu_pin.cli.args import add_design_arguments, design_from_args
+from puu_pin.cli.command import Command
+from puu_pin.description import constraint_jacobian, link_masses
 from puu_pin.design import PARAMETERS, Design
+from puu_pin.robot import load
 
 RANK_TOLERANCE = 1e-9
 """Singular values of the constraint Jacobian below this count as zero."""
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``info`` subcommand to ``puu-pin``."""
-    parser = subparsers.add_parser(
-        "info",
-        help="print the design, derived quantities, DOF count and masses",
-        description="Print every design parameter with its unit, the derived quantities, the degrees "
-        "of freedom measured on the Pinocchio model at home, and the body masses.",
-    )
-    add_design_arguments(parser)
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """The options of ``puu-pin info``."""
     parser.add_argument("--json", action="store_true", help="print one JSON object (SI units in key names)")
-    parser.set_defaults(run=run)
 
 
 def summary(design: Design) -> dict[str, Any]:
     """Everything ``info`` prints, SI units (machine-readable form)."""
-    from puu_pin.description import constraint_jacobian, link_masses
-    from puu_pin.robot import load
-
     robot = load(design)
     jacobian = constraint_jacobian(robot.mechanism, robot.neutral())
     singular_values = np.linalg.svd(jacobian, compute_uv=False)
@@ -109,8 +100,18 @@ def render_text(info: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``puu-pin info``; returns the exit status."""
-    info = summary(design_from_args(args))
+def run(args: argparse.Namespace, design: Design) -> int:
+    """Run ``puu-pin info`` on ``design``; returns the exit status."""
+    info = summary(design)
     print(json.dumps(info, indent=2) if args.json else render_text(info))
     return 0
+
+
+COMMAND = Command(
+    "info",
+    help="print the design, derived quantities, DOF count and masses",
+    description="Print every design parameter with its unit, the derived quantities, the degrees "
+    "of freedom measured on the Pinocchio model at home, and the body masses.",
+    options=add_options,
+    run=run,
+)

@@ -1,8 +1,9 @@
 """The ``puu-pin`` command line: one entry point, one module per subcommand.
 
-Layer: CLI, the top. Subcommands live in :mod:`puu_pin.cli`; each module there defines
-``register(subparsers)``, which adds its parser and sets ``run`` (``args -> exit code``) as the
-parser default. To add a subcommand, write its module and add its name to :data:`COMMANDS`.
+Each module of :mod:`puu_pin.cli` for a subcommand ends with ``COMMAND``, a
+:class:`~puu_pin.cli.command.Command` (its name, help, own options and ``run(args, design)``); the
+design options are added to every one. To add a subcommand, write its module and add its
+``COMMAND`` to :data:`SUBCOMMANDS`.
 
 Errors a user can cause (a :class:`~puu_pin.DesignError` or any other ``ValueError``) print one
 line on stderr and exit with status 2, like argparse's own usage errors; no traceback.
@@ -11,25 +12,50 @@ line on stderr and exit with status 2, like argparse's own usage errors; no trac
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from collections.abc import Sequence
 
+from puu_pin.cli import (
+    claims,
+    dynamics,
+    info,
+    optimize,
+    paper_check,
+    plan,
+    study,
+    sweep,
+    urdf,
+    view,
+    workspace,
+)
+from puu_pin.cli.command import Command
 from puu_pin.exceptions import PuuPinError
 from puu_pin.version import __version__
 
-COMMANDS: tuple[str, ...] = (
-    "info", "urdf", "study", "view", "paper_check", "dynamics", "workspace", "claims", "plan", "sweep",
-    "optimize",
+SUBCOMMANDS: tuple[Command, ...] = (
+    info.COMMAND,
+    urdf.COMMAND,
+    study.COMMAND,
+    view.COMMAND,
+    paper_check.COMMAND,
+    dynamics.COMMAND,
+    workspace.COMMAND,
+    claims.COMMAND,
+    plan.COMMAND,
+    sweep.COMMAND,
+    optimize.COMMAND,
 )
-"""Modules of :mod:`puu_pin.cli`, in the order ``--help`` lists them."""
+"""Every subcommand, in the order ``--help`` lists them."""
+
+COMMANDS: tuple[str, ...] = tuple(command.name for command in SUBCOMMANDS)
+"""The names of :data:`SUBCOMMANDS`, as typed after ``puu-pin``."""
 
 USAGE_ERROR = 2
 """Exit status for bad input (argparse uses the same)."""
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every registered subcommand."""
+    """The argument parser with every subcommand of :data:`SUBCOMMANDS`."""
     parser = argparse.ArgumentParser(
         prog="puu-pin",
         description="The 3-PUU bone-drilling parallel manipulator as a closed-loop Pinocchio model.",
@@ -37,8 +63,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for name in COMMANDS:
-        importlib.import_module(f"{__package__}.{name}").register(subparsers)
+    for command in SUBCOMMANDS:
+        command.register(subparsers)
     return parser
 
 

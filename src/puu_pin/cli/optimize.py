@@ -5,31 +5,38 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from puu_pin.cli.args import add_design_arguments, design_from_args
-from puu_pin.cli.sweep import (
+from puu_pin.cli.command import Command
+from puu_pin.cli.sweep_args import (
     add_execution_arguments,
     add_option_arguments,
+    execution_from_args,
     options_from_args,
     parse_bounds,
     shown,
     where,
 )
+from puu_pin.design import Design
+
+# The functions import puu_pin.studies and puu_pin.report inside: they load dask, scipy, trimesh
+# and matplotlib, which `puu-pin --help` must not wait for.
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``optimize`` subcommand to ``puu-pin``."""
+def description() -> str:
+    """The paragraph of ``puu-pin optimize --help``, with the criteria names."""
     from puu_pin.studies import CRITERIA
 
-    parser = subparsers.add_parser(
-        "optimize",
-        help="differential evolution over design parameters on the sweep criteria; best designs, Pareto",
-        description="Optimise the --param design parameters within their ranges by scipy's differential "
+    return (
+        "Optimise the --param design parameters within their ranges by scipy's differential "
         "evolution, each generation evaluated on a local Dask cluster (default), an existing scheduler or "
         "serially (--workers 0). One --objective is optimised as it is; several are summed with their "
         "weights (raw SI values times the weight, negated for max), and their Pareto front over every "
         "evaluated design is reported. Writes evaluations.csv, pareto.csv, best.json, convergence.png and "
-        f"pareto.png into --out. Criteria: {', '.join(CRITERIA)}.",
+        f"pareto.png into --out. Criteria: {', '.join(CRITERIA)}."
     )
+
+
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """The options of ``puu-pin optimize``: parameters, objectives, the search, output, where to run."""
     parser.add_argument(
         "--param", action="append", default=[], required=True, metavar="NAME=LO:HI",
         help="a parameter to optimise and its range (repeatable), SI or with mm / deg, e.g. L=50mm:100mm",
@@ -45,16 +52,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
     add_option_arguments(parser)
     add_execution_arguments(parser)
-    add_design_arguments(parser)
-    parser.set_defaults(run=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``puu-pin optimize``; returns the exit status."""
+def run(args: argparse.Namespace, base: Design) -> int:
+    """Run ``puu-pin optimize`` over ``base``; returns the exit status."""
     from puu_pin.report.plots.optimize import write_plots
     from puu_pin.studies import optimize
 
-    base = design_from_args(args)
     params = {}
     for item in args.param:
         name, pair = parse_bounds("--param", item)
@@ -63,8 +67,7 @@ def run(args: argparse.Namespace) -> int:
         params[name] = pair
     result = optimize(
         params, args.objective, options_from_args(args), base=base, generations=args.generations,
-        population=args.population, seed=args.seed, scheduler=args.scheduler, workers=args.workers,
-        timeout=args.timeout, progress=not args.no_progress, out=args.out,
+        population=args.population, seed=args.seed, out=args.out, **execution_from_args(args),
     )
     result.files += write_plots(result, args.out)
     terms = ", ".join(f"{o.criterion} ({o.sense}, weight {o.weight:g})" for o in result.objectives)
@@ -79,3 +82,12 @@ def run(args: argparse.Namespace) -> int:
         print(f"Pareto front: {len(result.pareto)} non-dominated designs (pareto.csv, pareto.png)")
     print(f"results in {args.out}/ ({', '.join(p.name for p in result.files)})")
     return 0
+
+
+COMMAND = Command(
+    "optimize",
+    help="differential evolution over design parameters on the sweep criteria; best designs, Pareto",
+    description=description,
+    options=add_options,
+    run=run,
+)

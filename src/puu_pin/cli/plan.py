@@ -8,20 +8,18 @@ import json
 import sys
 from pathlib import Path
 
-from puu_pin.cli.args import add_design_arguments, design_from_args
-from puu_pin.cli.scene_args import add_bone_arguments, parse_triplet, scene_from_args
+from puu_pin.cli.args import add_bone_arguments, scene_from_args
+from puu_pin.cli.command import Command
+from puu_pin.cli.values import parse_triplet
+from puu_pin.design import Design
+from puu_pin.robot import load
+
+# run() imports puu_pin.analysis inside: it loads trimesh and scipy, which `puu-pin --help` must not
+# wait for.
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``plan`` subcommand to ``puu-pin``."""
-    parser = subparsers.add_parser(
-        "plan",
-        help="plan a straight hole: base placement, actuator trajectory and margins, or why not",
-        description="Plan a hole from --entry-mm to --target-mm (bone frame): the base placement that puts "
-        "the drill line on it (the 2R1T platform feeds along its base z axis at zero tilt only), the "
-        "actuator trajectory of the feed and its margins, or the reason it is impossible (exit status "
-        "1). With --directions, map which directions at the entry are feasible.",
-    )
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """The options of ``puu-pin plan``: the hole (mm), the base, the direction map, output, the bone."""
     parser.add_argument(
         "--entry-mm", required=True, metavar="X,Y,Z", help="entry point on the bone surface [mm]"
     )
@@ -44,8 +42,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--azimuth-deg", default="0,45,90,135,180,225,270,315", help="angles about it [deg]")
     parser.add_argument("--plot", type=Path, metavar="FILE", help="write the direction map as an image")
     add_bone_arguments(parser)
-    add_design_arguments(parser)
-    parser.set_defaults(run=run)
 
 
 def _angles(text: str, name: str) -> list[float]:
@@ -55,12 +51,10 @@ def _angles(text: str, name: str) -> list[float]:
         raise ValueError(f"{name} {text!r}: expected comma-separated numbers in deg") from None
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``puu-pin plan``; returns the exit status."""
+def run(args: argparse.Namespace, design: Design) -> int:
+    """Run ``puu-pin plan`` on ``design``; returns the exit status."""
     from puu_pin.analysis import direction_map, plan_drilling
-    from puu_pin.robot import load
 
-    design = design_from_args(args)
     robot = load(design)
     scene = scene_from_args(design, args)
     entry = parse_triplet(args.entry_mm, "--entry-mm")
@@ -148,3 +142,15 @@ def run(args: argparse.Namespace) -> int:
         print("puu-pin plan: no feasible plan", file=sys.stderr)
         return 1
     return 0
+
+
+COMMAND = Command(
+    "plan",
+    help="plan a straight hole: base placement, actuator trajectory and margins, or why not",
+    description="Plan a hole from --entry-mm to --target-mm (bone frame): the base placement that puts "
+    "the drill line on it (the 2R1T platform feeds along its base z axis at zero tilt only), the "
+    "actuator trajectory of the feed and its margins, or the reason it is impossible (exit status "
+    "1). With --directions, map which directions at the entry are feasible.",
+    options=add_options,
+    run=run,
+)

@@ -1,149 +1,50 @@
-"""``puu-pin sweep``: score a grid or a sample of designs on the criteria, on Dask; table and plots.
-
-Also the argument helpers ``puu-pin optimize`` shares: ranges with units, the criteria settings
-and where to run.
-"""
+"""``puu-pin sweep``: score a grid or a sample of designs on the criteria, on Dask; table and plots."""
 
 from __future__ import annotations
 
 import argparse
 import math
-import re
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from puu_pin.cli.args import add_design_arguments, design_from_args, parse_value
-from puu_pin.cli.scene_args import parse_pose
+from puu_pin.cli.command import Command
+from puu_pin.cli.sweep_args import (
+    BOUNDS_FORM,
+    add_execution_arguments,
+    add_option_arguments,
+    execution_from_args,
+    options_from_args,
+    parse_axis,
+    parse_bounds,
+    shown,
+    split_spec,
+    where,
+)
+from puu_pin.design import Design
 
-_COUNT = re.compile(r"[+-]?\d+")
+if TYPE_CHECKING:
+    from puu_pin.studies import SweepTable
 
-
-def _split(option: str, item: str) -> tuple[str, str]:
-    name, sep, text = item.partition("=")
-    name, text = name.strip(), text.strip()
-    if not sep or not name or not text:
-        raise ValueError(f"{option} {item!r}: expected NAME=SPEC, e.g. leg_length=50mm:100mm:11")
-    return name, text
-
-
-def parse_axis(item: str) -> tuple[str, list[Any]]:
-    """``--grid NAME=LO:HI:N``, ``NAME=LO:HI:STEP`` or ``NAME=V1,V2,...`` to (name, SI values).
-
-    A bare integer third field is a count; anything else (a unit suffix, a decimal point) is a
-    step, which must divide the range. Endpoints and values take the suffixes mm and deg.
-
-    Raises:
-        DesignError: For an unknown parameter or a value outside the parameter's range.
-        SweepError: For an empty range, a count below 1 or a step that does not divide the range.
-        ValueError: For malformed text.
-    """
-    from puu_pin.design import canonical_name, check_value
-    from puu_pin.studies import axis_values
-
-    name, text = _split("--grid", item)
-    canonical = canonical_name(name)
-    if ":" not in text:
-        values = [v.strip() for v in text.split(",")]
-        if canonical != "mobility":
-            values = [parse_value(name, v) for v in values]
-        return name, [check_value(name, v) for v in values]
-    parts = [p.strip() for p in text.split(":")]
-    if len(parts) != 3 or not all(parts):
-        raise ValueError(f"--grid {item!r}: expected LO:HI:N (a count) or LO:HI:STEP, or V1,V2,...")
-    low, high = parse_value(name, parts[0]), parse_value(name, parts[1])
-    if _COUNT.fullmatch(parts[2]):
-        return name, axis_values(name, low, high, count=int(parts[2]))
-    return name, axis_values(name, low, high, step=parse_value(name, parts[2]))
+# The functions import puu_pin.studies and puu_pin.report inside: they load dask, trimesh and matplotlib,
+# which `puu-pin --help` must not wait for.
 
 
-def parse_bounds(option: str, item: str) -> tuple[str, tuple[float, float]]:
-    """``NAME=LO:HI`` (SI, or with suffixes mm / deg) to (name, (lo, hi)); checked by the caller."""
-    from puu_pin.design import canonical_name
-
-    name, text = _split(option, item)
-    canonical_name(name)
-    parts = [p.strip() for p in text.split(":")]
-    if len(parts) != 2 or not all(parts):
-        raise ValueError(f"{option} {item!r}: expected NAME=LO:HI, e.g. leg_length=50mm:100mm")
-    return name, (parse_value(name, parts[0]), parse_value(name, parts[1]))
-
-
-def add_option_arguments(parser: argparse.ArgumentParser) -> None:
-    """The criteria settings (:class:`puu_pin.studies.sweep.Options`) as flags."""
-    group = parser.add_argument_group("criteria settings")
-    group.add_argument("--workspace-grid", metavar="N0,N1,N2", help="workspace grid (default 25,25,13)")
-    group.add_argument("--no-collisions", action="store_true", help="workspace without collision checks")
-    group.add_argument(
-        "--bone-pose", metavar="X,Y,Z,ROLL,PITCH,YAW",
-        help="pose of the procedural bone (SI, or values with mm / deg); default: its documented pose",
-    )
-    group.add_argument(
-        "--no-u-joints", action="store_true", help="tilt criteria with the stroke only (no U-joint limits)"
-    )
-    group.add_argument("--force-rate-hz", type=float, default=None, help="samples/s of the force feed (100)")
-
-
-def options_from_args(args: argparse.Namespace, **extra: Any):
-    """The :class:`puu_pin.studies.sweep.Options` of the flags of :func:`add_option_arguments`."""
-    from puu_pin.studies import Options
-
-    settings: dict[str, Any] = dict(extra)
-    if args.workspace_grid:
-        parts = [p.strip() for p in args.workspace_grid.split(",")]
-        if len(parts) != 3 or not all(_COUNT.fullmatch(p) for p in parts):
-            raise ValueError(f"--workspace-grid {args.workspace_grid!r}: expected three integers N0,N1,N2")
-        settings["workspace_grid"] = tuple(int(p) for p in parts)
-    if args.no_collisions:
-        settings["collisions"] = False
-    if args.bone_pose:
-        settings["bone_pose"] = tuple(parse_pose(args.bone_pose))
-    if args.no_u_joints:
-        settings["u_joints"] = False
-    if args.force_rate_hz is not None:
-        settings["force_rate_hz"] = args.force_rate_hz
-    return Options(**settings)
-
-
-def add_execution_arguments(parser: argparse.ArgumentParser) -> None:
-    """Where to run: ``--workers``, ``--scheduler``, ``--timeout``, and ``--no-progress``."""
-    group = parser.add_argument_group("execution")
-    group.add_argument(
-        "--workers", type=int, default=None,
-        help="local Dask cluster of N worker processes (default: one per core); 0 runs in this process",
-    )
-    group.add_argument(
-        "--scheduler", metavar="ADDR",
-        help="an existing Dask scheduler, e.g. tcp://127.0.0.1:8786 (`dask scheduler` + `dask worker`)",
-    )
-    group.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for --scheduler")
-    group.add_argument("--no-progress", action="store_true", help="no progress bar")
-
-
-def where(args: argparse.Namespace) -> str:
-    """Human-readable description of where the run goes."""
-    from puu_pin.studies import machine_workers
-
-    if args.workers == 0:
-        return "this process (serial)"
-    if args.scheduler:
-        return f"the scheduler at {args.scheduler}"
-    return f"a local cluster of {args.workers or machine_workers()} workers"
-
-
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``sweep`` subcommand to ``puu-pin``."""
+def description() -> str:
+    """The paragraph of ``puu-pin sweep --help``, with the criteria names."""
     from puu_pin.studies import CRITERIA
 
-    parser = subparsers.add_parser(
-        "sweep",
-        help="score a grid or sample of designs on workspace, tilt, GCI, drilling and force criteria (Dask)",
-        description="Evaluate every design of a grid (--grid, repeatable: the cartesian product) or of a "
+    return (
+        "Evaluate every design of a grid (--grid, repeatable: the cartesian product) or of a "
         "Latin-hypercube / uniform sample (--lhs N or --random N with --bounds) on the criteria, on a local "
         "Dask cluster (default), an existing scheduler, or serially (--workers 0). Finished chunks are kept "
         "in --out; rerunning the same command resumes. Writes results.csv, results.npz and sweep.png. "
-        f"Criteria: {', '.join(CRITERIA)}.",
+        f"Criteria: {', '.join(CRITERIA)}."
     )
+
+
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """The options of ``puu-pin sweep``: the designs, the criteria, the folder and where to run."""
     parser.add_argument(
         "--grid", action="append", default=[], metavar="NAME=SPEC",
         help="an axis: LO:HI:N (N values), LO:HI:STEP (a step with a unit or a decimal point, which must "
@@ -164,8 +65,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-plots", action="store_true", help="write no plot")
     add_option_arguments(parser)
     add_execution_arguments(parser)
-    add_design_arguments(parser)
-    parser.set_defaults(run=run)
 
 
 def designs_from_args(args: argparse.Namespace) -> list[dict[str, Any]]:
@@ -189,7 +88,7 @@ def designs_from_args(args: argparse.Namespace) -> list[dict[str, Any]]:
         raise ValueError("--lhs / --random need --bounds NAME=LO:HI (repeatable)")
     bounds: dict[str, Any] = {}
     for item in args.bounds:
-        name, text = _split("--bounds", item)
+        name, text = split_spec("--bounds", item, BOUNDS_FORM)
         if name == "mobility":
             bounds[name] = [v.strip() for v in text.split(",")]
             continue
@@ -199,36 +98,7 @@ def designs_from_args(args: argparse.Namespace) -> list[dict[str, Any]]:
     return make(bounds, args.lhs if args.lhs is not None else args.random, args.seed)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``puu-pin sweep``; returns the exit status."""
-    from puu_pin.report.plots.sweep import plot_table
-    from puu_pin.studies import CRITERIA, DEFAULT_CHUNK_SIZE, check_criteria, run_sweep
-
-    base = design_from_args(args)
-    designs = designs_from_args(args)
-    criteria = check_criteria(args.criteria) if args.criteria else tuple(CRITERIA)
-    options = options_from_args(args)
-    try:
-        table = run_sweep(
-            designs, criteria, options, base=base, out=args.out,
-            chunk_size=DEFAULT_CHUNK_SIZE if args.chunk_size is None else args.chunk_size,
-            scheduler=args.scheduler, workers=args.workers, timeout=args.timeout,
-            progress=not args.no_progress,
-        )
-    except KeyboardInterrupt:
-        print(f"puu-pin sweep: interrupted; the finished chunks are in {args.out}/chunks, rerun the same "
-              "command to compute only the rest", file=sys.stderr)
-        return 130
-    files = ["results.csv", "results.npz"]
-    if not args.no_plots:
-        plot_table(table, args.out / "sweep.png")
-        files.append("sweep.png")
-    print_summary(table, where(args))
-    print(f"results in {args.out}/ ({', '.join(files)})")
-    return 0
-
-
-def print_summary(table, place: str) -> None:
+def print_summary(table: SweepTable, place: str) -> None:
     """The short summary of a finished sweep: counts, chunks, and each criterion's range and best."""
     from puu_pin.studies import CRITERIA
 
@@ -257,16 +127,37 @@ def print_summary(table, place: str) -> None:
         print(f"... and {len(failed) - 3} more failed rows (see the error column)")
 
 
-def shown(name: str, value: Any) -> str:
-    """A parameter value as people read it: mm for lengths, deg for angles."""
-    from puu_pin.design import PARAMETERS
+def run(args: argparse.Namespace, base: Design) -> int:
+    """Run ``puu-pin sweep`` over ``base``; returns the exit status."""
+    from puu_pin.report.plots.sweep import plot_table
+    from puu_pin.studies import CRITERIA, DEFAULT_CHUNK_SIZE, check_criteria, run_sweep
 
-    unit = PARAMETERS[name].unit if name in PARAMETERS else ""
-    if isinstance(value, float) and unit == "m":
-        return f"{value * 1e3:.4g}mm"
-    if isinstance(value, float) and unit == "rad":
-        return f"{math.degrees(value):.4g}deg"
-    return f"{value:.4g}" if isinstance(value, float) else str(value)
+    designs = designs_from_args(args)
+    criteria = check_criteria(args.criteria) if args.criteria else tuple(CRITERIA)
+    options = options_from_args(args)
+    try:
+        table = run_sweep(
+            designs, criteria, options, base=base, out=args.out,
+            chunk_size=DEFAULT_CHUNK_SIZE if args.chunk_size is None else args.chunk_size,
+            **execution_from_args(args),
+        )
+    except KeyboardInterrupt:
+        print(f"puu-pin sweep: interrupted; the finished chunks are in {args.out}/chunks, rerun the same "
+              "command to compute only the rest", file=sys.stderr)
+        return 130
+    files = ["results.csv", "results.npz"]
+    if not args.no_plots:
+        plot_table(table, args.out / "sweep.png")
+        files.append("sweep.png")
+    print_summary(table, where(args))
+    print(f"results in {args.out}/ ({', '.join(files)})")
+    return 0
 
 
-__all__ = ["parse_axis", "parse_bounds", "register", "run", "shown"]
+COMMAND = Command(
+    "sweep",
+    help="score a grid or sample of designs on workspace, tilt, GCI, drilling and force criteria (Dask)",
+    description=description,
+    options=add_options,
+    run=run,
+)

@@ -5,31 +5,32 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from puu_pin.cli.args import add_design_arguments, design_from_args
+from puu_pin.cli.command import Command
+from puu_pin.description import write_description, write_mjcf
+from puu_pin.design import Design
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``urdf`` subcommand to ``puu-pin``."""
-    parser = subparsers.add_parser(
-        "urdf",
-        help="write 3puu.urdf, the closure file 3puu.yaml and optionally 3puu.xml (MJCF)",
-        description="Write the tree URDF of a design and its loop closures (example-parallel-robots "
-        "YAML convention, see docs/closures.md); with --mjcf also the MuJoCo model.",
-    )
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """The options of ``puu-pin urdf``: the output directory and the MJCF switch."""
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
     parser.add_argument("--mjcf", action="store_true", help="also write 3puu.xml (MJCF with weld closures)")
-    add_design_arguments(parser)
-    parser.set_defaults(run=run)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``puu-pin urdf``; returns the exit status."""
-    from puu_pin.description import write_description, write_mjcf
-
-    design = design_from_args(args)
+def run(args: argparse.Namespace, design: Design) -> int:
+    """Run ``puu-pin urdf`` on ``design``; returns the exit status."""
     paths = dict(write_description(design, args.out))
     if args.mjcf:
         paths["mjcf"] = write_mjcf(design, args.out)
     for kind, path in paths.items():
         print(f"{kind:<9} {path}")
     return 0
+
+
+COMMAND = Command(
+    "urdf",
+    help="write 3puu.urdf, the closure file 3puu.yaml and optionally 3puu.xml (MJCF)",
+    description="Write the tree URDF of a design and its loop closures (example-parallel-robots "
+    "YAML convention, see docs/closures.md); with --mjcf also the MuJoCo model.",
+    options=add_options,
+    run=run,
+)

@@ -6,23 +6,24 @@ import argparse
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from puu_pin.cli.args import add_design_arguments, design_from_args
-from puu_pin.cli.scene_args import add_bone_arguments, scene_from_args
+from puu_pin.cli.args import add_bone_arguments, scene_from_args
+from puu_pin.cli.command import Command
+from puu_pin.design import Design
+from puu_pin.robot import Robot, load
+
+if TYPE_CHECKING:
+    from puu_pin.collision import Scene
+
+# The functions import puu_pin.viz, analysis and dynamics inside: they load meshcat, trimesh and
+# scipy, which `puu-pin --help` must not wait for.
 
 TRAJECTORIES = ("home", "drill", "feed", "tilt")
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``view`` subcommand to ``puu-pin``."""
-    parser = subparsers.add_parser(
-        "view",
-        help="show the robot and the bone in a live 3D viewer (meshcat, 127.0.0.1)",
-        description="Start meshcat on 127.0.0.1, print its address, and show the closed-loop robot with "
-        "the bone; with --trajectory, play it in a loop (every frame a closed configuration, colliding "
-        "bodies red). Ctrl-C stops the viewer. With --export, write the scene and its animation as one "
-        "self-contained HTML page instead and exit.",
-    )
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """The options of ``puu-pin view``: the trajectory, the overlays, the export and the bone."""
     parser.add_argument(
         "--trajectory",
         default="home",
@@ -40,11 +41,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--duration", type=float, default=None, metavar="S", help="stop after S seconds (default: Ctrl-C)"
     )
     add_bone_arguments(parser)
-    add_design_arguments(parser)
-    parser.set_defaults(run=run)
 
 
-def _path(robot, name: str, scene) -> tuple[object, float]:
+def _path(robot: Robot, name: str, scene: Scene) -> tuple[object, float]:
     """The trajectory to play (anything :meth:`Viewer.play` takes) and its frame period [s]."""
     if name == "drill":
         from puu_pin.analysis import STUDY_HOLE, plan_drilling
@@ -62,14 +61,13 @@ def _path(robot, name: str, scene) -> tuple[object, float]:
     return tilt_sweep(robot), 1.0 / 30.0
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``puu-pin view``; returns the exit status."""
-    from puu_pin.robot import load
+def run(args: argparse.Namespace, design: Design) -> int:
+    """Run ``puu-pin view`` on ``design``; returns the exit status."""
     from puu_pin.viz import Viewer, export_html
 
     if args.duration is not None and not args.duration > 0:
         raise ValueError(f"--duration {args.duration!r}: a positive number of seconds is needed")
-    robot = load(design_from_args(args))
+    robot = load(design)
     scene = scene_from_args(robot.design, args)
     trajectory, dt = (None, 0.0) if args.trajectory == "home" else _path(robot, args.trajectory, scene)
     with Viewer(robot, bone=scene, open_browser=args.open, announce=False) as viewer:
@@ -97,3 +95,15 @@ def run(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             print("puu-pin view: stopped", file=sys.stderr)
     return 0
+
+
+COMMAND = Command(
+    "view",
+    help="show the robot and the bone in a live 3D viewer (meshcat, 127.0.0.1)",
+    description="Start meshcat on 127.0.0.1, print its address, and show the closed-loop robot with "
+    "the bone; with --trajectory, play it in a loop (every frame a closed configuration, colliding "
+    "bodies red). Ctrl-C stops the viewer. With --export, write the scene and its animation as one "
+    "self-contained HTML page instead and exit.",
+    options=add_options,
+    run=run,
+)

@@ -7,23 +7,29 @@ import json
 import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from puu_pin.cli.args import add_design_arguments, design_from_args, parse_value
-from puu_pin.cli.scene_args import add_bone_arguments, parse_pose, parse_triplet, scene_from_args
+from puu_pin.cli.args import add_bone_arguments, scene_from_args
+from puu_pin.cli.command import Command
+from puu_pin.cli.sweep_args import add_execution_arguments, execution_from_args, options_from_args, parse_axis
+from puu_pin.cli.values import parse_counts, parse_triplet
+from puu_pin.design import Design
+from puu_pin.robot import load
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from puu_pin.analysis import WorkspaceResult
+
+# The functions import puu_pin.analysis, studies and report inside: they load trimesh, scipy, dask
+# and matplotlib, which `puu-pin --help` must not wait for.
+
+DEFAULT_GRID = (41, 41, 21)
+"""Points per coordinate of the grid without ``--grid``."""
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the ``workspace`` subcommand to ``puu-pin``."""
-    parser = subparsers.add_parser(
-        "workspace",
-        help="collision-aware workspace: reasons, volume, tilt, GCI; npz and plots",
-        description="Classify a grid (--grid) or a random sample (--samples) of the independent "
-        "coordinates as reachable or not, with the reason of each failure (IK, singularity margin, "
-        "collision pair), and write workspace.npz, summary.json and plots into --out. Ctrl-C stops "
-        "after the current block and keeps what is finished. With --sweep, score one workspace per "
-        "value of a design parameter with the sweep engine (puu-pin sweep: a local Dask cluster, "
-        "--scheduler or --workers 0) and print one line each.",
-    )
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """The options of ``puu-pin workspace``: the sampling (deg, mm), the checks, output, --sweep."""
     how = parser.add_mutually_exclusive_group()
     how.add_argument(
         "--grid", metavar="N0,N1,N2", help="points per coordinate of a regular grid (default 41,41,21)"
@@ -45,20 +51,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--json", action="store_true", help="print the summary as JSON (SI units in key names)"
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.add_argument("--sweep", metavar="NAME=V1,V2,...", help="one run per value of a design parameter")
     parser.add_argument(
-        "--workers", type=int, default=None,
-        help="--sweep on a local Dask cluster of N workers (default one per core); 0: in this process",
+        "--sweep", metavar="NAME=V1,V2,...",
+        help="one run per value of a design parameter (or NAME=LO:HI:N, as puu-pin sweep --grid)",
     )
-    parser.add_argument("--scheduler", metavar="ADDR", help="--sweep on an existing Dask scheduler")
-    parser.add_argument("--timeout", type=float, default=10.0, help="seconds to wait for --scheduler")
+    add_execution_arguments(parser, "--workers, --scheduler and --timeout: where --sweep runs")
     add_bone_arguments(parser)
-    add_design_arguments(parser)
-    parser.set_defaults(run=run)
 
 
-def _ranges(design, args):
+def _ranges(design: Design, args: argparse.Namespace) -> np.ndarray:
+    """(3, 2) sampling ranges of the coordinates [rad or m], the defaults of ``design`` where not given."""
     from puu_pin.analysis import default_ranges
 
     r = default_ranges(design)
@@ -71,31 +73,16 @@ def _ranges(design, args):
     return r
 
 
-def _grid(text: str | None) -> tuple[int, int, int]:
-    if text is None:
-        return (41, 41, 21)
-    parts = [p.strip() for p in text.split(",")]
-    try:
-        grid = tuple(int(p) for p in parts)
-    except ValueError:
-        raise ValueError(f"--grid {text!r}: expected three integers N0,N1,N2") from None
-    if len(grid) != 3:
-        raise ValueError(f"--grid {text!r}: expected three integers N0,N1,N2")
-    return grid  # type: ignore[return-value]
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run ``puu-pin workspace``; returns the exit status."""
+def run(args: argparse.Namespace, design: Design) -> int:
+    """Run ``puu-pin workspace`` on ``design``; returns the exit status."""
     from puu_pin.analysis import MIN_INVERSE_CONDITION, WorkspaceError, workspace
     from puu_pin.report.plots.workspace import plot_cloud, plot_slices
-    from puu_pin.robot import load
 
-    design = design_from_args(args)
     margin = MIN_INVERSE_CONDITION if args.min_inverse_condition is None else args.min_inverse_condition
     sampling = (
         {"samples": args.samples, "seed": args.seed}
         if args.samples is not None
-        else {"grid": _grid(args.grid)}
+        else {"grid": DEFAULT_GRID if args.grid is None else parse_counts(args.grid, "--grid")}
     )
     options = {
         **sampling,
@@ -136,7 +123,8 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print(result, summary, out) -> None:
+def _print(result: WorkspaceResult, summary: dict, out: Path | None) -> None:
+    """The text report of a single workspace (mm, deg, cm^3 as the lines say)."""
     deg = 180.0 / math.pi
     print(f"samples {summary['samples']}, evaluated {summary['evaluated']}, reachable {summary['reachable']}")
     print(f"{'status':<44} {'samples':>8}")
@@ -185,29 +173,25 @@ def _print(result, summary, out) -> None:
         print(f"results in {out}/ (workspace.npz, summary.json, plots)")
 
 
-def _run_sweep(args, design, options) -> int:
-    from puu_pin.studies import WORKSPACE_CRITERIA, Options, run_sweep
+def _run_sweep(args: argparse.Namespace, design: Design, options: dict) -> int:
+    """``--sweep``: one workspace per value of a design parameter, on the sweep engine; one line each."""
+    from puu_pin.studies import WORKSPACE_CRITERIA, run_sweep
 
-    name, sep, text = args.sweep.partition("=")
-    name = name.strip()
-    if not sep or not name or not text.strip():
-        raise ValueError(f"--sweep {args.sweep!r}: expected NAME=V1,V2,... e.g. leg_length=50mm,70mm,100mm")
+    name, values = parse_axis(args.sweep, "--sweep")
     if "grid" not in options:
         raise ValueError("--sweep scores each design on a grid: give --grid N0,N1,N2, not --samples")
     if args.bone or args.clearance_mm:
         raise ValueError("--sweep uses the procedural bone (--bone-pose) without a clearance")
-    values = [parse_value(name, v.strip()) for v in text.split(",")]
     explicit = any((args.range0, args.range1, args.z_mm))
-    settings = Options(
+    settings = options_from_args(
+        args,
         workspace_grid=options["grid"],
         workspace_ranges=tuple(map(tuple, options["ranges"])) if explicit else None,
-        collisions=options["collisions"],
         min_inverse_condition=options["min_inverse_condition"],
-        bone_pose=tuple(parse_pose(args.bone_pose)) if args.bone_pose else None,
     )
     table = run_sweep(
         [{name: value} for value in values], WORKSPACE_CRITERIA, settings, base=design, out=args.out,
-        scheduler=args.scheduler, workers=args.workers, timeout=args.timeout, progress=not args.no_progress,
+        **execution_from_args(args),
     )
     if args.json:
         print(json.dumps(table.rows, indent=2, default=str))
@@ -225,3 +209,17 @@ def _run_sweep(args, design, options) -> int:
         if row["error"]:
             print(f"{'':>16} {row['error']}")
     return 0
+
+
+COMMAND = Command(
+    "workspace",
+    help="collision-aware workspace: reasons, volume, tilt, GCI; npz and plots",
+    description="Classify a grid (--grid) or a random sample (--samples) of the independent "
+    "coordinates as reachable or not, with the reason of each failure (IK, singularity margin, "
+    "collision pair), and write workspace.npz, summary.json and plots into --out. Ctrl-C stops "
+    "after the current block and keeps what is finished. With --sweep, score one workspace per "
+    "value of a design parameter with the sweep engine (puu-pin sweep: a local Dask cluster, "
+    "--scheduler or --workers 0) and print one line each.",
+    options=add_options,
+    run=run,
+)
