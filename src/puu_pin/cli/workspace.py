@@ -11,8 +11,8 @@ from typing import TYPE_CHECKING
 
 from puu_pin.cli.args import add_bone_arguments, scene_from_args
 from puu_pin.cli.command import Command
-from puu_pin.cli.sweep_args import add_execution_arguments, execution_from_args, options_from_args, parse_axis
-from puu_pin.cli.values import parse_counts, parse_triplet
+from puu_pin.cli.sweep_args import add_execution_arguments, execution_from_args, options_from_args, split_spec
+from puu_pin.cli.values import parse_counts, parse_triplet, parse_value
 from puu_pin.design import Design
 from puu_pin.robot import load
 
@@ -51,10 +51,7 @@ def add_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--json", action="store_true", help="print the summary as JSON (SI units in key names)"
     )
-    parser.add_argument(
-        "--sweep", metavar="NAME=V1,V2,...",
-        help="one run per value of a design parameter (or NAME=LO:HI:N, as puu-pin sweep --grid)",
-    )
+    parser.add_argument("--sweep", metavar="NAME=V1,V2,...", help="one run per value of a design parameter")
     add_execution_arguments(parser, "--workers, --scheduler and --timeout: where --sweep runs")
     add_bone_arguments(parser)
 
@@ -177,11 +174,13 @@ def _run_sweep(args: argparse.Namespace, design: Design, options: dict) -> int:
     """``--sweep``: one workspace per value of a design parameter, on the sweep engine; one line each."""
     from puu_pin.studies import WORKSPACE_CRITERIA, run_sweep
 
-    name, values = parse_axis(args.sweep, "--sweep")
+    # Values as --set reads them, unchecked: a value out of range is a failed row, as it always was.
+    name, text = split_spec("--sweep", args.sweep, "NAME=V1,V2,... e.g. leg_length=50mm,70mm,100mm")
     if "grid" not in options:
         raise ValueError("--sweep scores each design on a grid: give --grid N0,N1,N2, not --samples")
     if args.bone or args.clearance_mm:
         raise ValueError("--sweep uses the procedural bone (--bone-pose) without a clearance")
+    values = [parse_value(name, v.strip()) for v in text.split(",")]
     explicit = any((args.range0, args.range1, args.z_mm))
     settings = options_from_args(
         args,
