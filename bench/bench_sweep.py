@@ -4,9 +4,9 @@ Run: ``/work/venv/bin/python bench/bench_sweep.py [--designs 200] [--workers 2] 
 [--repeats 2]``
 
 Measures, on a seeded Latin-hypercube sample of designs (stroke, L, theta0, r) scored on every
-criterion with the default :class:`puu_pin.studies.sweep.Options`:
+criterion with the default :class:`puu_pin.studies.Options`:
 
-- serial: :func:`puu_pin.studies.sweep.run_sweep` with ``scheduler="serial"`` in this process;
+- serial: :func:`puu_pin.studies.run_sweep` with ``scheduler="serial"`` in this process;
 - cluster: the same on a new LocalCluster of ``--workers`` processes, wall time from the call
   (cluster start, worker imports and warm-up included), and the results checked equal;
 - both ``--repeats`` times, alternating, keeping the best time of each;
@@ -31,7 +31,14 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from puu_pin.studies import sweep  # noqa: E402
+from puu_pin.studies import (  # noqa: E402
+    CRITERIA,
+    DEFAULT_CHUNK_SIZE,
+    connect,
+    latin_hypercube,
+    machine_workers,
+    run_sweep,
+)
 
 
 def noop(k: int) -> int:
@@ -41,7 +48,7 @@ def noop(k: int) -> int:
 def scheduler_overhead(workers: int, tasks: int = 2000) -> tuple[float, float]:
     """Cluster start [s] and wall seconds per no-op task, submitted one by one as the sweep does."""
     start = time.perf_counter()
-    with sweep.connect(None, workers) as client:
+    with connect(None, workers) as client:
         started = time.perf_counter() - start
         client.gather([client.submit(noop, k, pure=False) for k in range(50)])  # warm the comms
         t = time.perf_counter()
@@ -54,29 +61,29 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--designs", type=int, default=200)
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--chunk-size", type=int, default=sweep.DEFAULT_CHUNK_SIZE)
+    parser.add_argument("--chunk-size", type=int, default=DEFAULT_CHUNK_SIZE)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeats", type=int, default=2)
     args = parser.parse_args()
     bounds = {"stroke": (0.03, 0.06), "L": (0.055, 0.10), "theta0": (1.0, 1.4), "r": (0.04, 0.06)}
-    designs = sweep.latin_hypercube(bounds, args.designs, seed=args.seed)
+    designs = latin_hypercube(bounds, args.designs, seed=args.seed)
     n, k, w = len(designs), args.chunk_size, args.workers
     chunks = math.ceil(n / k)
-    print(f"{n} designs (LHS seed {args.seed} over {', '.join(bounds)}), all {len(sweep.CRITERIA)} criteria, "
-          f"{chunks} chunks of {k}; machine cores: {sweep.machine_workers()}")
+    print(f"{n} designs (LHS seed {args.seed} over {', '.join(bounds)}), all {len(CRITERIA)} criteria, "
+          f"{chunks} chunks of {k}; machine cores: {machine_workers()}")
 
     # Alternate the two and keep the best of each: this VM's speed drifts by +-15 % over minutes,
     # and a slow spell during one of the two runs would decide the ratio.
     serials, clusters = [], []
     for r in range(args.repeats):
-        serials.append(sweep.run_sweep(designs, chunk_size=k, scheduler="serial", progress=False))
-        clusters.append(sweep.run_sweep(designs, chunk_size=k, workers=w, progress=False))
+        serials.append(run_sweep(designs, chunk_size=k, scheduler="serial", progress=False))
+        clusters.append(run_sweep(designs, chunk_size=k, workers=w, progress=False))
         print(f"repeat {r + 1}: serial {serials[-1].seconds:.2f} s, {w} workers {clusters[-1].seconds:.2f} s")
     serial = min(serials, key=lambda t: t.seconds)
     cluster = min(clusters, key=lambda t: t.seconds)
     print(f"serial          {serial.seconds:8.2f} s   {n / serial.seconds:7.2f} designs/s   "
           f"({int(serial.ok.sum())} ok, {int((~serial.ok).sum())} failed)")
-    same = all(np.array_equal(serial.column(c), t.column(c), equal_nan=True) for c in sweep.CRITERIA
+    same = all(np.array_equal(serial.column(c), t.column(c), equal_nan=True) for c in CRITERIA
                for t in clusters)
     print(f"{w} workers       {cluster.seconds:8.2f} s   {n / cluster.seconds:7.2f} designs/s   "
           f"(results identical to serial: {same})")

@@ -9,7 +9,8 @@ import socket
 import pytest
 
 from puu_pin.cli.main import main
-from puu_pin.studies import sweep
+from puu_pin.studies import design_sets, sweep
+from puu_pin.studies.options import Options
 
 CHEAP = ["--criteria", "workspace_volume,gci", "--no-collisions", "--workspace-grid", "7,7,5",
          "--workers", "0", "--no-progress"]
@@ -45,7 +46,7 @@ def test_sweep_step_units_and_the_api_agree(tmp_path, capsys):
                  *CHEAP]) == 0
     rows = read(out / "results.csv")
     assert [math.degrees(float(r["theta0"])) for r in rows] == pytest.approx([60.0, 70.0, 80.0])
-    options = sweep.Options(collisions=False, workspace_grid=(7, 7, 5))
+    options = Options(collisions=False, workspace_grid=(7, 7, 5))
     designs = [{"theta0": math.radians(t)} for t in (60, 70, 80)]
     table = sweep.run_sweep(designs, ("workspace_volume", "gci"), options, base={"leg_length": 0.08},
                             scheduler="serial", progress=False)
@@ -53,7 +54,7 @@ def test_sweep_step_units_and_the_api_agree(tmp_path, capsys):
     out2 = tmp_path / "lhs"
     assert main(["sweep", "--lhs", "6", "--bounds", "stroke=30mm:60mm", "--bounds", "mobility=2R1T,3T",
                  "--seed", "3", "--out", str(out2), *CHEAP]) == 0
-    expected = sweep.latin_hypercube({"stroke": (0.03, 0.06), "mobility": ["2R1T", "3T"]}, 6, seed=3)
+    expected = design_sets.latin_hypercube({"stroke": (0.03, 0.06), "mobility": ["2R1T", "3T"]}, 6, seed=3)
     assert [float(r["stroke"]) for r in read(out2 / "results.csv")] == [d["stroke"] for d in expected]
 
 

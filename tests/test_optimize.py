@@ -13,7 +13,7 @@ from puu_pin.exceptions import SweepError
 from puu_pin.report.plots.optimize import write_plots
 from puu_pin.studies import sweep
 from puu_pin.studies.optimizer import PENALTY, Objective, optimize, pareto_front
-from puu_pin.studies.sweep import Options
+from puu_pin.studies.options import Options
 
 FAST = Options(collisions=False, workspace_grid=(7, 7, 5))
 

@@ -16,8 +16,9 @@ from puu_pin import Design, DesignError
 from puu_pin.analysis.holes import COVERAGE_HOLES
 from puu_pin.exceptions import SchedulerUnreachableError, SweepError
 from puu_pin.report.plots.sweep import plot_table
-from puu_pin.studies import sweep
-from puu_pin.studies.sweep import Options
+from puu_pin.studies import design_sets, store, sweep
+from puu_pin.studies.criteria import CRITERIA
+from puu_pin.studies.options import Options
 
 CHEAP = ("workspace_volume", "tip_volume_m3", "gci", "singularity_margin")
 FAST = Options(collisions=False, workspace_grid=(7, 7, 5))
@@ -27,58 +28,64 @@ FAST = Options(collisions=False, workspace_grid=(7, 7, 5))
 # Design sets
 # ---------------------------------------------------------------------------------------------
 def test_grid_is_the_cartesian_product_with_canonical_names():
-    designs = sweep.grid({"L": [0.05, 0.07], "home_leg_angle": [1.0, 1.1, 1.2], "mobility": ["2R1T", "3T"]})
+    designs = design_sets.grid(
+        {"L": [0.05, 0.07], "home_leg_angle": [1.0, 1.1, 1.2], "mobility": ["2R1T", "3T"]}
+    )
     assert len(designs) == 12
     assert designs[0] == {"leg_length": 0.05, "theta0": 1.0, "mobility": "2R1T"}
     assert designs[1] == {"leg_length": 0.05, "theta0": 1.0, "mobility": "3T"}  # last axis fastest
     assert designs[-1] == {"leg_length": 0.07, "theta0": 1.2, "mobility": "3T"}
     assert Design.from_params(home_leg_angle=1.0).theta0 == 1.0
     with pytest.raises(SweepError, match="given twice"):
-        sweep.grid({"theta0": [1.0], "home_leg_angle": [1.1]})
+        design_sets.grid({"theta0": [1.0], "home_leg_angle": [1.1]})
     with pytest.raises(SweepError, match="has no values"):
-        sweep.grid({"stroke": []})
+        design_sets.grid({"stroke": []})
     with pytest.raises(DesignError, match="one of 2R1T, 3T"):
-        sweep.grid({"mobility": ["2R1T", "6R"]})
+        design_sets.grid({"mobility": ["2R1T", "6R"]})
 
 
 def test_axis_values_counts_steps_and_bad_ranges():
-    assert sweep.axis_values("leg_length", 0.05, 0.10, count=11) == pytest.approx(np.linspace(0.05, 0.1, 11))
-    values = sweep.axis_values("home_leg_angle", math.radians(50), math.radians(80), step=math.radians(5))
+    assert design_sets.axis_values("leg_length", 0.05, 0.10, count=11) == pytest.approx(
+        np.linspace(0.05, 0.1, 11)
+    )
+    values = design_sets.axis_values(
+        "home_leg_angle", math.radians(50), math.radians(80), step=math.radians(5)
+    )
     assert len(values) == 7 and values[-1] == math.radians(80)
-    assert sweep.axis_values("stroke", 0.04, 0.04, count=1) == [0.04]
+    assert design_sets.axis_values("stroke", 0.04, 0.04, count=1) == [0.04]
     with pytest.raises(SweepError, match=r"leg_length: the step 0.007 m does not divide the range 0.05 \.\."):
-        sweep.axis_values("leg_length", 0.05, 0.10, step=0.007)
+        design_sets.axis_values("leg_length", 0.05, 0.10, step=0.007)
     with pytest.raises(SweepError, match=r"empty range 0.1 \.\. 0.05 m"):
-        sweep.axis_values("leg_length", 0.10, 0.05, count=3)
+        design_sets.axis_values("leg_length", 0.10, 0.05, count=3)
     with pytest.raises(SweepError, match=r"empty range 0.05 \.\. 0.05 m for 3 values"):
-        sweep.axis_values("leg_length", 0.05, 0.05, count=3)
+        design_sets.axis_values("leg_length", 0.05, 0.05, count=3)
     with pytest.raises(SweepError, match="positive integer; got 0"):
-        sweep.axis_values("leg_length", 0.05, 0.10, count=0)
+        design_sets.axis_values("leg_length", 0.05, 0.10, count=0)
     with pytest.raises(DesignError, match=r"'wheel_size'.*known parameter name: mobility, platform_radius"):
-        sweep.axis_values("wheel_size", 1, 2, count=2)
+        design_sets.axis_values("wheel_size", 1, 2, count=2)
     with pytest.raises(DesignError, match=r"'home_leg_angle' = 50 .*did you mean 50deg"):
-        sweep.axis_values("home_leg_angle", 50, 80, count=7)
+        design_sets.axis_values("home_leg_angle", 50, 80, count=7)
     with pytest.raises(DesignError, match=r"did you mean 100mm"):
-        sweep.axis_values("leg_length", 0.05, 100, count=3)
+        design_sets.axis_values("leg_length", 0.05, 100, count=3)
 
 
 def test_latin_hypercube_is_stratified_reproducible_and_in_bounds():
     bounds = {"stroke": (0.03, 0.06), "L": (0.05, 0.10), "mobility": ["2R1T", "3T"]}
-    a = sweep.latin_hypercube(bounds, 10, seed=4)
-    assert a == sweep.latin_hypercube(bounds, 10, seed=4)
-    assert a != sweep.latin_hypercube(bounds, 10, seed=5)
+    a = design_sets.latin_hypercube(bounds, 10, seed=4)
+    assert a == design_sets.latin_hypercube(bounds, 10, seed=4)
+    assert a != design_sets.latin_hypercube(bounds, 10, seed=5)
     for name, (lo, hi) in (("stroke", (0.03, 0.06)), ("leg_length", (0.05, 0.10))):
         u = (np.array([d[name] for d in a]) - lo) / (hi - lo)
         # One sample in each of the 10 strata of every axis: what makes it a Latin hypercube.
         assert sorted(np.floor(u * 10).astype(int)) == list(range(10))
     assert {d["mobility"] for d in a} == {"2R1T", "3T"} and sum(d["mobility"] == "3T" for d in a) == 5
-    r = sweep.random_designs(bounds, 50, seed=1)
-    assert r == sweep.random_designs(bounds, 50, seed=1)
+    r = design_sets.random_designs(bounds, 50, seed=1)
+    assert r == design_sets.random_designs(bounds, 50, seed=1)
     assert all(0.03 <= d["stroke"] <= 0.06 for d in r)
     with pytest.raises(SweepError, match=r"empty range 0.06 \.\. 0.03 m"):
-        sweep.latin_hypercube({"stroke": (0.06, 0.03)}, 4)
+        design_sets.latin_hypercube({"stroke": (0.06, 0.03)}, 4)
     with pytest.raises(SweepError, match="positive integer"):
-        sweep.latin_hypercube({"stroke": (0.03, 0.06)}, 0)
+        design_sets.latin_hypercube({"stroke": (0.03, 0.06)}, 0)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -255,7 +262,7 @@ def test_local_cluster_of_two_workers_gives_exactly_the_serial_results(tmp_path)
     serial = sweep.run_sweep(designs, out=tmp_path / "a", chunk_size=2, scheduler="serial", progress=False)
     cluster = sweep.run_sweep(designs, out=tmp_path / "b", chunk_size=2, workers=2, progress=False)
     assert sorted(cluster.computed_chunks) == [0, 1, 2]
-    for name in sweep.CRITERIA:
+    for name in CRITERIA:
         assert np.array_equal(serial.column(name), cluster.column(name), equal_nan=True), name
     assert serial.column("error").tolist() == cluster.column("error").tolist()
     assert (tmp_path / "a" / "results.csv").read_text() == (tmp_path / "b" / "results.csv").read_text()
@@ -317,7 +324,7 @@ def test_an_interrupted_sweep_resumes_with_only_the_missing_chunks(tmp_path):
     (out / "chunks" / "chunk_000001.npz").write_bytes(b"not an npz")
     again = sweep.run_sweep(designs, CHEAP, FAST, out=out, chunk_size=2, scheduler="serial", progress=False)
     assert again.computed_chunks == [1, 3] and again.rows == whole.rows
-    assert sweep.load_table(out).rows == whole.rows
+    assert store.load_table(out).rows == whole.rows
     # The same folder refuses another sweep, and is left as it was.
     manifest = (out / "manifest.json").read_text()
     changes = (
@@ -335,7 +342,7 @@ def test_an_interrupted_sweep_resumes_with_only_the_missing_chunks(tmp_path):
 def test_result_files_read_back_exactly(tmp_path):
     import csv
 
-    designs = sweep.grid({"stroke": [0.03, 0.05], "mobility": ["2R1T", "3T"]})
+    designs = design_sets.grid({"stroke": [0.03, 0.05], "mobility": ["2R1T", "3T"]})
     table = sweep.run_sweep(designs, CHEAP, FAST, out=tmp_path, scheduler="serial", progress=False)
     with (tmp_path / "results.csv").open() as handle:
         rows = list(csv.DictReader(handle))

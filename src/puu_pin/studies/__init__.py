@@ -4,30 +4,14 @@ Sweeps and optimization over the design parameters, on Dask. Imports analysis, p
 figures of a sweep are drawn in :mod:`puu_pin.report.plots`.
 """
 
+from puu_pin.studies.criteria import CRITERIA, WORKSPACE_CRITERIA, Case, Criterion, check_criteria
+from puu_pin.studies.design_sets import axis_values, check_bounds, grid, latin_hypercube, random_designs
+from puu_pin.studies.execution import check_execution, connect, machine_workers
 from puu_pin.studies.optimizer import PENALTY, Objective, OptimizeResult, optimize, pareto_front
-from puu_pin.studies.sweep import (
-    CRITERIA,
-    DEFAULT_CHUNK_SIZE,
-    WORKSPACE_CRITERIA,
-    Case,
-    Criterion,
-    Options,
-    SweepTable,
-    axis_values,
-    check_bounds,
-    check_criteria,
-    check_execution,
-    connect,
-    evaluate_designs,
-    grid,
-    latin_hypercube,
-    load_table,
-    machine_workers,
-    random_designs,
-    run_sweep,
-    spec_hash,
-    write_csv,
-)
+from puu_pin.studies.options import Options
+from puu_pin.studies.store import DEFAULT_CHUNK_SIZE, load_table
+from puu_pin.studies.sweep import evaluate_designs, run_sweep, spec_hash
+from puu_pin.studies.table import SweepTable, write_csv
 
 __all__ = [
     "CRITERIA",

@@ -1,6 +1,6 @@
 """Design optimization over the sweep criteria: differential evolution on Dask, Pareto front.
 
-Layer: analysis, on top of :mod:`puu_pin.studies.sweep` (same criteria, options and execution).
+It uses the sweep's criteria, options and execution (:mod:`puu_pin.studies.sweep`).
 
 :func:`optimize` runs :func:`scipy.optimize.differential_evolution` over bounded continuous
 design parameters. The objective is one criterion, or a weighted sum of several, each to be
@@ -29,19 +29,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm.auto import tqdm
 
 from puu_pin.design import Design, canonical_name
 from puu_pin.exceptions import SweepError
-from puu_pin.studies.sweep import (
-    CONNECT_TIMEOUT,
-    CRITERIA,
-    Options,
-    check_bounds,
-    check_execution,
-    connect,
-    evaluate_designs,
-    write_csv,
-)
+from puu_pin.studies.criteria import CRITERIA
+from puu_pin.studies.design_sets import base_design, check_bounds
+from puu_pin.studies.execution import CONNECT_TIMEOUT, check_execution, connect
+from puu_pin.studies.options import Options
+from puu_pin.studies.sweep import evaluate_designs
+from puu_pin.studies.table import write_csv
 
 PENALTY = 1e12
 """Objective of a design that fails: far above any criterion value, and finite so DE's
@@ -55,7 +52,7 @@ class Objective:
     """One term of the objective.
 
     Attributes:
-        criterion: Name of a criterion of :data:`puu_pin.studies.sweep.CRITERIA`.
+        criterion: Name of a criterion of :data:`~puu_pin.studies.criteria.CRITERIA`.
         sense: ``"max"`` or ``"min"``.
         weight: Positive weight of the term (multiplies the raw SI value).
     """
@@ -179,7 +176,10 @@ def _scalar(row: Mapping[str, Any], objectives: Sequence[Objective]) -> float:
     return float(sum(o.weight * o.sign * row[o.criterion] for o in objectives))
 
 
-def _check_bounds(parameters: Mapping[str, Any]) -> tuple[tuple[str, ...], tuple[tuple[float, float], ...]]:
+def _parameter_bounds(
+    parameters: Mapping[str, Any],
+) -> tuple[tuple[str, ...], tuple[tuple[float, float], ...]]:
+    """The canonical names and checked (low, high) bounds of the optimised parameters."""
     if not parameters:
         raise SweepError("give at least one parameter to optimise, with its bounds")
     names, bounds = [], []
@@ -203,12 +203,20 @@ def _positive_int(name: str, value: Any, low: int) -> int:
 class _Batch:
     """The map DE calls once per generation: evaluates the population, keeps every row."""
 
-    def __init__(self, names, objectives, options, base, client, progress) -> None:
+    def __init__(
+        self,
+        names: tuple[str, ...],
+        objectives: tuple[Objective, ...],
+        options: Options,
+        base: Design,
+        client: Any,
+        bar: tqdm,
+    ) -> None:
         self.names, self.objectives = names, objectives
         self.options, self.base, self.client = options, base, client
         self.rows: list[dict[str, Any]] = []
         self.generation = 0
-        self.bar = progress
+        self.bar = bar  # one step per generation
 
     def designs(self, xs: Sequence[Sequence[float]]) -> list[dict[str, float]]:
         return [dict(zip(self.names, map(float, x), strict=True)) for x in xs]
@@ -250,7 +258,7 @@ def optimize(
     Args:
         parameters: Name (aliases accepted) -> (low, high) [SI].
         objectives: :class:`Objective` terms or their text ``NAME[:max|min[:WEIGHT]]``.
-        options: Criteria settings (:class:`puu_pin.studies.sweep.Options`).
+        options: Criteria settings (:class:`~puu_pin.studies.options.Options`).
         base: The fixed design (default the paper's).
         generations: DE generations after the initial population (scipy's ``maxiter``).
         population: Designs per generation (>= 5).
@@ -266,11 +274,11 @@ def optimize(
         SweepError: For bad parameters, bounds, objectives or settings.
         SchedulerUnreachableError: When the scheduler cannot be reached (nothing is written).
     """
+    # Loaded for an optimization run only, not with the studies (scipy.stats alone adds 0.3 s).
     from scipy.optimize import differential_evolution
     from scipy.stats import qmc
-    from tqdm.auto import tqdm
 
-    names, bounds = _check_bounds(parameters)
+    names, bounds = _parameter_bounds(parameters)
     terms = tuple(o if isinstance(o, Objective) else Objective.parse(o) for o in objectives)
     if not terms:
         raise SweepError("give at least one objective, e.g. gci:max")
@@ -281,17 +289,17 @@ def optimize(
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise SweepError(f"seed must be an integer; got {seed!r}")
     options = options or Options()
-    base_design = base if isinstance(base, Design) else Design.from_params(**dict(base or {}))
+    fixed = base_design(base)
     scheduler = check_execution(scheduler, workers, timeout)
     lo, hi = np.array(bounds).T
     init = lo + qmc.LatinHypercube(d=len(names), rng=int(seed)).random(population) * (hi - lo)
     with connect(scheduler, workers, timeout) as client:
         bar = tqdm(total=generations + 1, unit="generation", desc="optimize", disable=not progress,
                    leave=False)
-        batch = _Batch(names, terms, options, base_design, client, bar)
+        batch = _Batch(names, terms, options, fixed, client, bar)
 
         def objective(x: np.ndarray) -> float:
-            row = evaluate_designs(batch.designs([x]), [o.criterion for o in terms], options, base_design)[0]
+            row = evaluate_designs(batch.designs([x]), [o.criterion for o in terms], options, fixed)[0]
             return _scalar(row, terms)
 
         try:

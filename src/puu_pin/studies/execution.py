@@ -1,0 +1,163 @@
+"""Where a sweep's chunks run: a local Dask cluster, an existing scheduler, or this process.
+
+- ``scheduler=None``: a ``LocalCluster`` sized to the machine (one single-threaded worker
+  process per core, every service bound to 127.0.0.1, no dashboard);
+- ``scheduler="tcp://host:port"``: an existing scheduler (``dask scheduler`` and ``dask worker``;
+  the workers need puu_pin installed);
+- ``scheduler="serial"`` or ``workers=0``: in this process (:func:`connect` gives no client).
+
+A worker that dies is restarted by its nanny and the scheduler reruns its tasks; the caller of
+:func:`run_tasks` keeps one result per task (the first), so nothing is lost or counted twice.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from puu_pin.exceptions import SchedulerUnreachableError, SweepError
+
+CONNECT_TIMEOUT = 10.0
+"""Seconds to wait for an existing scheduler before :class:`SchedulerUnreachableError`."""
+
+
+def machine_workers() -> int:
+    """Cores this process may use (the default number of local workers)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+class connect:  # noqa: N801 - used as a function: ``with connect(...) as client``
+    """A Dask client on a new LocalCluster, on an existing scheduler, or None for serial runs.
+
+    ``with connect(scheduler, workers, timeout) as client:``; the cluster it started and the
+    client are closed on exit.
+
+    Args:
+        scheduler: None (a LocalCluster of ``workers`` single-threaded processes, default one per
+            core, every service on 127.0.0.1, no dashboard), ``"serial"`` (the client is None) or
+            the address of a running scheduler.
+        workers: Size of the local cluster.
+        timeout: Seconds to wait for an existing scheduler.
+
+    Raises:
+        SchedulerUnreachableError: When the scheduler does not answer within ``timeout``.
+    """
+
+    def __init__(self, scheduler: str | None = None, workers: int | None = None,
+                 timeout: float = CONNECT_TIMEOUT) -> None:
+        self.scheduler, self.workers, self.timeout = scheduler, workers, timeout
+        self.cluster = None
+        self.client = None
+
+    def __enter__(self):
+        if self.scheduler == "serial":
+            return None
+        # dask adds 0.2 to 0.3 s to an import of the studies; serial runs never need it.
+        import dask
+        from dask.distributed import Client, LocalCluster
+
+        if self.scheduler is None:
+            # Two worker defaults that cost this workload (many small numpy temporaries) time and
+            # buy a short-lived sweep nothing: the nanny's MALLOC_TRIM_THRESHOLD_=65536 (hands
+            # memory back to the OS, and pins glibc's mmap threshold: 15 % slower; None unsets
+            # it), and the statistical profiler that samples the task's stack every 10 ms for
+            # the dashboard (4 %, measured with one worker busy at a time).
+            settings = {
+                "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                "distributed.worker.profile.enabled": False,
+            }
+            with dask.config.set(settings):
+                self.cluster = LocalCluster(
+                    n_workers=self.workers or machine_workers(),
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    dashboard_address=None,
+                    # The scheduler still serves health and metrics over HTTP: on 127.0.0.1 and
+                    # a free port, not the dashboard's well-known 8787.
+                    scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                    silence_logs=logging.ERROR,
+                )
+            self.client = Client(self.cluster)
+        else:
+            try:
+                self.client = Client(self.scheduler, timeout=self.timeout)
+            except (OSError, TimeoutError) as error:
+                raise SchedulerUnreachableError(self.scheduler, self.timeout, type(error).__name__) from error
+        return self.client
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+
+def check_execution(scheduler: str | None, workers: int | None, timeout: float) -> str | None:
+    """Where a run goes: ``"serial"``, None (a LocalCluster) or the scheduler address.
+
+    Raises:
+        SweepError: For a negative or non-integer worker count, a bad timeout, a scheduler that
+            is not ``"serial"`` or an address, or workers given with an existing scheduler.
+    """
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, (int, np.integer))
+                                or workers < 0):
+        raise SweepError(f"workers must be a non-negative integer (0: serial); got {workers!r}")
+    if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
+        raise SweepError(f"timeout must be a positive number of seconds; got {timeout!r}")
+    if scheduler in ("serial",) or workers == 0:
+        if scheduler not in (None, "serial"):
+            raise SweepError(f"workers=0 runs serially: it does not go with scheduler={scheduler!r}")
+        return "serial"
+    if scheduler is not None:
+        if not isinstance(scheduler, str) or "://" not in scheduler:
+            raise SweepError(
+                f"scheduler must be 'serial' or an address like tcp://127.0.0.1:8786; got {scheduler!r}"
+            )
+        if workers is not None:
+            raise SweepError("workers sizes the local cluster: an existing scheduler brings its own workers")
+    return scheduler
+
+
+def run_tasks(
+    client: Any,
+    function: Callable[..., Any],
+    tasks: Mapping[int, tuple[Any, ...]],
+    key: str,
+    keep: Callable[[Any], None],
+) -> None:
+    """Submit ``function(*args)`` per task to the client and pass each result to ``keep``, as it finishes.
+
+    Args:
+        client: A client of :class:`connect`.
+        function: The task function (it must be importable on the workers).
+        tasks: Task number -> arguments.
+        key: Prefix of the task keys (``{key}-chunk-{k}``): one sweep's tasks share it.
+        keep: Called on this process with each result, in the order they finish; a rerun task
+            (after a worker died) may deliver a result twice. An exception it raises cancels the
+            remaining tasks and propagates.
+    """
+    # dask.distributed is loaded once a client exists (connect imported it).
+    from dask.distributed import as_completed
+
+    futures = [
+        client.submit(function, *args, key=f"{key}-chunk-{k}", pure=False, retries=0)
+        for k, args in tasks.items()
+    ]
+    try:
+        # This client's loop: as_completed defaults to the process's default client, which is
+        # another one when the caller has its own client open (a notebook's, a test's).
+        for future in as_completed(futures, loop=client.loop):
+            keep(future.result())
+    except BaseException:
+        client.cancel(futures)
+        raise
