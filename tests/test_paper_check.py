@@ -1,4 +1,4 @@
-"""puu_pin.paper.check and ``puu-pin paper-check``: columns, units, values, NaN pattern, CSV."""
+"""The paper checks and ``puu-pin paper-check``: columns, units, values, NaN pattern, CSV."""
 
 from __future__ import annotations
 
@@ -12,8 +12,7 @@ from puu_pin.cli.paper_check import CSV_NAME, TABLE_NAME
 from puu_pin.cli.paper_check import main as paper_main
 from puu_pin.design import Design
 from puu_pin.kinematics.inverse import ik
-from puu_pin.paper import check as paper_check
-from puu_pin.paper import equations as paper
+from puu_pin.paper import check_output, check_registry, check_types, ik_equations
 
 DESIGN = Design()
 Z0 = DESIGN.home_height
@@ -29,14 +28,14 @@ EXPECTED_COLUMNS = {
 
 @pytest.fixture(scope="module")
 def grid():
-    return paper_check.make_grid(
+    return check_types.make_grid(
         DESIGN, angle_max_deg=30.0, angle_step_deg=15.0, z_offsets_mm=(-5.0, 0.0, 5.0)
     )
 
 
 @pytest.fixture(scope="module")
 def results(grid):
-    return paper_check.run_checks(DESIGN, grid)
+    return check_registry.run_checks(DESIGN, grid)
 
 
 def _get(results, check, variant, equations=None):
@@ -54,20 +53,20 @@ def test_grid_shape_and_values(grid):
     np.testing.assert_allclose(np.degrees(grid.angles), [-30, -15, 0, 15, 30], atol=1e-12)
     np.testing.assert_allclose(grid.heights, Z0 + np.array([-5e-3, 0.0, 5e-3]), atol=1e-15)
     with pytest.raises(ValueError, match="angle_step_deg"):
-        paper_check.make_grid(DESIGN, angle_step_deg=0.0)
+        check_types.make_grid(DESIGN, angle_step_deg=0.0)
 
 
 def test_columns_and_units(results):
     for check, columns in EXPECTED_COLUMNS.items():
         for res in (r for r in results if r.check == check):
             assert set(res.errors) == columns, (check, res.variant)
-    assert paper_check.column_unit("err_d1_mm") == "mm"
-    assert paper_check.column_unit("err_alpha_deg") == "deg"
-    assert paper_check.column_unit("relerr_det_B") == "1"
-    assert paper_check.column_quantity("err_alpha_deg") == "alpha"
-    assert paper_check.column_quantity("relerr_det_A") == "det_A"
-    for name in paper_check.error_columns(results):
-        assert paper_check.column_unit(name) in {"mm", "deg", "1"}, name
+    assert check_output.column_unit("err_d1_mm") == "mm"
+    assert check_output.column_unit("err_alpha_deg") == "deg"
+    assert check_output.column_unit("relerr_det_B") == "1"
+    assert check_output.column_quantity("err_alpha_deg") == "alpha"
+    assert check_output.column_quantity("relerr_det_A") == "det_A"
+    for name in check_output.error_columns(results):
+        assert check_output.column_unit(name) in {"mm", "deg", "1"}, name
 
 
 def test_finite_where_a_value_exists_and_nan_exactly_where_documented(results):
@@ -95,7 +94,9 @@ def test_finite_where_a_value_exists_and_nan_exactly_where_documented(results):
 def test_errors_match_the_paper_functions_and_the_exact_model(results):
     res = _get(results, "ik", "printed")
     d_exact = ik(DESIGN, alpha=res.alpha, beta=res.beta, z=res.z)
-    d_printed = paper.ik_printed(res.alpha, res.beta, res.z, r=DESIGN.r, R=DESIGN.R, L=DESIGN.leg_length)
+    d_printed = ik_equations.ik_printed(
+        res.alpha, res.beta, res.z, r=DESIGN.r, R=DESIGN.R, L=DESIGN.leg_length
+    )
     np.testing.assert_allclose(res.errors["err_d2_mm"], 1e3 * (d_printed - d_exact)[:, 1], atol=1e-12)
     # The reading is exact at zero tilt (no parasitic motion there), and off by > 0.1 mm elsewhere.
     res = _get(results, "ik", "reading")
@@ -160,7 +161,7 @@ def test_table1_radius_check(results):
 
 
 def test_summary_statistics(results):
-    lines = paper_check.summarize(results)
+    lines = check_output.summarize(results)
     line = next(s for s in lines if (s.check, s.variant, s.quantity) == ("ik", "reading", "d1"))
     values = _get(results, "ik", "reading").errors["err_d1_mm"]
     assert line.unit == "mm" and line.nan == 0 and line.n == values.size
@@ -171,24 +172,24 @@ def test_summary_statistics(results):
 
 
 def test_register_check_appends_a_section_with_its_own_columns(monkeypatch, grid):
-    monkeypatch.setattr(paper_check, "CHECKS", list(paper_check.CHECKS))
+    monkeypatch.setattr(check_registry, "CHECKS", list(check_registry.CHECKS))
 
     def dummy(ctx):
         g = ctx.grid
         return [
-            paper_check.CheckResult(
+            check_types.CheckResult(
                 "dynamics_dummy", "11-13", "printed", g.alpha, g.beta, g.z, {"err_f1_N": np.full(len(g), 0.5)}
             )
         ]
 
-    paper_check.register_check(paper_check.Check("dynamics_dummy", "11-13", dummy, "test"))
+    check_registry.register_check(check_types.Check("dynamics_dummy", "11-13", dummy, "test"))
     with pytest.raises(ValueError, match="already registered"):
-        paper_check.register_check(paper_check.Check("dynamics_dummy", "11-13", dummy, "test"))
-    out = paper_check.run_checks(DESIGN, grid)
+        check_registry.register_check(check_types.Check("dynamics_dummy", "11-13", dummy, "test"))
+    out = check_registry.run_checks(DESIGN, grid)
     assert out[-1].check == "dynamics_dummy"
-    assert paper_check.column_unit("err_f1_N") == "N"
-    assert "err_f1_N" in paper_check.error_columns(out)
-    assert "dynamics_dummy" in paper_check.format_checks(out, DESIGN, grid)
+    assert check_output.column_unit("err_f1_N") == "N"
+    assert "err_f1_N" in check_output.error_columns(out)
+    assert "dynamics_dummy" in check_output.format_checks(out, DESIGN, grid)
 
 
 def _read_csv(path):
@@ -204,11 +205,11 @@ def test_cli_writes_a_csv_that_parses(tmp_path, capsys):
     assert f"wrote {target}" in out
     rows = _read_csv(target)
     header = list(rows[0])
-    assert header[:6] == list(paper_check.KEY_COLUMNS)
+    assert header[:6] == list(check_output.KEY_COLUMNS)
     for name in header[6:]:
-        assert name.startswith(("err_", "relerr_")) and paper_check.column_unit(name) in {"mm", "deg", "1"}
-    grid = paper_check.make_grid(DESIGN, angle_step_deg=15.0)
-    expected = paper_check.run_checks(DESIGN, grid)
+        assert name.startswith(("err_", "relerr_")) and check_output.column_unit(name) in {"mm", "deg", "1"}
+    grid = check_types.make_grid(DESIGN, angle_step_deg=15.0)
+    expected = check_registry.run_checks(DESIGN, grid)
     assert len(rows) == sum(len(r) for r in expected)
     # Cells: empty where the check has no such column, a float (maybe nan) otherwise.
     ik_row = next(r for r in rows if r["check"] == "ik" and r["variant"] == "reading")

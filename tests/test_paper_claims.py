@@ -1,4 +1,4 @@
-"""Tests of puu_pin.paper.claims: the ranges are the exact model's, found to the stated precision."""
+"""Tests of puu_pin.paper's claims: the ranges are the exact model's, found to the stated precision."""
 
 from __future__ import annotations
 
@@ -9,8 +9,7 @@ import pytest
 
 from puu_pin import Design
 from puu_pin.kinematics import inverse as ik
-from puu_pin.paper import equations as paper_eqs
-from puu_pin.paper.claims import (
+from puu_pin.paper import (
     PAPER,
     actuator_curves,
     angle_range,
@@ -18,8 +17,9 @@ from puu_pin.paper.claims import (
     claims,
     format_claims,
     max_tilt,
-    unlimited,
 )
+from puu_pin.paper import ik_equations as paper_eqs
+from puu_pin.paper.tilt_ranges import unlimited
 
 
 @pytest.fixture(scope="module")

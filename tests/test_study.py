@@ -85,7 +85,7 @@ def test_workspace_claims_and_drilling_sections(tmp_path):
     import numpy as np
 
     from puu_pin.analysis.workspace_grid import WorkspaceResult
-    from puu_pin.paper.claims import PAPER
+    from puu_pin.paper import PAPER
 
     _report, sections = study.run_study(
         puu_pin.Design(), tmp_path, quick=True, progress=False, only=["workspace", "claims", "drilling"]

@@ -25,7 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``puu-pin claims``; returns the exit status."""
-    from puu_pin.paper.claims import ASSUMPTIONS, as_dicts, claims, format_claims
+    from puu_pin.paper import ASSUMPTIONS, as_dicts, claims, format_claims
 
     design = design_from_args(args)
     rows = claims(design)

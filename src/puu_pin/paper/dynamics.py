@@ -1,6 +1,7 @@
 """The paper's dynamic model, eqs 11-13 as printed, and its error against the exact model.
 
-Layer: dynamics (uses :mod:`puu_pin.dynamics.inverse` for the exact model; nothing imports this).
+The exact model is :func:`puu_pin.dynamics.inverse_dynamics_pose` (the closed-loop inverse
+dynamics); the paper check and the study report compare the two.
 
 Fernandes & Selvakumar (2018), Section 6, print for leg i = 1, 2, 3
 
@@ -31,14 +32,16 @@ platform, the drill and the sliders. The error is reported as it comes, with no 
 
 from __future__ import annotations
 
+import csv
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from puu_pin.description import LEGS, Mechanism
-from puu_pin.dynamics import Trajectory, drilling_feed
-from puu_pin.dynamics import inverse as _dyn
+from puu_pin.design import Design
+from puu_pin.dynamics import Trajectory, drilling_feed, inverse_dynamics_pose, minimum_jerk
 
 GRAVITY = 9.81
 """g [m/s^2] of the paper's equations."""
@@ -139,25 +142,23 @@ class PaperError:
 def compare(mechanism: Mechanism, trajectory: Trajectory | None = None) -> PaperError:
     """Eqs 11-13 against the exact inverse dynamics along a trajectory.
 
-    The default trajectory is the drilling feed of :func:`puu_pin.dynamics.trajectory.drilling_feed`,
+    The default trajectory is the drilling feed of :func:`puu_pin.dynamics.drilling_feed`,
     without tool load (the paper's model has none).
     """
     traj = trajectory if trajectory is not None else drilling_feed(mechanism.design)
-    exact = _dyn.inverse_dynamics_pose(mechanism, traj.coords, traj.coords_dot, traj.coords_ddot)
+    exact = inverse_dynamics_pose(mechanism, traj.coords, traj.coords_dot, traj.coords_ddot)
     theta, rate, acc = leg_angles(mechanism, exact.q, exact.q_dot, exact.q_ddot)
     return PaperError(traj.t, tau(symbols(mechanism), theta, rate, acc), exact.force, theta)
 
 
-def check_trajectories(design) -> dict[str, Trajectory]:
+def check_trajectories(design: Design) -> dict[str, Trajectory]:
     """The trajectories the paper check runs eqs 11-13 on (SI coordinates).
 
-    - ``drilling feed``: the default feed of :func:`puu_pin.dynamics.trajectory.drilling_feed` (pure z
+    - ``drilling feed``: the default feed of :func:`puu_pin.dynamics.drilling_feed` (pure z
       for 2R1T, so the legs barely turn);
     - ``tilt``: a 1.5 s minimum-jerk motion from home to alpha = 0.3, beta = -0.2 rad,
       z = z0 + 10 mm, which turns the legs.
     """
-    from puu_pin.dynamics import minimum_jerk
-
     home = np.array([0.0, 0.0, design.home_height])
     step = [0.3, -0.2, 0.01] if design.mobility == "2R1T" else [0.01, -0.01, 0.01]
     goal = home + np.array(step)
@@ -184,11 +185,8 @@ def format_comparisons(comparisons: dict[str, PaperError]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_comparisons_csv(comparisons: dict[str, PaperError], path) -> object:
+def write_comparisons_csv(comparisons: dict[str, PaperError], path: str | Path) -> Path:
     """Per-sample CSV: trajectory, t_s, tau_paper_i, force_exact_N_i, err_N_i (i = 1..3)."""
-    import csv
-    from pathlib import Path
-
     out = Path(path)
     with out.open("w", newline="") as handle:
         writer = csv.writer(handle)

@@ -506,7 +506,7 @@ def claims_section(ctx: StudyContext) -> Section:
     """The paper's Section 7 and Conclusions claims beside the exact model."""
     import csv
 
-    from puu_pin.paper.claims import as_dicts, claims
+    from puu_pin.paper import as_dicts, claims
 
     design: Design = ctx.robot.design
     if design.mobility != "2R1T":

@@ -118,8 +118,12 @@ def evaluate(
 
 
 def _run_chunk(
-    chunk: int, indices: list[int], designs: list[dict[str, Any]], criteria: tuple[str, ...],
-    options: dict[str, Any], base: dict[str, Any],
+    chunk: int,
+    indices: list[int],
+    designs: list[dict[str, Any]],
+    criteria: tuple[str, ...],
+    options: dict[str, Any],
+    base: dict[str, Any],
 ) -> dict[str, Any]:
     """Evaluate one chunk (the task a worker runs): arrays of the chunk's rows."""
     start = time.perf_counter()
@@ -139,10 +143,13 @@ def _run_chunk(
     }
 
 
-
 def _chunk_args(
-    chunk: int, indices: list[int], designs_c: list[dict[str, Any]], names: tuple[str, ...],
-    options: Options, base: Design,
+    chunk: int,
+    indices: list[int],
+    designs_c: list[dict[str, Any]],
+    names: tuple[str, ...],
+    options: Options,
+    base: Design,
 ) -> tuple[Any, ...]:
     """The arguments of :func:`_run_chunk` for one chunk (plain data, as a worker receives it)."""
     return chunk, indices, [designs_c[i] for i in indices], names, options.to_dict(), base.to_dict()
@@ -150,12 +157,16 @@ def _chunk_args(
 
 def spec_hash(
     designs: Sequence[Mapping[str, Any]],
-    criteria: Sequence[str] = tuple(CRITERIA),
+    criteria: Sequence[str] | str = tuple(CRITERIA),
     options: Options | None = None,
     base: Design | Mapping[str, Any] | None = None,
     chunk_size: int = DEFAULT_CHUNK_SIZE,
 ) -> str:
-    """The identity of a sweep: SHA-256 of its designs, base, criteria, options and chunk size."""
+    """The identity of a sweep: SHA-256 of its designs, base, criteria, options and chunk size.
+
+    It takes the arguments of :func:`run_sweep` that fix a sweep, as :func:`run_sweep` takes
+    them, and is the ``spec_hash`` of the table and the manifest that run writes.
+    """
     designs_c, names, options, fixed = _inputs(designs, criteria, options, base)
     return sweep_spec(designs_c, fixed, names, options, chunk_size)["hash"]
 
@@ -273,8 +284,14 @@ def run_sweep(
         if on_chunk is not None:
             on_chunk(k, sum(len(chunks[j]) for j in done), n)
 
-    bar = tqdm(total=n, initial=sum(len(chunks[k]) for k in reused), unit="design", desc="sweep",
-               disable=not progress, leave=False)
+    bar = tqdm(
+        total=n,
+        initial=sum(len(chunks[k]) for k in reused),
+        unit="design",
+        desc="sweep",
+        disable=not progress,
+        leave=False,
+    )
     try:
         if missing and mode == "serial":
             start_folder(out_dir, folder, designs_c)

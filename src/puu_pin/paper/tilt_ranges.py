@@ -1,0 +1,220 @@
+"""The tilt ranges of a design: the connected range of alpha (beta = 0) or beta (alpha = 0) around 0.
+
+The paper's claims about them (Fernandes & Selvakumar 2018, Section 7) depend on assumptions it
+does not state, so each is a column (:data:`ASSUMPTIONS`):
+
+- ``stroke, z0``: the paper's stated limit only (|d_i| <= 50 mm, legs reach their rails), at the
+  home height z0 = L sin(theta0) = 65.78 mm; no U-joint limit (the paper states none) beyond
+  the geometric one of a universal joint: its cross cannot bend 90 deg or more (there its two
+  axes align and the joint locks), which the exact IK (:func:`puu_pin.kinematics.solve`) always
+  enforces. That is what stops beta at +55.8 deg here (leg 1's distal cross), reported as
+  "U-joint limit exceeded".
+- ``stroke+U, z0``: plus the U-joint limits of the design (default +-45 deg on every revolute
+  about its home angle; an assumption of this project, the paper gives no value).
+- ``stroke, any z`` and ``stroke+U, any z``: the best over all platform heights.
+- ``paper eqs, z0``: the paper's own eqs 1-3 as read (:func:`puu_pin.paper.ik_equations.ik_reading`,
+  no parasitic motion) with the stroke limit, to separate what the equations give from what the
+  text claims.
+
+A range is the connected interval of the angle around 0 (the other angle 0) where every leg
+closes within the limits; its ends are found on a 0.5 deg scan and refined by bisection to
+1e-9 deg; "any z" scans 61 heights over z0 +- 1.05 stroke, then 41 around the best one. Nothing
+is fitted: each number is the model's at the stated design and limits.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from puu_pin.design import Design
+from puu_pin.kinematics import REACH, REASONS, STROKE, solve
+from puu_pin.paper.ik_equations import ik_reading
+
+ASSUMPTIONS = {
+    "stroke, z0": {"u_joints": False, "z": "home", "model": "exact"},
+    "stroke+U, z0": {"u_joints": True, "z": "home", "model": "exact"},
+    "stroke, any z": {"u_joints": False, "z": "any", "model": "exact"},
+    "stroke+U, any z": {"u_joints": True, "z": "any", "model": "exact"},
+    "paper eqs, z0": {"u_joints": False, "z": "home", "model": "paper"},
+}
+"""Columns of the tables: the limits and model each one uses (see the module doc)."""
+
+SCAN_DEG = 0.5
+"""Angle step of the coarse scan [deg]."""
+
+SPAN_DEG = 179.0
+"""Scanned angles: -SPAN .. +SPAN [deg] (the home assembly branch needs |alpha|, |beta| < 180)."""
+
+Z_LEVELS = 61
+"""Heights scanned for the "any z" columns."""
+
+NO_LIMIT = math.pi - 1e-9
+"""A U-joint limit that never binds (the design's limits must stay below pi)."""
+
+
+def unlimited(design: Design) -> Design:
+    """The design with U-joint limits that never bind (stroke, reach and the 90 deg bend only)."""
+    return design.replace(proximal_u_limit=NO_LIMIT, distal_u_limit=NO_LIMIT)
+
+
+def _feasible(
+    design: Design, axis: str, angle: np.ndarray, z: np.ndarray, model: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """Feasibility (N,) of poses (angle about ``axis``, the other angle 0, height z) and reasons."""
+    zero = np.zeros_like(angle)
+    alpha, beta = (angle, zero) if axis == "alpha" else (zero, angle)
+    if model == "exact":
+        result = solve(design, check_limits=True, alpha=alpha, beta=beta, z=z)
+        return result.ok, result.reason.astype(int) * 10 + np.maximum(result.leg, -1).astype(int) + 1
+    with np.errstate(invalid="ignore"):
+        d = ik_reading(alpha, beta, z, r=design.r, R=design.R, L=design.leg_length)
+    ok = np.all(np.isfinite(d), axis=-1) & np.all(
+        np.abs(np.nan_to_num(d, nan=np.inf)) <= design.stroke, axis=-1
+    )
+    reason = np.where(~np.all(np.isfinite(d), axis=-1), REACH * 10, np.where(ok, 0, STROKE * 10))
+    return ok, reason
+
+
+def _reason_text(code: int) -> str:
+    reason, leg = divmod(int(code), 10)
+    text = REASONS[reason]
+    return f"leg {leg}: {text}" if leg > 0 else text
+
+
+@dataclass
+class Interval:
+    """The connected range of one angle around 0 [rad], with what stops it at each end.
+
+    Attributes:
+        low: Lower end [rad] (NaN when 0 itself is not feasible).
+        high: Upper end [rad].
+        z_low: Height where the lower end is reached [m].
+        z_high: Height where the upper end is reached [m].
+        why_low: What fails just past the lower end.
+        why_high: What fails just past the upper end.
+    """
+
+    low: float
+    high: float
+    z_low: float
+    z_high: float
+    why_low: str
+    why_high: str
+
+    def degrees(self) -> tuple[float, float]:
+        """(low, high) [deg]."""
+        return math.degrees(self.low), math.degrees(self.high)
+
+
+def _ends_at(design: Design, axis: str, z: np.ndarray, model: str) -> tuple[np.ndarray, np.ndarray]:
+    """Coarse-then-bisected ends (lo, hi) [rad] of the interval around 0 at each height z (M,)."""
+    step = math.radians(SCAN_DEG)
+    grid = np.arange(-SPAN_DEG, SPAN_DEG + SCAN_DEG / 2, SCAN_DEG)
+    grid_rad = np.radians(grid)
+    centre = int(np.argmin(np.abs(grid)))
+    A, Z = np.meshgrid(grid_rad, z, indexing="xy")  # (M, K)
+    ok, _ = _feasible(design, axis, A.ravel(), Z.ravel(), model)
+    ok = ok.reshape(A.shape)
+    lo = np.full(len(z), np.nan)
+    hi = np.full(len(z), np.nan)
+    rows = np.flatnonzero(ok[:, centre])
+    if rows.size == 0:
+        return lo, hi
+    sub = ok[rows]
+    # First failure to the right and to the left of the centre.
+    right = sub[:, centre:]
+    r_fail = np.where(right.all(axis=1), right.shape[1], np.argmin(right, axis=1))
+    left = sub[:, : centre + 1][:, ::-1]
+    l_fail = np.where(left.all(axis=1), left.shape[1], np.argmin(left, axis=1))
+    for sign, fail, out in ((1.0, r_fail, hi), (-1.0, l_fail, lo)):
+        good = grid_rad[centre] + sign * (fail - 1) * step
+        bad = good + sign * step
+        open_end = fail >= (right.shape[1] if sign > 0 else left.shape[1])
+        zr = z[rows]
+        for _ in range(32):  # 0.5 deg / 2^32: about 1e-10 deg
+            mid = 0.5 * (good + bad)
+            feasible, _ = _feasible(design, axis, mid, zr, model)
+            good = np.where(feasible, mid, good)
+            bad = np.where(feasible, bad, mid)
+        out[rows] = np.where(open_end, sign * math.radians(SPAN_DEG), good)
+    return lo, hi
+
+
+def angle_range(design: Design, axis: str, z: str | float = "home", model: str = "exact") -> Interval:
+    """The range of alpha (``axis="alpha"``, beta = 0) or beta (alpha = 0) around 0.
+
+    Args:
+        design: The design, with the limits to apply (see :func:`unlimited`).
+        axis: ``"alpha"`` or ``"beta"``.
+        z: ``"home"`` (z0), ``"any"`` (best over all heights) or a height [m].
+        model: ``"exact"`` (:func:`puu_pin.kinematics.solve`) or ``"paper"`` (eqs 1-3 as read, stroke only).
+    """
+    if axis not in ("alpha", "beta"):
+        raise ValueError(f"axis must be 'alpha' or 'beta'; got {axis!r}")
+    if model not in ("exact", "paper"):
+        raise ValueError(f"model must be 'exact' or 'paper'; got {model!r}")
+    if design.mobility != "2R1T":
+        raise ValueError(f"tilt ranges need mobility '2R1T'; this design is {design.mobility!r}")
+    z0 = design.home_height
+    if z == "home":
+        levels = np.array([z0])
+    elif z == "any":
+        levels = np.linspace(z0 - 1.05 * design.stroke, z0 + 1.05 * design.stroke, Z_LEVELS)
+    else:
+        levels = np.array([float(z)])
+    lo, hi = _ends_at(design, axis, levels, model)
+    if np.all(np.isnan(hi)):
+        return Interval(math.nan, math.nan, math.nan, math.nan, "0 is not feasible", "0 is not feasible")
+    ends = []
+    for values, pick in ((lo, np.nanargmin), (hi, np.nanargmax)):
+        k = int(pick(values))
+        if z == "any" and len(levels) > 1:
+            # Refine the height around the best level.
+            spacing = levels[1] - levels[0]
+            fine = np.linspace(levels[k] - spacing, levels[k] + spacing, 41)
+            f_lo, f_hi = _ends_at(design, axis, fine, model)
+            f_values = f_lo if pick is np.nanargmin else f_hi
+            if np.any(np.isfinite(f_values)):
+                j = int(pick(f_values))
+                if (f_values[j] < values[k]) if pick is np.nanargmin else (f_values[j] > values[k]):
+                    ends.append((float(f_values[j]), float(fine[j])))
+                    continue
+        ends.append((float(values[k]), float(levels[k])))
+    (low, z_low), (high, z_high) = ends
+    past = 1e-7
+    _, why_lo = _feasible(design, axis, np.array([low - past]), np.array([z_low]), model)
+    _, why_hi = _feasible(design, axis, np.array([high + past]), np.array([z_high]), model)
+    return Interval(low, high, z_low, z_high, _reason_text(why_lo[0]), _reason_text(why_hi[0]))
+
+
+def _design_for(design: Design, assumption: str) -> Design:
+    return design if ASSUMPTIONS[assumption]["u_joints"] else unlimited(design)
+
+
+def ranges(design: Design) -> dict[str, dict[str, Interval]]:
+    """The alpha and beta ranges under every assumption: ``{assumption: {"alpha": .., "beta": ..}}``."""
+    out = {}
+    for name, spec in ASSUMPTIONS.items():
+        d = _design_for(design, name)
+        out[name] = {axis: angle_range(d, axis, spec["z"], spec["model"]) for axis in ("alpha", "beta")}
+    return out
+
+
+def max_tilt(design: Design, u_joints: bool) -> dict[str, float]:
+    """Largest tilt [deg] about x and about y over all heights, each with the other angle 0.
+
+    Returns ``{"x_deg", "y_deg", "x_range_deg", "y_range_deg"}``; the maximum tilt is the larger
+    magnitude of the two ends.
+    """
+    d = design if u_joints else unlimited(design)
+    a = angle_range(d, "alpha", "any")
+    b = angle_range(d, "beta", "any")
+    return {
+        "x_deg": max(abs(v) for v in a.degrees()),
+        "y_deg": max(abs(v) for v in b.degrees()),
+        "x_range_deg": a.degrees(),
+        "y_range_deg": b.degrees(),
+    }
