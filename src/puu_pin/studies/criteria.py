@@ -226,7 +226,12 @@ def drilling_coverage(case: Case) -> float:
         if math.dist(entry, target) >= case.design.bit_length:
             continue  # the drill body would enter the bone: this design cannot drill it
         plan = plan_drilling(
-            case.robot, entry, target, scene=case.scene, yaws=o.plan_yaws, heights=o.plan_heights,
+            case.robot,
+            entry,
+            target,
+            scene=case.scene,
+            yaws=o.plan_yaws,
+            heights=o.plan_heights,
             step=o.plan_step,
         )
         covered += bool(plan.feasible)

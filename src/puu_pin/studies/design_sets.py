@@ -183,7 +183,6 @@ def check_designs(designs: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
-
 def base_design(base: Design | Mapping[str, Any] | None) -> Design:
     """The fixed design a sweep's parameters change: ``base``, or built from parameters.
 
@@ -197,7 +196,6 @@ def base_design(base: Design | Mapping[str, Any] | None) -> Design:
     if isinstance(base, Design):
         return base
     return Design.from_params(**dict(base))
-
 
 
 def parameter_names(designs: Sequence[Mapping[str, Any]]) -> list[str]:

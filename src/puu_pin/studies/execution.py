@@ -51,8 +51,9 @@ class connect:  # noqa: N801 - used as a function: ``with connect(...) as client
         SchedulerUnreachableError: When the scheduler does not answer within ``timeout``.
     """
 
-    def __init__(self, scheduler: str | None = None, workers: int | None = None,
-                 timeout: float = CONNECT_TIMEOUT) -> None:
+    def __init__(
+        self, scheduler: str | None = None, workers: int | None = None, timeout: float = CONNECT_TIMEOUT
+    ) -> None:
         self.scheduler, self.workers, self.timeout = scheduler, workers, timeout
         self.cluster = None
         self.client = None
@@ -101,7 +102,6 @@ class connect:  # noqa: N801 - used as a function: ``with connect(...) as client
             self.cluster.close()
 
 
-
 def check_execution(scheduler: str | None, workers: int | None, timeout: float) -> str | None:
     """Where a run goes: ``"serial"``, None (a LocalCluster) or the scheduler address.
 
@@ -109,8 +109,9 @@ def check_execution(scheduler: str | None, workers: int | None, timeout: float) 
         SweepError: For a negative or non-integer worker count, a bad timeout, a scheduler that
             is not ``"serial"`` or an address, or workers given with an existing scheduler.
     """
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, (int, np.integer))
-                                or workers < 0):
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 0
+    ):
         raise SweepError(f"workers must be a non-negative integer (0: serial); got {workers!r}")
     if not (isinstance(timeout, (int, float)) and math.isfinite(timeout) and timeout > 0):
         raise SweepError(f"timeout must be a positive number of seconds; got {timeout!r}")

@@ -111,8 +111,12 @@ class Options:
         object.__setattr__(self, "holes", tuple(cleaned))
         for name in ("plan_yaws", "plan_heights"):
             positive_int(name, getattr(self, name))
-        for name, low in (("min_inverse_condition", 0.0), ("plan_step", 0.0), ("force_rate_hz", 0.0),
-                          ("delay_s", 0.0)):
+        for name, low in (
+            ("min_inverse_condition", 0.0),
+            ("plan_step", 0.0),
+            ("force_rate_hz", 0.0),
+            ("delay_s", 0.0),
+        ):
             value = getattr(self, name)
             ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
             if not ok or value < low or (value == low and name in ("plan_step", "force_rate_hz")):
@@ -138,4 +142,3 @@ class Options:
         if unknown:
             raise SweepError(f"unknown options {unknown}; valid: {', '.join(sorted(known))}")
         return cls(**data)
-

@@ -91,7 +91,9 @@ def write_chunk(out: Path, spec_hash: str, criteria: tuple[str, ...], result: Ma
     """Write a chunk result's :data:`CHUNK_FIELDS` with the sweep's hash and criteria."""
     with AtomicFile(chunk_path(out, int(result["chunk"])), "wb") as handle:
         np.savez(
-            handle, spec=np.array(spec_hash), criteria=np.array(criteria, dtype=str),
+            handle,
+            spec=np.array(spec_hash),
+            criteria=np.array(criteria, dtype=str),
             **{k: result[k] for k in CHUNK_FIELDS},
         )
 

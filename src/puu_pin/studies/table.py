@@ -66,8 +66,12 @@ class SweepTable:
         for k in range(len(chunks)):
             result = results[k]
             for j, i in enumerate(result["index"].tolist()):
-                row = {"index": i, "status": str(result["status"][j]), "error": str(result["error"][j]),
-                       **designs[i]}
+                row = {
+                    "index": i,
+                    "status": str(result["status"][j]),
+                    "error": str(result["error"][j]),
+                    **designs[i],
+                }
                 row.update({c: float(v) for c, v in zip(criteria, result["values"][j], strict=True)})
                 rows.append(row)
         rows.sort(key=lambda r: r["index"])
