@@ -19,7 +19,7 @@ def add_options(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace, design: Design) -> int:
     """Run ``puu-pin claims`` on ``design``; returns the exit status."""
-    from puu_pin.paper.claims import ASSUMPTIONS, as_dicts, claims, format_claims
+    from puu_pin.paper import ASSUMPTIONS, as_dicts, claims, format_claims
 
     rows = claims(design)
     if args.json:
