@@ -10,8 +10,10 @@ from browser import needs_chromium, render
 import puu_pin
 from puu_pin import viz
 from puu_pin.description.mechanism import closure_residual
-from puu_pin.viz import viewer as viewer_module
-from puu_pin.viz.viewer import Viewer, configurations, geometry_placements
+from puu_pin.viz import Viewer
+from puu_pin.viz.overlays import colormap_rgb
+from puu_pin.viz.paths import actuator_path
+from puu_pin.viz.placements import configurations, geometry_placements
 
 
 @pytest.fixture(scope="module")
@@ -140,7 +142,7 @@ def test_workspace_cloud_is_coloured_by_inverse_condition(scene):
     n = s.show_workspace(result)
     assert n == int((result.reachable & np.isfinite(result.tip).all(axis=1)).sum()) > 10
     assert s.show_workspace(result, max_points=7) == 7
-    rgb = viewer_module._rgb(np.array([0.0, 0.5, 1.0, 2.0]))
+    rgb = colormap_rgb(np.array([0.0, 0.5, 1.0, 2.0]))
     np.testing.assert_allclose(rgb[:, 0], [0.267004, 0.004874, 0.329415], atol=1e-5)  # viridis(0)
     np.testing.assert_allclose(rgb[:, 3], rgb[:, 2])  # values above 1 are clipped
     result.status[:] = -1
@@ -172,7 +174,7 @@ def test_viewer_rejects_bad_bones_and_infeasible_plans():
     plan = puu_pin.plan_drilling(robot, [0.0, 0.0, 0.010], [0.0, 0.0, 0.0])
     plan.feasible, plan.reason = False, "made infeasible by the test"
     with pytest.raises(ValueError, match="not feasible"):
-        viewer_module._actuator_path(robot, plan)
+        actuator_path(robot, plan)
 
 
 @needs_chromium
