@@ -5,6 +5,15 @@ figures of a sweep are drawn in :mod:`puu_pin.report.plots`.
 """
 
 from puu_pin.studies.optimizer import PENALTY, Objective, OptimizeResult, optimize, pareto_front
+from puu_pin.studies.paper_studies import (
+    PAPER_STUDY_CRITERIA,
+    PAPER_STUDY_LIMITS,
+    PAPER_STUDY_READINGS,
+    PAPER_STUDY_TILTS,
+    paper_leg_lengths,
+    paper_study_designs,
+    run_paper_studies,
+)
 from puu_pin.studies.sweep import (
     CRITERIA,
     DEFAULT_CHUNK_SIZE,
@@ -32,6 +41,10 @@ from puu_pin.studies.sweep import (
 __all__ = [
     "CRITERIA",
     "DEFAULT_CHUNK_SIZE",
+    "PAPER_STUDY_CRITERIA",
+    "PAPER_STUDY_LIMITS",
+    "PAPER_STUDY_READINGS",
+    "PAPER_STUDY_TILTS",
     "PENALTY",
     "WORKSPACE_CRITERIA",
     "Case",
@@ -51,8 +64,11 @@ __all__ = [
     "load_table",
     "machine_workers",
     "optimize",
+    "paper_leg_lengths",
+    "paper_study_designs",
     "pareto_front",
     "random_designs",
+    "run_paper_studies",
     "run_sweep",
     "spec_hash",
     "write_csv",
