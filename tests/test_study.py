@@ -7,6 +7,8 @@ import puu_pin
 from puu_pin.analysis.holes import STUDY_HOLE, STUDY_HOLE_TILT_DEG
 from puu_pin.cli.main import main
 from puu_pin.report import study
+from puu_pin.report.context import StudyContext
+from puu_pin.report.sections import design_section, kinematics_section, scene_section
 
 
 def test_study_writes_report_files_and_checked_numbers(tmp_path):
@@ -29,7 +31,7 @@ def test_a_failing_section_keeps_the_others(tmp_path, monkeypatch, capsys):
     def broken(ctx):
         raise RuntimeError("late failure")
 
-    monkeypatch.setattr(study, "SECTIONS", [("design", study.design_section), ("broken", broken)])
+    monkeypatch.setattr(study, "SECTIONS", [("design", design_section), ("broken", broken)])
     status = main(["study", "--out", str(tmp_path), "--quick", "--no-progress"])
     assert status == 1
     text = (tmp_path / "report.html").read_text()
@@ -202,9 +204,9 @@ def test_every_figure_is_a_png_file_embedded_and_not_blank(quick_study):
 def test_the_plots_carry_the_computed_curves(tmp_path):
     robot = puu_pin.load()
     design = robot.design
-    ctx = study.StudyContext(robot=robot, out=tmp_path, quick=True, kept_figures={})
+    ctx = StudyContext(robot=robot, out=tmp_path, quick=True, kept_figures={})
     ctx.section = "kinematics"
-    study.kinematics_section(ctx)
+    kinematics_section(ctx)
     curves = ctx.kept_figures["actuator_curves"].axes[0]
     lines = curves.get_lines()
     assert len(lines) == 3
@@ -327,12 +329,12 @@ def test_bad_design_files_are_named_in_the_error(tmp_path, capsys):
 
 def test_the_scene_falls_back_to_a_tilt_sweep_when_the_plan_is_infeasible(tmp_path):
     robot = puu_pin.load()
-    ctx = study.StudyContext(robot=robot, out=tmp_path, quick=True)
+    ctx = StudyContext(robot=robot, out=tmp_path, quick=True)
     ctx.section = "scene"
     plan = puu_pin.plan_drilling(robot, *STUDY_HOLE)
     plan.feasible, plan.reason = False, "made infeasible by the test"
     ctx.cache["plan"] = plan
-    section = study.scene_section(ctx)
+    section = scene_section(ctx)
     assert "A tilt sweep (the drilling plan is infeasible: made infeasible by the test)" in section.body
     assert ctx.results["scene_frames"] == 40
     assert (tmp_path / "scene.html").stat().st_size > 100_000

@@ -10,8 +10,8 @@ import pytest
 
 import puu_pin
 from puu_pin.paper.claims import PAPER, _leg_length_rows, leg_length_variants, max_tilt, percent_change
+from puu_pin.report.context import StudyContext
 from puu_pin.report.sections.paper_studies import sweep_section
-from puu_pin.report.study import StudyContext
 
 
 def test_quick_section_gives_the_claims_percentages_through_the_sweep(tmp_path):

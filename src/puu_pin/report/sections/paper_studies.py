@@ -1,115 +1,117 @@
-"""The paper's leg-length and initial-angle studies, reproduced by a design sweep, for the report.
+"""The study's section on the paper's leg-length and initial-angle studies, reproduced by a sweep.
 
-Layer: report. :func:`sweep_section` runs :func:`puu_pin.studies.sweep.run_sweep` (serially: the
-section must stay short and needs no worker processes) over the leg lengths and initial angles
-of the paper, on the tilt criteria, and sets the paper's numbers (:data:`puu_pin.paper.claims.PAPER`)
-beside the sweep's. The designs are those of :mod:`puu_pin.paper.claims` (its two readings of
-the leg-length study, :func:`~puu_pin.paper.claims.leg_length_variants`), so the percentages are
-the claims table's, computed through the sweep engine.
+The sweeps and their designs are :mod:`puu_pin.studies.paper_studies`'; this section tabulates
+the change of the largest tilt beside the paper's numbers (:data:`puu_pin.paper.PAPER`) and
+draws :func:`~puu_pin.report.plots.paper_studies.paper_studies_figure`.
 """
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from puu_pin.design import Design
 from puu_pin.paper import LEG_STUDY_M, PAPER, THETA0_STUDY_DEG, leg_length_variants, percent_change, trend
+from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section
-from puu_pin.studies import Options, SweepTable, run_sweep
+from puu_pin.report.plots.paper_studies import paper_studies_figure
+from puu_pin.studies import (
+    PAPER_STUDY_CRITERIA,
+    PAPER_STUDY_LIMITS,
+    PAPER_STUDY_READINGS,
+    PAPER_STUDY_TILTS,
+    SweepTable,
+    paper_study_designs,
+    run_paper_studies,
+)
 
-CRITERIA = ("max_tilt_x_rad", "max_tilt_y_rad")
-"""The criteria of the paper's studies: the largest tilt about x and about y, over all heights."""
-
-LIMITS = {True: "stroke+U, any z", False: "stroke, any z"}
-"""The assumptions (U-joint limits on or off), named as in the claims table."""
-
-_VARIANT_KEYS = ("theta0_fixed", "R_fixed")
-
-
-def leg_lengths(quick: bool) -> list[float]:
-    """Leg lengths of the sweep [m]: 50 to 100 mm every 10 mm, or only the two ends when quick."""
-    lo, hi = LEG_STUDY_M
-    return [lo, hi] if quick else [float(v) for v in np.linspace(lo, hi, 6)]
+TITLE = "The paper's parameter studies, by a design sweep"
 
 
-def study_designs(base: Design, quick: bool) -> tuple[list[dict[str, Any]], list[tuple[str, Any]]]:
-    """The designs of both studies and, per design, its (study, value) label.
+def _assumption(u: bool) -> str:
+    """The key suffix of a result with the U-joint limits on (``u``) or off (``stroke``)."""
+    return "u" if u else "stroke"
 
-    Leg-length designs give L and theta0 (theta0 derived when R is fixed); initial-angle designs
-    give theta0.
+
+def _leg_length_rows(
+    ctx: StudyContext, u: bool, deg: dict[str, np.ndarray], labels: list[tuple[str, Any]], readings: list[str]
+) -> list[list[object]]:
+    """Per reading and tilt axis: the largest tilt [deg] at L = 50 and 100 mm and its change [%].
+
+    Publishes ``sweep_leg_50_100_tilt_{x,y}_pct_{theta0_fixed,R_fixed}_{u,stroke}``.
     """
-    designs: list[dict[str, Any]] = []
-    labels: list[tuple[str, Any]] = []
-    for k, build in enumerate(leg_length_variants(base).values()):
-        for length in leg_lengths(quick):
-            designs.append({"leg_length": length, "theta0": build(length).theta0})
-            labels.append((_VARIANT_KEYS[k], length))
-    for theta in THETA0_STUDY_DEG:
-        designs.append({"theta0": math.radians(theta)})
-        labels.append(("theta0", theta))
-    return designs, labels
+    rows = []
+    for k, key in enumerate(PAPER_STUDY_READINGS):
+        ends = [i for i, (study, value) in enumerate(labels) if study == key and value in LEG_STUDY_M]
+        for about, criterion in PAPER_STUDY_TILTS.items():
+            t50, t100 = (float(deg[criterion][i]) for i in ends)
+            change = percent_change(t50, t100)
+            ctx.results[f"sweep_leg_50_100_tilt_{about}_pct_{key}_{_assumption(u)}"] = change
+            paper = PAPER[f"leg_50_100_tilt_{about}_pct"]
+            rows.append([readings[k], PAPER_STUDY_LIMITS[u], about, t50, t100, change, paper])
+    return rows
 
 
-def run_studies(base: Design, quick: bool = False) -> dict[bool, SweepTable]:
-    """One serial sweep of :func:`study_designs` per assumption (quick: with the U-joint limits only)."""
-    designs, _ = study_designs(base, quick)
-    return {
-        u: run_sweep(designs, CRITERIA, Options(u_joints=u), base=base, scheduler="serial", progress=False)
-        for u in ((True,) if quick else (True, False))
-    }
+def _initial_angle_rows(
+    ctx: StudyContext, u: bool, table: SweepTable, deg: dict[str, np.ndarray], labels: list[tuple[str, Any]]
+) -> list[list[object]]:
+    """Per tilt axis: the largest tilt at each initial angle [deg] and its trend, beside the paper's.
+
+    Publishes ``sweep_theta0_{deg}_tilt_{x,y}_rad`` with the U-joint limits.
+    """
+    rows = []
+    thetas = [i for i, (study, _) in enumerate(labels) if study == "theta0"]
+    for about, criterion in PAPER_STUDY_TILTS.items():
+        values = tuple(round(float(deg[criterion][i]), 1) for i in thetas)
+        rows.append(
+            [
+                PAPER_STUDY_LIMITS[u],
+                about,
+                ", ".join(f"{v:.1f}" for v in values),
+                trend(values),
+                PAPER[f"theta0_tilt_{about}_trend"],
+            ]
+        )
+        if u:
+            radians = table.column(criterion)
+            for i, theta in zip(thetas, THETA0_STUDY_DEG, strict=True):
+                ctx.results[f"sweep_theta0_{theta:.0f}deg_tilt_{about}_rad"] = float(radians[i])
+    return rows
 
 
-def sweep_section(ctx) -> Section:
+def sweep_section(ctx: StudyContext) -> Section:
     """The paper's leg-length (50 -> 100 mm) and initial-angle studies, reproduced by a sweep.
 
-    Publishes ``sweep_leg_50_100_tilt_{x,y}_pct_{theta0_fixed,R_fixed}_{u,stroke}`` (the change of
-    the largest tilt, percent) and ``sweep_theta0_{deg}_tilt_{x,y}_rad`` (with the U-joint limits)
-    in ``ctx.results``.
+    Writes ``sweep_paper_studies_{u,stroke}.csv`` (one per assumption run) and publishes the
+    change of the largest tilt [%] per reading and assumption and, with the U-joint limits, the
+    largest tilt [rad] per initial angle in ``ctx.results``.
     """
-    design: Design = ctx.robot.design
-    title = "The paper's parameter studies, by a design sweep"
+    design = ctx.robot.design
     if design.mobility != "2R1T":
-        return Section(title, "<p>The paper's parameter studies are of the 2R1T layout.</p>")
-    tables = run_studies(design, ctx.quick)
-    _, labels = study_designs(design, ctx.quick)
-    variants = list(leg_length_variants(design))
+        return Section(TITLE, "<p>The paper's parameter studies are of the 2R1T layout.</p>")
+    tables = run_paper_studies(design, ctx.quick)
+    _, labels = paper_study_designs(design, ctx.quick)
+    readings = list(leg_length_variants(design))
     leg_rows, angle_rows = [], []
-    files = []
+    files: list[Path] = []
     for u, table in tables.items():
         failed = [r for r in table.rows if r["status"] != "ok"]
         if failed:
             first = failed[0]
             raise RuntimeError(f"the study sweep failed for design #{first['index']}: {first['error']}")
-        path = ctx.out / f"sweep_paper_studies_{'u' if u else 'stroke'}.csv"
+        path = ctx.out / f"sweep_paper_studies_{_assumption(u)}.csv"
         table.write_csv(path)
         files.append(path)
-        deg = {c: np.degrees(table.column(c)) for c in CRITERIA}
-        for k, key in enumerate(_VARIANT_KEYS):
-            ends = [i for i, (study, value) in enumerate(labels) if study == key and value in LEG_STUDY_M]
-            for about, criterion in (("x", "max_tilt_x_rad"), ("y", "max_tilt_y_rad")):
-                t50, t100 = (float(deg[criterion][i]) for i in ends)
-                change = percent_change(t50, t100)
-                ctx.results[f"sweep_leg_50_100_tilt_{about}_pct_{key}_{'u' if u else 'stroke'}"] = change
-                leg_rows.append([variants[k], LIMITS[u], about, t50, t100, change,
-                                 PAPER[f"leg_50_100_tilt_{about}_pct"]])
-        thetas = [i for i, (study, _) in enumerate(labels) if study == "theta0"]
-        for about, criterion in (("x", "max_tilt_x_rad"), ("y", "max_tilt_y_rad")):
-            values = tuple(round(float(deg[criterion][i]), 1) for i in thetas)
-            angle_rows.append([LIMITS[u], about, ", ".join(f"{v:.1f}" for v in values), trend(values),
-                               PAPER[f"theta0_tilt_{about}_trend"]])
-            if u:
-                for i, theta in zip(thetas, THETA0_STUDY_DEG, strict=True):
-                    key = f"sweep_theta0_{theta:.0f}deg_tilt_{about}_rad"
-                    ctx.results[key] = float(table.column(criterion)[i])
+        deg = {c: np.degrees(table.column(c)) for c in PAPER_STUDY_CRITERIA}
+        leg_rows += _leg_length_rows(ctx, u, deg, labels, readings)
+        angle_rows += _initial_angle_rows(ctx, u, table, deg, labels)
     thetas_text = ", ".join(f"{t:g}" for t in THETA0_STUDY_DEG)
     seconds = sum(t.seconds for t in tables.values())
     n = sum(len(t) for t in tables.values())
     body = (
-        f"<p>{n} designs scored by <code>puu_pin.studies.sweep.run_sweep</code> (serial, {seconds:.1f} s) "
-        "on the "
+        f"<p>{n} designs scored by <code>puu_pin.studies.run_sweep</code> (serial, {seconds:.1f} s) on the "
         "largest tilt about x (|alpha| at beta = 0) and about y (|beta| at alpha = 0) over all heights, the "
         "definition of the claims table. The paper does not say what changes with the leg length: either "
         "theta0 stays and R = r + L cos theta0 follows, or R stays and theta0 follows; both are shown. "
@@ -118,8 +120,15 @@ def sweep_section(ctx) -> Section:
         + "</p>"
         + ctx.table(
             "leg_length",
-            ["reading", "limits", "tilt about", "max tilt, L = 50 mm [deg]", "max tilt, L = 100 mm [deg]",
-             "change (sweep) [%]", "change (paper) [%]"],
+            [
+                "reading",
+                "limits",
+                "tilt about",
+                "max tilt, L = 50 mm [deg]",
+                "max tilt, L = 100 mm [deg]",
+                "change (sweep) [%]",
+                "change (paper) [%]",
+            ],
             leg_rows,
             number_format="{:.4g}",
         )
@@ -128,37 +137,14 @@ def sweep_section(ctx) -> Section:
             ["limits", "tilt about", f"max tilt at theta0 = {thetas_text} deg", "trend (sweep)", "the paper"],
             angle_rows,
         )
-        + ctx.figure(_figure(tables, labels, variants), "sweep_paper_studies",
-                     "Largest tilt against the leg length (both readings) and against the initial angle, "
-                     "from the sweep; solid: with the U-joint limits, dashed: stroke only.")
+        + ctx.figure(
+            paper_studies_figure(tables, labels, readings),
+            "sweep_paper_studies",
+            "Largest tilt against the leg length (both readings) and against the initial angle, "
+            "from the sweep; solid: with the U-joint limits, dashed: stroke only.",
+        )
     )
-    return Section(title, body, files)
+    return Section(TITLE, body, files)
 
 
-def _figure(tables: dict[bool, SweepTable], labels: list[tuple[str, Any]], variants: list[str]):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(13, 5.5))
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(1, 2)
-    for u, table in tables.items():
-        style = "-" if u else "--"
-        for about, criterion, colour in (("x", "max_tilt_x_rad", "C0"), ("y", "max_tilt_y_rad", "C1")):
-            values = np.degrees(table.column(criterion))
-            for k, key in enumerate(_VARIANT_KEYS):
-                idx = [i for i, (study, _) in enumerate(labels) if study == key]
-                axes[0].plot([1e3 * labels[i][1] for i in idx], values[idx], style, marker="os"[k],
-                             color=colour, label=f"about {about}, {variants[k]}, {LIMITS[u]}")
-            idx = [i for i, (study, _) in enumerate(labels) if study == "theta0"]
-            axes[1].plot([labels[i][1] for i in idx], values[idx], style, marker="o", color=colour,
-                         label=f"about {about}, {LIMITS[u]}")
-    axes[0].set(xlabel="leg length L [mm]", ylabel="largest tilt [deg]", title="leg-length study")
-    axes[1].set(xlabel="initial angle theta0 [deg]", ylabel="largest tilt [deg]", title="initial-angle study")
-    for ax in axes:  # below the plots: eight curves would hide each other's ends
-        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
-    fig.tight_layout()
-    return fig
-
-
-__all__ = ["CRITERIA", "leg_lengths", "run_studies", "study_designs", "sweep_section"]
+__all__ = ["sweep_section"]

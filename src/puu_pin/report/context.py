@@ -1,0 +1,86 @@
+"""The study context: what every section of the study gets, and where it records what it shows."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from puu_pin.report.html import image_html, table_html
+from puu_pin.robot import Robot
+
+
+def json_value(value: object) -> object:
+    """A table cell as a JSON value: numbers stay numbers, non-finite floats and the rest text."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else str(float(value))
+    return str(value)
+
+
+@dataclass
+class StudyContext:
+    """What every section builder gets, and where it records what it shows.
+
+    Attributes:
+        robot: The robot of the design under study.
+        out: Output directory (created and checked writable).
+        quick: Smaller grids and trajectories (for tests and previews).
+        results: Headline numbers for the summary, by key (SI, unit in the key).
+        sections: Per section: every table's columns and rows, and every figure's file and
+            caption (the ``sections`` part of ``results.json``).
+        cache: Objects a later section reuses (the drilling plan for the 3D scene).
+        section: Key of the section being built.
+        kept_figures: When a dict, :meth:`figure` also keeps each matplotlib figure there by
+            name, so a test can read the plotted data.
+    """
+
+    robot: Robot
+    out: Path
+    quick: bool = False
+    results: dict[str, float] = field(default_factory=dict)
+    sections: dict[str, dict] = field(default_factory=dict)
+    cache: dict[str, object] = field(default_factory=dict)
+    section: str = ""
+    kept_figures: dict[str, Figure] | None = None
+
+    def record(self) -> dict:
+        """The ``results.json`` record of the section being built (created empty on first use)."""
+        return self.sections.setdefault(self.section, {"tables": {}, "figures": []})
+
+    def table(
+        self, key: str, header: list[str], rows: list[list[object]], number_format: str = "{:.6g}"
+    ) -> str:
+        """An HTML table whose values also go into ``results.json`` under this section and key."""
+        self.record()["tables"][key] = {
+            "columns": list(header),
+            "rows": [[json_value(v) for v in r] for r in rows],
+        }
+        return table_html(header, rows, number_format)
+
+    def figure(self, fig: Figure, name: str, caption: str, dpi: int = 110) -> str:
+        """Save a figure as ``figures/NAME.png``, embed and record it.
+
+        The figure (built on its own canvas, :func:`puu_pin.report.plots.canvas.new_figure`)
+        is released after saving unless :attr:`kept_figures` keeps it.
+        """
+        path = self.out / "figures" / f"{name}.png"
+        path.parent.mkdir(exist_ok=True)
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+        if self.kept_figures is not None:
+            self.kept_figures[name] = fig
+        return self.png(path, caption)
+
+    def png(self, path: Path, caption: str) -> str:
+        """Embed a PNG file written by a section, and record it."""
+        self.record()["figures"].append({"file": str(Path(path).relative_to(self.out)), "caption": caption})
+        return image_html(Path(path).read_bytes(), caption)
+
+
+__all__ = ["StudyContext", "json_value"]
