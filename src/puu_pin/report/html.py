@@ -1,8 +1,7 @@
 """A self-contained HTML report: tables, embedded figures and an embedded 3D scene.
 
-Layer: report (with visualization, below the CLI). A report is a list of :class:`Section`
-objects rendered into one HTML file with no external resources: figures are PNG data URIs,
-the meshcat scene is an ``<iframe srcdoc>``.
+A report is a list of :class:`Section` objects rendered into one HTML file with no external
+resources: figures are PNG data URIs, the meshcat scene is an ``<iframe srcdoc>``.
 """
 
 from __future__ import annotations

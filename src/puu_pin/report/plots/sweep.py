@@ -33,7 +33,7 @@ def plot_table(table: SweepTable, path: str | Path) -> Path:
         y = table.column(criterion)
         for j, param in enumerate(numeric):
             ax = fig.add_subplot(rows, cols, i * cols + j + 1)
-            x, label = _shown(param, table.column(param) if param != "index" else table.column("index"))
+            x, label = _shown(param, table.column(param))
             for name, mask in groups:
                 good = mask & np.isfinite(y)
                 style = "o-" if len(numeric) == 1 else "o"

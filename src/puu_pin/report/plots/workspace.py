@@ -15,9 +15,11 @@ STATUS_COLOURS = {
     REACHABLE: "#2ca02c", REACH: "#7f7f7f", STROKE: "#1f77b4", U_JOINT: "#9467bd",
     BRANCH: "#8c564b", SINGULAR: "#ff7f0e", COLLISION: "#d62728", NOT_EVALUATED: "#ffffff",
 }
+"""Colour of each workspace sample status (:data:`puu_pin.analysis.REASONS` names them)."""
 
 
 def _labels(result: WorkspaceResult) -> tuple[list[str], list[float]]:
+    """Axis labels of the three coordinates and the factors from SI to the units they name."""
     if result.design.mobility == "2R1T":
         return ["alpha [deg]", "beta [deg]", "z [mm]"], [180 / math.pi, 180 / math.pi, 1e3]
     return ["x [mm]", "y [mm]", "z [mm]"], [1e3, 1e3, 1e3]
