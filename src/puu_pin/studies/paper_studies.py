@@ -14,8 +14,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-# The package, not its modules: it re-exports the sweep engine, wherever that lives in it. A
-# module import, because the package's __init__ loads this module before it binds those names.
+# The sweep engine through the package, which re-exports it wherever it lives; bound as a module
+# (names looked up at call time) because the package's __init__ loads this module before those names.
 import puu_pin.studies as studies
 from puu_pin.design import Design
 from puu_pin.paper import LEG_STUDY_M, THETA0_STUDY_DEG, leg_length_variants
