@@ -9,6 +9,15 @@ from puu_pin.studies.design_sets import axis_values, check_bounds, grid, latin_h
 from puu_pin.studies.execution import check_execution, connect, machine_workers
 from puu_pin.studies.optimizer import PENALTY, Objective, OptimizeResult, optimize, pareto_front
 from puu_pin.studies.options import Options
+from puu_pin.studies.paper_studies import (
+    PAPER_STUDY_CRITERIA,
+    PAPER_STUDY_LIMITS,
+    PAPER_STUDY_READINGS,
+    PAPER_STUDY_TILTS,
+    paper_leg_lengths,
+    paper_study_designs,
+    run_paper_studies,
+)
 from puu_pin.studies.store import DEFAULT_CHUNK_SIZE, load_table
 from puu_pin.studies.sweep import evaluate_designs, run_sweep, spec_hash
 from puu_pin.studies.table import SweepTable, write_csv
@@ -16,6 +25,10 @@ from puu_pin.studies.table import SweepTable, write_csv
 __all__ = [
     "CRITERIA",
     "DEFAULT_CHUNK_SIZE",
+    "PAPER_STUDY_CRITERIA",
+    "PAPER_STUDY_LIMITS",
+    "PAPER_STUDY_READINGS",
+    "PAPER_STUDY_TILTS",
     "PENALTY",
     "WORKSPACE_CRITERIA",
     "Case",
@@ -35,8 +48,11 @@ __all__ = [
     "load_table",
     "machine_workers",
     "optimize",
+    "paper_leg_lengths",
+    "paper_study_designs",
     "pareto_front",
     "random_designs",
+    "run_paper_studies",
     "run_sweep",
     "spec_hash",
     "write_csv",
