@@ -28,3 +28,21 @@ def test_lazy_top_level_names():
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         _ = puu_pin.nope
     assert puu_pin.dynamics.trajectory.drilling_feed is trajectory.drilling_feed  # submodules load on access
+
+
+def test_every_source_file_is_small():
+    from pathlib import Path
+
+    src = Path(puu_pin.__file__).parent
+    sizes = {p.relative_to(src).as_posix(): len(p.read_text().splitlines()) for p in src.rglob("*.py")}
+    assert sizes and max(sizes.values()) <= 500, {k: v for k, v in sizes.items() if v > 500}
+
+
+def test_the_layer_contracts_hold():
+    import shutil
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    linter = shutil.which("lint-imports") or str(Path(sys.executable).with_name("lint-imports"))
+    run = subprocess.run([linter, "--no-cache"], cwd=root, capture_output=True, text=True)
+    assert run.returncode == 0 and "2 kept, 0 broken" in run.stdout, run.stdout[-2000:]

@@ -81,7 +81,7 @@ def parse_bounds(option: str, item: str) -> tuple[str, tuple[float, float]]:
 
 
 def add_option_arguments(parser: argparse.ArgumentParser) -> None:
-    """The criteria settings (:class:`puu_pin.studies.sweep.Options`) as flags."""
+    """The criteria settings (:class:`puu_pin.studies.Options`) as flags."""
     group = parser.add_argument_group("criteria settings")
     group.add_argument("--workspace-grid", metavar="N0,N1,N2", help="workspace grid (default 25,25,13)")
     group.add_argument("--no-collisions", action="store_true", help="workspace without collision checks")

@@ -1,7 +1,7 @@
 """Forward dynamics of the closed loop: pin.constraintDynamics with Baumgarte stabilization.
 
 Each step solves the KKT system of the tree with the two 6D welds exactly
-(``ProximalSettings`` with mu = 0, one iteration; see PINOCCHIO4-NOTES.md) for the
+(``ProximalSettings`` with mu = 0, one iteration; see docs/pinocchio.md) for the
 accelerations, with the closure acceleration target set by Baumgarte's corrector,
 
     Jc q_ddot + drift = -Kd (Jc q_dot) - Kp log6(c1Mc2),

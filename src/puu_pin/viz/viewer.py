@@ -260,7 +260,7 @@ class Viewer:
         """Draw the drill-tip cloud of a workspace result's reachable samples, coloured by 1/kappa.
 
         Args:
-            result: A :class:`~puu_pin.analysis.workspace_grid.WorkspaceResult`.
+            result: A :class:`~puu_pin.analysis.WorkspaceResult`.
             max_points: Draw at most this many (an even subsample beyond).
             point_size: Point size [m].
 
