@@ -46,17 +46,25 @@ class Closure:
 CLOSURES = tuple(Closure(a, b) for a, b in CLOSURE_FRAMES)
 
 
+XACRO_RELATIVE = f"urdf/{XACRO_NAME}"
+"""The xacro's path in the repository, and in the package (``puu_pin/urdf/``, a copy the wheel ships)."""
+
+
 def xacro_path() -> Path:
     """Path of the parametric xacro shipped inside the package."""
-    return Path(str(resources.files("puu_pin") / "urdf" / XACRO_NAME))
+    return Path(str(resources.files("puu_pin") / XACRO_RELATIVE))
 
 
 def xacro_arguments(design: Design) -> dict[str, str]:
-    """The xacro arguments for a design, as exact decimal strings (repr of the floats)."""
+    """The xacro arguments for a design, as exact decimal strings (repr of the floats).
+
+    ``base_radius`` is passed only when the design gives it; otherwise the xacro derives it.
+    """
     args = {"mobility": design.mobility}
     for name in PARAMETERS:
-        value = design.R if name == "base_radius" else getattr(design, name)
-        args[name] = repr(float(value))
+        value = getattr(design, name)
+        if value is not None:
+            args[name] = repr(float(value))
     return args
 
 
@@ -64,7 +72,15 @@ def xacro_arguments(design: Design) -> dict[str, str]:
 def _render(arguments: tuple[tuple[str, str], ...]) -> str:
     import xacro
 
-    document = xacro.process_file(str(xacro_path()), mappings=dict(arguments))
+    # xacro's banner quotes the input path as given: open the file relative to the package
+    # folder, so the text reads urdf/3puu.urdf.xacro in every install, as the xacro command
+    # run at the repository root writes it.
+    saved = xacro.root_dir
+    xacro.root_dir = str(xacro_path().parent.parent)
+    try:
+        document = xacro.process_file(XACRO_RELATIVE, mappings=dict(arguments))
+    finally:
+        xacro.root_dir = saved
     return document.toprettyxml(indent="  ")
 
 
