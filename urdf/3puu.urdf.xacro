@@ -155,6 +155,21 @@
   <material name="drill_white"><color rgba="0.90 0.90 0.88 1"/></material>
   <material name="bit_gold"><color rgba="0.85 0.70 0.25 1"/></material>
 
+  <!-- Links that are only frames (and the fixed base) get an explicit zero inertial: a simulator
+       that finds none makes one up (PyBullet: 1 kg, unit inertia). Pinocchio, yourdfpy, MuJoCo
+       and PyBullet all accept a zero one. -->
+  <xacro:macro name="zero_inertial" params="">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </xacro:macro>
+  <xacro:macro name="frame_link" params="name">
+    <link name="${name}">
+      <xacro:zero_inertial/>
+    </link>
+  </xacro:macro>
   <!-- Inertia of solids about their centre of mass, z the symmetry axis. -->
   <xacro:macro name="cylinder_inertial" params="mass radius length z">
     <inertial>
@@ -191,6 +206,7 @@
   </xacro:macro>
 
   <link name="base">
+    <xacro:zero_inertial/>
     <xacro:macro name="rail_and_beam" params="phi">
       <visual>
         <origin xyz="${R * cos(phi)} ${R * sin(phi)} 0" rpy="0 0 ${phi}"/>
@@ -313,13 +329,13 @@
       <child link="platform_anchor_${i}"/>
       <origin xyz="${r * cos(phi)} ${r * sin(phi)} 0" rpy="0 ${psi} ${phi}"/>
     </joint>
-    <link name="platform_anchor_${i}"/>
+    <xacro:frame_link name="platform_anchor_${i}"/>
     <joint name="leg_${i}_tip_mount" type="fixed">
       <parent link="yoke_${i}"/>
       <child link="leg_${i}_tip"/>
       <origin xyz="0 0 0" rpy="0 0 0"/>
     </joint>
-    <link name="leg_${i}_tip"/>
+    <xacro:frame_link name="leg_${i}_tip"/>
   </xacro:macro>
   <xacro:closure_frames i="2" phi="${2 * pi / 3}"/>
   <xacro:closure_frames i="3" phi="${4 * pi / 3}"/>
@@ -367,5 +383,5 @@
     <child link="drill_tip"/>
     <origin xyz="0 0 ${bit_length}" rpy="0 0 0"/>
   </joint>
-  <link name="drill_tip"/>
+  <xacro:frame_link name="drill_tip"/>
 </robot>
