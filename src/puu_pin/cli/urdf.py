@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from puu_pin.cli.args import add_design_arguments, design_from_args
+from puu_pin.description import ACTUATOR_KINDS, POSITION_KP, POSITION_KV
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -18,6 +19,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output directory (created)")
     parser.add_argument("--mjcf", action="store_true", help="also write 3puu.xml (MJCF with weld closures)")
+    parser.add_argument(
+        "--actuators",
+        choices=ACTUATOR_KINDS,
+        default="force",
+        help="MJCF slider actuators: force motors (controls in N, the default) or position servos "
+        f"(controls are slider displacements in m; kp {POSITION_KP:g} N/m, kv {POSITION_KV:g} N s/m)",
+    )
     add_design_arguments(parser)
     parser.set_defaults(run=run)
 
@@ -29,7 +37,7 @@ def run(args: argparse.Namespace) -> int:
     design = design_from_args(args)
     paths = dict(write_description(design, args.out))
     if args.mjcf:
-        paths["mjcf"] = write_mjcf(design, args.out)
+        paths["mjcf"] = write_mjcf(design, args.out, args.actuators)
     for kind, path in paths.items():
         print(f"{kind:<9} {path}")
     return 0

@@ -1,9 +1,11 @@
 """The description layer.
 
-The design rendered to a tree URDF, its loop closures, the Pinocchio mechanism and the MJCF export.
+The design rendered to a tree URDF, its loop closures, the Pinocchio mechanism and the MJCF export
+(with force or position slider actuators).
 Imports only :mod:`puu_pin.design` and :mod:`puu_pin.exceptions`.
 """
 
+from puu_pin.description.actuators import ACTUATOR_KINDS, POSITION_KP, POSITION_KV, Slider, add_actuators
 from puu_pin.description.mechanism import (
     GRAVITY,
     Mechanism,
@@ -29,13 +31,18 @@ from puu_pin.description.urdf import (
 
 __all__ = [
     "ACTUATED_JOINTS",
+    "ACTUATOR_KINDS",
     "CLOSURES",
     "CLOSURE_FRAMES",
     "GRAVITY",
     "LEGS",
     "LEG_JOINTS",
+    "POSITION_KP",
+    "POSITION_KV",
     "Closure",
     "Mechanism",
+    "Slider",
+    "add_actuators",
     "build_mechanism",
     "closure_residual",
     "closures_document",

@@ -1,6 +1,6 @@
 """MJCF export: the rendered tree URDF converted to a MuJoCo model with weld loop closures.
 
-Layer: description. The converter reads the URDF text that :func:`~puu_pin.description.urdf.render_urdf`
+The converter reads the URDF text that :func:`~puu_pin.description.urdf.render_urdf`
 produces (revolute, prismatic and fixed joints; box, cylinder and sphere geometry; inertials;
 materials) and writes one MJCF document:
 
@@ -13,7 +13,8 @@ materials) and writes one MJCF document:
   inertias equal the URDF's and geometry never adds mass;
 - ``<equality><weld>`` for each loop closure of :data:`~puu_pin.description.urdf.CLOSURES`, with an
   explicit identity ``relpose`` (the two frames coincide when the loop is closed);
-- ``<actuator><motor>`` on each slider, a force actuator with ``ctrlrange`` = +- the URDF effort [N].
+- ``<actuator>`` on each slider: a force ``<motor>`` with ``ctrlrange`` = +- the URDF effort [N]
+  (default), or a ``<position>`` servo (see :mod:`puu_pin.description.actuators`).
 
 Visual geometry goes to group 1 with no contacts; collision geometry to group 3 with
 ``contype=1, conaffinity=0``, so the robot never collides with itself in MuJoCo (its parts touch
@@ -30,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from puu_pin.description.actuators import Slider, add_actuators
 from puu_pin.description.urdf import CLOSURES, render_urdf
 from puu_pin.design import Design
 from puu_pin.exceptions import DesignError
@@ -355,20 +357,23 @@ def _body(parent: ET.Element, urdf: _Urdf, link_name: str, joint: _Joint | None)
         _body(body, urdf, child.child, child)
 
 
-def urdf_to_mjcf(urdf_text: str, design: Design) -> str:
-    """Convert the tree URDF of a design to MJCF with weld closures and slider motors.
+def urdf_to_mjcf(urdf_text: str, design: Design, actuators: str = "force") -> str:
+    """Convert the tree URDF of a design to MJCF with weld closures and slider actuators.
 
     Args:
         urdf_text: The URDF rendered by :func:`~puu_pin.description.urdf.render_urdf` for ``design``.
         design: The design (its name goes into the model; the closures are the description's).
+        actuators: ``"force"`` (motors, controls in N) or ``"position"`` (servos, controls are
+            slider displacements in m; gains in :mod:`puu_pin.description.actuators`).
 
     Returns:
         The MJCF document. Lengths m, angles rad (``<compiler angle="radian"/>``), masses kg,
-        actuator controls N, gravity -9.81 m/s^2 along world z.
+        actuator controls N or m, gravity -9.81 m/s^2 along world z.
 
     Raises:
         ValueError: If the URDF uses something the converter does not handle.
-        DesignError: If a number in the output would be NaN or infinite (nothing is returned).
+        DesignError: If a number in the output would be NaN or infinite (nothing is returned), or
+            ``actuators`` is not a known kind.
     """
     urdf = parse_urdf(urdf_text)
     mujoco = ET.Element("mujoco", model=urdf.name)
@@ -404,13 +409,12 @@ def urdf_to_mjcf(urdf_text: str, design: Design) -> str:
             solimp=_numbers(WELD_SOLIMP),
         )
 
-    actuator = ET.SubElement(mujoco, "actuator")
-    for joint in urdf.joints:
-        if joint.name.startswith("actuator_") and joint.type == "prismatic":
-            motor = ET.SubElement(actuator, "motor", name=joint.name, joint=joint.name, gear="1")
-            if joint.effort is not None and joint.effort > 0:
-                motor.set("ctrllimited", "true")
-                motor.set("ctrlrange", _numbers((-joint.effort, joint.effort)))
+    sliders = [
+        Slider(joint.name, joint.effort, float(joint.lower or 0.0), float(joint.upper or 0.0))
+        for joint in urdf.joints
+        if joint.name.startswith("actuator_") and joint.type == "prismatic"
+    ]
+    add_actuators(mujoco, sliders, actuators, _number)
 
     ET.indent(mujoco, space="  ")
     header = (
@@ -420,10 +424,13 @@ def urdf_to_mjcf(urdf_text: str, design: Design) -> str:
     return header + ET.tostring(mujoco, encoding="unicode") + "\n"
 
 
-def write_mjcf(design: Design, out_dir: str | Path) -> Path:
-    """Write ``3puu.xml`` (the MJCF of a design) into ``out_dir`` and return its path."""
+def write_mjcf(design: Design, out_dir: str | Path, actuators: str = "force") -> Path:
+    """Write ``3puu.xml``, the MJCF of a design, into ``out_dir`` and return its path.
+
+    ``actuators`` is ``"force"`` or ``"position"``, as in :func:`urdf_to_mjcf`.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     path = out / MJCF_NAME
-    path.write_text(urdf_to_mjcf(render_urdf(design), design))
+    path.write_text(urdf_to_mjcf(render_urdf(design), design, actuators))
     return path
