@@ -1,0 +1,80 @@
+"""The examples/ recipes run on the exported files and give the figures docs/interop.md quotes."""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import puu_pin
+from puu_pin.description import write_description, write_mjcf
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+TOTAL_MASS = 0.62989
+
+
+def _example(name: str):
+    spec = importlib.util.spec_from_file_location(f"example_{name}", EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("exported")
+    write_description(puu_pin.Design(), folder)
+    write_mjcf(puu_pin.Design(), folder, actuators="position")
+    return folder
+
+
+def test_plain_pinocchio(exported):
+    figures = _example("pinocchio_plain").run(exported)
+    assert figures["residual"] < 1e-12
+    assert figures["mass_kg"] == pytest.approx(TOTAL_MASS, abs=1e-6)
+    assert figures["nq"] == 15
+
+
+def test_plain_pinocchio_on_the_cli_export(tmp_path):
+    subprocess.run(
+        [sys.executable, "-m", "puu_pin.cli.main", "urdf", "--out", str(tmp_path)],
+        check=True,
+        capture_output=True,
+    )
+    result = subprocess.run(
+        [sys.executable, str(EXAMPLES / "pinocchio_plain.py"), str(tmp_path)], capture_output=True, text=True
+    )
+    assert result.returncode == 0, result.stderr
+    residual = float(result.stdout.splitlines()[-1].split(":")[-1])
+    assert residual < 1e-12
+
+
+def test_pybullet_holds_home(exported):
+    figures = _example("pybullet_hold").run(exported)
+    assert figures["drift_m"] < 10e-6
+    assert figures["sag_m"] < 10e-6
+    assert figures["drift_rad"] < 1e-4
+    assert figures["mass_kg"] == pytest.approx(TOTAL_MASS, abs=1e-6)
+
+
+def test_mujoco_servos_hold_and_track(exported):
+    figures = _example("mujoco_servo").run(exported)
+    assert figures["weld"] < 1e-6
+    assert figures["sag_m"] < 25e-6
+    assert figures["tracking_m"] < 25e-6
+    assert figures["final_depth_m"] == pytest.approx(0.005, abs=25e-6)
+
+
+@pytest.mark.parametrize(("name", "tool"), [("pybullet_hold", "pybullet"), ("mujoco_servo", "mujoco")])
+def test_missing_tool_says_which_extra(name, tool):
+    # Run the example as if the tool were not installed (None in sys.modules blocks the import).
+    script = (
+        f"import sys, runpy; sys.modules[{tool!r}] = None; "
+        f"runpy.run_path({str(EXAMPLES / f'{name}.py')!r}, run_name='__main__')"
+    )
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert result.returncode == 1
+    assert result.stderr.strip() == f"this example needs {tool}: pip install 'puu_pin[interop]'"
