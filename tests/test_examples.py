@@ -68,7 +68,31 @@ def test_mujoco_servos_hold_and_track(exported):
     assert figures["final_depth_m"] == pytest.approx(0.005, abs=25e-6)
 
 
-@pytest.mark.parametrize(("name", "tool"), [("pybullet_hold", "pybullet"), ("mujoco_servo", "mujoco")])
+def test_pink_reaches_the_target_closed(exported):
+    figures = _example("pink_ik").run(exported)
+    assert figures["tip_error_m"] < 1e-9
+    assert figures["residual"] < 1e-9
+    assert figures["steps"] < _example("pink_ik").STEPS
+
+
+@pytest.mark.parametrize("mobility", ["2R1T", "3T"])
+def test_crocoddyl_feed(mobility):
+    solution = _example("crocoddyl_feed").run(mobility)
+    assert solution.converged
+    assert solution.closure_residual < 1e-8
+    assert solution.line_distance < 1e-6
+    assert solution.depth == pytest.approx(0.005, abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("name", "tool"),
+    [
+        ("pybullet_hold", "pybullet"),
+        ("mujoco_servo", "mujoco"),
+        ("pink_ik", "pink"),
+        ("crocoddyl_feed", "crocoddyl"),
+    ],
+)
 def test_missing_tool_says_which_extra(name, tool):
     # Run the example as if the tool were not installed (None in sys.modules blocks the import).
     script = (
