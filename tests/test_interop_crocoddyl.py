@@ -82,12 +82,11 @@ def test_feed_converges_closed_and_on_the_line(mechanism):
     # The robot ends at rest.
     assert np.max(np.abs(solution.xs[-1][mechanism.model.nq :])) < 1e-3
     np.testing.assert_allclose(solution.xs[0][: mechanism.model.nq], start, rtol=0, atol=0)
-    # The forces hold the start at rest before the feed begins.
-    np.testing.assert_allclose(
-        static_forces(mechanism, start),
-        robot.inverse_dynamics(start[mechanism.actuated_q], np.zeros(3), np.zeros(3)),
-        rtol=1e-9,
-    )
+    # The reference forces hold the start at rest before the feed begins.
+    model = ClosedLoopDynamics(mechanism, _cost(mechanism))
+    data = model.createData()
+    model.calc(data, np.r_[start, np.zeros(mechanism.model.nv)], static_forces(mechanism, start))
+    assert np.max(np.abs(data.xout)) < 1e-9
 
 
 def test_feed_from_home():

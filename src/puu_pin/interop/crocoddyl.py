@@ -18,7 +18,8 @@ import crocoddyl
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.description import Mechanism, closure_residual, constraint_jacobian
+from puu_pin.description import Mechanism, closure_residual
+from puu_pin.dynamics import inverse_dynamics
 
 BAUMGARTE_KP = 100.0
 """Default position gain of the weld corrector [1/s^2] (critically damped with the KD below)."""
@@ -249,14 +250,10 @@ def solve_feed(
 
 
 def static_forces(mechanism: Mechanism, q: np.ndarray | None = None) -> np.ndarray:
-    """Slider forces [N] that hold a closed configuration (default home) against gravity.
+    """Slider forces [N] that hold a closed configuration (default home) at rest against gravity.
 
-    Solves S^T f + Jc^T lambda = g(q) for the forces f and the weld wrenches lambda.
+    puu_pin's inverse dynamics at zero rate and acceleration, for the sliders' displacements in q.
     """
-    model = mechanism.model
-    q = pin.neutral(model) if q is None else np.asarray(q, dtype=float)
-    gravity = pin.computeGeneralizedGravity(model, model.createData(), q)
-    selection = np.zeros((model.nv, len(mechanism.actuated_v)))
-    selection[np.asarray(mechanism.actuated_v), np.arange(selection.shape[1])] = 1.0
-    system = np.hstack([selection, constraint_jacobian(mechanism, q).T])
-    return np.linalg.lstsq(system, gravity, rcond=None)[0][: selection.shape[1]]
+    q = pin.neutral(mechanism.model) if q is None else np.asarray(q, dtype=float)
+    zero = np.zeros(len(mechanism.actuated_q))
+    return inverse_dynamics(mechanism, q[mechanism.actuated_q], zero, zero).force[0]
