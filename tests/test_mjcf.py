@@ -43,7 +43,7 @@ def _equality_rows(data: mujoco.MjData) -> np.ndarray:
 
 
 def _static_actuator_forces(robot: puu_pin.Robot, q: np.ndarray) -> np.ndarray:
-    # Pinocchio on the URDF tree: gravity torques = S^T f + Jc^T lambda (PINOCCHIO4-NOTES.md).
+    # Pinocchio on the URDF tree: gravity torques = S^T f + Jc^T lambda (docs/pinocchio4.md).
     gravity = pin.rnea(robot.model, robot.data, q, np.zeros(robot.model.nv), np.zeros(robot.model.nv))
     selection = np.zeros((3, robot.model.nv))
     selection[np.arange(3), robot.actuated_v] = 1.0

@@ -125,7 +125,7 @@ def closure_residual(mechanism: Mechanism, q: np.ndarray) -> np.ndarray:
     """Closure error of a configuration: log6 of every weld, stacked, shape (12,).
 
     Uses ``pin.log6(c1Mc2)`` (the constraint data's placement error stays zero after ``calc``,
-    see PINOCCHIO4-NOTES.md). Linear parts in m, angular parts in rad.
+    see docs/pinocchio4.md). Linear parts in m, angular parts in rad.
     """
     model, data = mechanism.model, mechanism.data
     pin.forwardKinematics(model, data, q)

@@ -53,8 +53,8 @@ class ClosedLoopDynamics(crocoddyl.DifferentialActionModelAbstract):
     """Differential action model: x = (q, v) of the tree (nx = 30), u = slider forces (nu = 3) [N].
 
     The cost is computed here with Pinocchio's Python bindings, not with crocoddyl's residual
-    models: the crocoddyl 3.2.1 wheel segfaults reading the Data of pin 4.1 (measured with
-    ``ResidualModelFrameTranslation``), while its ``StateMultibody`` works.
+    models: with pin 4.1 the crocoddyl 3.2.1 wheel segfaults in ``ResidualModelFrameTranslation``
+    (measured; see docs/interop.md), while its ``StateMultibody`` works.
 
     Args:
         mechanism: The Pinocchio objects of a design (``puu_pin.load(...).mechanism``).
