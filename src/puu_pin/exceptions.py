@@ -27,6 +27,22 @@ class DesignError(PuuPinError, ValueError):
         super().__init__(f"design parameter {parameter!r} = {value!r} is invalid: {valid}")
 
 
+class AccuracyError(PuuPinError, ValueError):
+    """An input of the accuracy layer (stiffness, deviation, wrench, measurement) is invalid.
+
+    Attributes:
+        parameter: Name of the offending input (a deviation key such as ``leg_2.rail``).
+        value: The value that was given.
+        valid: Human-readable description of what would be valid.
+    """
+
+    def __init__(self, parameter: str, value: object, valid: str) -> None:
+        self.parameter = parameter
+        self.value = value
+        self.valid = valid
+        super().__init__(f"{parameter} = {value!r} is invalid: {valid}")
+
+
 class UnreachablePoseError(PuuPinError, ValueError):
     """A requested pose cannot be assembled with the given design and limits.
 

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from puu_pin import kinematics
+from puu_pin import accuracy, kinematics
 from puu_pin.description import Mechanism, build_mechanism, urdf_to_mjcf
 from puu_pin.design import Design
 from puu_pin.kinematics import Jacobians, Pose, Singularity
@@ -225,6 +225,18 @@ class Robot:
         return (
             result.force[0] if not isinstance(coords, Trajectory) and np.ndim(coords) == 1 else result.force
         )
+
+    # -- accuracy -------------------------------------------------------------------------
+    def tip_compliance(self, d: np.ndarray, **options: Any) -> np.ndarray:
+        """6x6 compliance of ``drill_tip`` (world, (linear, angular)) at d; see :mod:`puu_pin.accuracy`."""
+        return accuracy.tip_compliance(self, d, **options)
+
+    def tip_deflection(self, d: np.ndarray, wrench: np.ndarray, **options: Any) -> np.ndarray:
+        """Small tip displacement and rotation (m, rad; world) under a tip wrench.
+
+        See :func:`puu_pin.accuracy.tip_deflection`.
+        """
+        return accuracy.tip_deflection(self, d, wrench, **options)
 
     # -- collision ------------------------------------------------------------------------
     def collisions(self, d: np.ndarray, scene: Any = None, drill: Any = None):
