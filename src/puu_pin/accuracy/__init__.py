@@ -1,9 +1,18 @@
-"""The accuracy layer: drill-tip compliance under the drilling load.
+"""The accuracy layer: drill-tip compliance under the drilling load, and the as-built geometry.
 
 Sits with collision and dynamics, below the robot (whose ``tip_compliance`` and ``tip_deflection``
 delegate here): imports kinematics and below; a ``robot`` argument is used only for its design.
 """
 
+from puu_pin.accuracy.as_built import (
+    AsBuiltLegs,
+    as_built_geometry,
+    as_built_platform,
+    as_built_readings,
+    as_built_tip,
+    check_home_closes,
+)
+from puu_pin.accuracy.as_built_model import as_built_mechanism
 from puu_pin.accuracy.compliance import (
     LEG_MODELS,
     compliance_from_geometry,
@@ -11,6 +20,7 @@ from puu_pin.accuracy.compliance import (
     tip_compliance,
     tip_deflection,
 )
+from puu_pin.accuracy.deviations import KINDS, PARAMETER_NAMES, Deviations
 from puu_pin.accuracy.elements import (
     ACTUATOR_STIFFNESS,
     POISSON_RATIO,
@@ -22,12 +32,22 @@ from puu_pin.accuracy.geometry import LegGeometry, nominal_geometry
 
 __all__ = [
     "ACTUATOR_STIFFNESS",
+    "KINDS",
     "LEG_MODELS",
+    "PARAMETER_NAMES",
     "POISSON_RATIO",
     "YOUNGS_MODULUS",
+    "AsBuiltLegs",
+    "Deviations",
     "LegGeometry",
     "LegSection",
     "actuator_stiffnesses",
+    "as_built_geometry",
+    "as_built_mechanism",
+    "as_built_platform",
+    "as_built_readings",
+    "as_built_tip",
+    "check_home_closes",
     "compliance_from_geometry",
     "nominal_geometry",
     "passive_screws",

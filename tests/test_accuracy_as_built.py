@@ -1,0 +1,129 @@
+"""As-built geometry: the closed-form/Newton kinematics against the full Pinocchio closure of the
+as-built model (joint placements moved in Python), to 1e-10."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import puu_pin
+from puu_pin.accuracy import (
+    PARAMETER_NAMES,
+    Deviations,
+    as_built_mechanism,
+    as_built_platform,
+    as_built_readings,
+    as_built_tip,
+    check_home_closes,
+    nominal_geometry,
+)
+from puu_pin.accuracy.as_built import as_built_geometry
+from puu_pin.description import closure_residual
+from puu_pin.exceptions import AccuracyError
+
+
+def random_deviations(rng, offset=5e-4, tilt=0.0087):
+    v = rng.uniform(-offset, offset, len(PARAMETER_NAMES))
+    rail = np.array(["rail" in n for n in PARAMETER_NAMES])
+    v[rail] = rng.uniform(-tilt, tilt, rail.sum())
+    return Deviations.from_vector(v)
+
+
+def pinocchio_closed(mechanism, q0):
+    """Newton on the Pinocchio closure (log6 of both welds), actuators fixed, FD Jacobian."""
+    q = q0.copy()
+    passive = np.setdiff1d(np.arange(mechanism.model.nq), mechanism.actuated_q)
+    for _ in range(30):
+        r = closure_residual(mechanism, q)
+        if np.abs(r).max() < 1e-14:
+            break
+        J = np.zeros((12, passive.size))
+        for c, j in enumerate(passive):
+            e = np.zeros_like(q)
+            e[j] = 1e-7
+            J[:, c] = (closure_residual(mechanism, q + e) - closure_residual(mechanism, q - e)) / 2e-7
+        q[passive] -= np.linalg.lstsq(J, r, rcond=None)[0]
+    assert np.abs(closure_residual(mechanism, q)).max() < 1e-12
+    return q
+
+
+def test_as_built_tip_matches_the_pinocchio_closure(robot):
+    rng = np.random.default_rng(11)
+    dev = random_deviations(rng)
+    mech = as_built_mechanism(robot.design, dev)
+    d = rng.uniform(-0.006, 0.006, (4, 3))
+    tip, axis = as_built_tip(robot.design, dev, d)
+    fid = mech.model.getFrameId("drill_tip")
+    for k in range(len(d)):
+        q = pinocchio_closed(mech, robot.configuration(d[k] - dev.zero))
+        np.testing.assert_allclose(q[mech.actuated_q], d[k] - dev.zero, atol=0)
+        pin.framesForwardKinematics(mech.model, mech.data, q)
+        M = mech.data.oMf[fid]
+        np.testing.assert_allclose(M.translation, tip[k], atol=1e-10)
+        np.testing.assert_allclose(M.rotation[:, 2], axis[k], atol=1e-10)
+    # the deviations do move the tip (the check is not between two nominal models)
+    nominal_tip, _ = robot.drill_tip(d)
+    assert np.abs(nominal_tip - tip).max() > 1e-4
+
+
+def test_zero_deviations_are_the_nominal_robot(robot):
+    d = np.random.default_rng(12).uniform(-0.01, 0.01, (20, 3))
+    tip, axis = as_built_tip(robot.design, Deviations(), d)
+    nominal_tip, rot = robot.drill_tip(d)
+    np.testing.assert_allclose(tip, nominal_tip, atol=1e-13)
+    np.testing.assert_allclose(axis, rot[:, :, 2], atol=1e-13)
+    g, n = as_built_geometry(robot.design, Deviations(), d), nominal_geometry(robot.design, d)
+    np.testing.assert_allclose(g.distal, n.distal, atol=1e-13)
+
+
+def test_readings_invert_the_forward_map(robot):
+    rng = np.random.default_rng(13)
+    dev = random_deviations(rng)
+    d = rng.uniform(-0.01, 0.01, (50, 3))
+    P, R, res = as_built_platform(robot.design, dev, d)
+    assert res.max() < 1e-12
+    np.testing.assert_allclose(as_built_readings(robot.design, dev, P, R), d, atol=1e-12)
+
+
+def test_actuator_zero_shifts_the_reading_only(robot_2r1t):
+    dev = Deviations.from_dict({"leg_2.zero": 2e-4})
+    d = np.array([[0.001, 0.002, -0.001]])
+    tip, _ = as_built_tip(robot_2r1t.design, dev, d)
+    nominal, _ = robot_2r1t.drill_tip(d - np.array([0.0, 2e-4, 0.0]))
+    np.testing.assert_allclose(tip, nominal, atol=1e-13)
+
+
+def test_dict_and_vector_round_trip():
+    dev = Deviations.from_dict(
+        {"leg_1.base": (1e-4, 0, -2e-4), "leg_3.rail": (0.001, -0.002), "leg_2.length": 3e-5}
+    )
+    again = Deviations.from_vector(dev.vector())
+    np.testing.assert_array_equal(again.vector(), dev.vector())
+    assert dev.to_dict()["leg_3.rail"] == [0.001, -0.002]
+    assert len(PARAMETER_NAMES) == 30 and PARAMETER_NAMES[0] == "leg_1.base.x"
+
+
+@pytest.mark.parametrize(
+    ("values", "key"),
+    [
+        ({"leg_4.base": (0, 0, 0)}, "deviations"),
+        ({"leg_1.bend": 0.0}, "deviations"),
+        ({"leg_1.base": (0, 0)}, "leg_1.base"),
+        ({"leg_2.rail": (np.nan, 0.0)}, "leg_2.rail"),
+        ({"leg_3.length": 0.5}, "leg_3.length"),
+        ({"leg_1.zero": "x"}, "leg_1.zero"),
+    ],
+)
+def test_bad_deviations_name_the_key(values, key):
+    with pytest.raises(AccuracyError) as info:
+        Deviations.from_dict(values)
+    assert info.value.parameter == key
+
+
+def test_deviations_that_cannot_close_home_are_an_error():
+    # legs nearly horizontal (theta0 = 3 deg): the radial gap R - r is 99.9 % of L, so moving a
+    # rail 2 mm outwards (within the per-value limit) leaves that leg too short to reach
+    design = puu_pin.Design(theta0=np.radians(3.0))
+    check_home_closes(design, Deviations.from_dict({"leg_1.base": (-0.002, 0.0, 0.0)}))
+    with pytest.raises(AccuracyError, match="close the home pose") as info:
+        check_home_closes(design, Deviations.from_dict({"leg_1.base": (0.002, 0.0, 0.0)}))
+    assert info.value.parameter == "deviations"
