@@ -1,4 +1,4 @@
-"""The accuracy layer: drill-tip compliance under the drilling load, and the as-built geometry.
+"""The accuracy layer: tip compliance under load, the as-built geometry, the error budget.
 
 Sits with collision and dynamics, below the robot (whose ``tip_compliance`` and ``tip_deflection``
 delegate here): imports kinematics and below; a ``robot`` argument is used only for its design.
@@ -13,6 +13,14 @@ from puu_pin.accuracy.as_built import (
     check_home_closes,
 )
 from puu_pin.accuracy.as_built_model import as_built_mechanism
+from puu_pin.accuracy.budget import (
+    ACTUATOR_ERROR,
+    SOURCES,
+    TILT_TOLERANCE,
+    TOLERANCE,
+    ErrorBudget,
+    error_budget,
+)
 from puu_pin.accuracy.compliance import (
     LEG_MODELS,
     compliance_from_geometry,
@@ -29,16 +37,22 @@ from puu_pin.accuracy.elements import (
     actuator_stiffnesses,
 )
 from puu_pin.accuracy.geometry import LegGeometry, nominal_geometry
+from puu_pin.accuracy.sensitivity import reading_jacobian, tip_jacobian
 
 __all__ = [
+    "ACTUATOR_ERROR",
     "ACTUATOR_STIFFNESS",
     "KINDS",
     "LEG_MODELS",
     "PARAMETER_NAMES",
     "POISSON_RATIO",
+    "SOURCES",
+    "TILT_TOLERANCE",
+    "TOLERANCE",
     "YOUNGS_MODULUS",
     "AsBuiltLegs",
     "Deviations",
+    "ErrorBudget",
     "LegGeometry",
     "LegSection",
     "actuator_stiffnesses",
@@ -49,8 +63,11 @@ __all__ = [
     "as_built_tip",
     "check_home_closes",
     "compliance_from_geometry",
+    "error_budget",
     "nominal_geometry",
     "passive_screws",
+    "reading_jacobian",
     "tip_compliance",
     "tip_deflection",
+    "tip_jacobian",
 ]
