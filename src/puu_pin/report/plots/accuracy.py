@@ -44,3 +44,57 @@ def deflection_figure(
     right.legend(fontsize=8)
     right.grid(alpha=0.3)
     return fig
+
+
+def budget_figure(
+    alpha: np.ndarray,
+    beta: np.ndarray,
+    grid_rms: np.ndarray,
+    grid_deflection: np.ndarray,
+    depth: np.ndarray,
+    plan_rms: np.ndarray,
+    plan_deflection: np.ndarray,
+    terms: dict[str, float],
+    caption: str,
+) -> Figure:
+    """The tip error budget: over the drill tilts, along a drilling plan, and its largest terms.
+
+    Args:
+        alpha: (n,) tilts about x [rad] (rows of the grids).
+        beta: (m,) tilts about y [rad] (columns).
+        grid_rms: (n, m) RMS tip error of tolerances and actuators [m], NaN where unreachable.
+        grid_deflection: (n, m) |tip displacement| under the thrust [m].
+        depth: (K,) tip depth along the planned hole [m].
+        plan_rms: (K,) RMS tip error along the plan [m].
+        plan_deflection: (K,) |tip displacement| under the thrust along the plan [m].
+        terms: The largest terms, name -> RMS tip error [m] (at the plan's deepest sample).
+        caption: The sources and amplitudes, for the suptitle.
+    """
+    fig = new_figure((13.0, 7.5))
+    axes = fig.subplots(2, 2)
+    extent = (np.degrees(beta[0]), np.degrees(beta[-1]), np.degrees(alpha[0]), np.degrees(alpha[-1]))
+    for ax, grid, title in (
+        (axes[0, 0], grid_rms, "RMS tip error from tolerances and actuators [um]"),
+        (axes[0, 1], grid_deflection, "tip deflection under the thrust [um]"),
+    ):
+        image = ax.imshow(grid * 1e6, origin="lower", extent=extent, aspect="auto", cmap="viridis")
+        fig.colorbar(image, ax=ax)
+        ax.set_xlabel("beta [deg]")
+        ax.set_ylabel("alpha [deg]")
+        ax.set_title(title, fontsize=10)
+    ax = axes[1, 0]
+    ax.plot(depth * 1e3, plan_rms * 1e6, label="RMS error, tolerances + actuators")
+    ax.plot(depth * 1e3, plan_deflection * 1e6, label="deflection under the thrust")
+    ax.set_xlabel("tip depth along the planned hole [mm]")
+    ax.set_ylabel("[um]")
+    ax.set_title("along the drilling plan", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax = axes[1, 1]
+    names = list(terms)[::-1]
+    ax.barh(names, [terms[n] * 1e6 for n in names])
+    ax.set_xlabel("RMS tip error of the term [um]")
+    ax.set_title("largest terms at the bottom of the hole", fontsize=10)
+    ax.tick_params(axis="y", labelsize=8)
+    fig.suptitle(caption, fontsize=10)
+    return fig
