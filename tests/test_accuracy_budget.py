@@ -90,3 +90,23 @@ def test_budget_terms_and_load(robot_2r1t):
 def test_bad_amplitudes_are_typed_errors(robot_2r1t, bad):
     with pytest.raises(AccuracyError):
         error_budget(robot_2r1t, np.zeros(3), **bad)
+
+
+def test_error_map_over_tilts_skips_unreachable_and_matches_the_budget(robot_2r1t):
+    from puu_pin.accuracy import tilt_grid, tip_error_map
+
+    _, _, d = tilt_grid(robot_2r1t, 5, span=0.6)
+    m = tip_error_map(robot_2r1t, d)
+    assert not m.reachable.all() and m.reachable.any()
+    assert np.all(np.isnan(m.position_rms[~m.reachable]))
+    k = int(np.flatnonzero(m.reachable)[0])
+    single = error_budget(robot_2r1t, d[k], wrench=None)
+    assert m.position_rms[k] == pytest.approx(single.position_rms[0], rel=1e-12)
+    # the deflection is the thrust along -k through the elastic compliance
+    from puu_pin.accuracy import thrust_wrench
+
+    w = thrust_wrench(robot_2r1t, d[k])
+    dx = robot_2r1t.tip_deflection(d[k], w[0], legs="elastic")
+    assert m.deflection[k] == pytest.approx(np.linalg.norm(dx[:3]), rel=1e-12)
+    with pytest.raises(AccuracyError):
+        thrust_wrench(robot_2r1t, d[k], float("inf"))

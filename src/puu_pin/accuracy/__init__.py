@@ -37,6 +37,7 @@ from puu_pin.accuracy.elements import (
     actuator_stiffnesses,
 )
 from puu_pin.accuracy.geometry import LegGeometry, nominal_geometry
+from puu_pin.accuracy.maps import THRUST, TipErrorMap, thrust_wrench, tilt_grid, tip_error_map
 from puu_pin.accuracy.sensitivity import reading_jacobian, tip_jacobian
 
 __all__ = [
@@ -47,6 +48,7 @@ __all__ = [
     "PARAMETER_NAMES",
     "POISSON_RATIO",
     "SOURCES",
+    "THRUST",
     "TILT_TOLERANCE",
     "TOLERANCE",
     "YOUNGS_MODULUS",
@@ -55,6 +57,7 @@ __all__ = [
     "ErrorBudget",
     "LegGeometry",
     "LegSection",
+    "TipErrorMap",
     "actuator_stiffnesses",
     "as_built_geometry",
     "as_built_mechanism",
@@ -67,7 +70,10 @@ __all__ = [
     "nominal_geometry",
     "passive_screws",
     "reading_jacobian",
+    "thrust_wrench",
+    "tilt_grid",
     "tip_compliance",
     "tip_deflection",
+    "tip_error_map",
     "tip_jacobian",
 ]
