@@ -1,4 +1,4 @@
-"""The accuracy layer: tip compliance under load, the as-built geometry, the error budget.
+"""The accuracy layer: tip compliance, as-built geometry, error budget, calibration.
 
 Sits with collision and dynamics, below the robot (whose ``tip_compliance`` and ``tip_deflection``
 delegate here): imports kinematics and below; a ``robot`` argument is used only for its design.
@@ -21,6 +21,8 @@ from puu_pin.accuracy.budget import (
     ErrorBudget,
     error_budget,
 )
+from puu_pin.accuracy.calibration import CalibrationResult, identify
+from puu_pin.accuracy.calibration_poses import plan_calibration_poses
 from puu_pin.accuracy.compliance import (
     LEG_MODELS,
     compliance_from_geometry,
@@ -37,8 +39,9 @@ from puu_pin.accuracy.elements import (
     actuator_stiffnesses,
 )
 from puu_pin.accuracy.geometry import LegGeometry, nominal_geometry
+from puu_pin.accuracy.identifiability import Identifiability, analyse
 from puu_pin.accuracy.maps import THRUST, TipErrorMap, thrust_wrench, tilt_grid, tip_error_map
-from puu_pin.accuracy.sensitivity import reading_jacobian, tip_jacobian
+from puu_pin.accuracy.sensitivity import reading_jacobian, tip_jacobian, tip_jacobian_fd
 
 __all__ = [
     "ACTUATOR_ERROR",
@@ -53,12 +56,15 @@ __all__ = [
     "TOLERANCE",
     "YOUNGS_MODULUS",
     "AsBuiltLegs",
+    "CalibrationResult",
     "Deviations",
     "ErrorBudget",
+    "Identifiability",
     "LegGeometry",
     "LegSection",
     "TipErrorMap",
     "actuator_stiffnesses",
+    "analyse",
     "as_built_geometry",
     "as_built_mechanism",
     "as_built_platform",
@@ -67,8 +73,10 @@ __all__ = [
     "check_home_closes",
     "compliance_from_geometry",
     "error_budget",
+    "identify",
     "nominal_geometry",
     "passive_screws",
+    "plan_calibration_poses",
     "reading_jacobian",
     "thrust_wrench",
     "tilt_grid",
@@ -76,4 +84,5 @@ __all__ = [
     "tip_deflection",
     "tip_error_map",
     "tip_jacobian",
+    "tip_jacobian_fd",
 ]

@@ -73,7 +73,7 @@ class AsBuiltLegs:
         )
 
 
-def _residual(legs: AsBuiltLegs, mobility: str, P, R, d_true):
+def closure_equations(legs: AsBuiltLegs, mobility: str, P, R, d_true):
     """Closure residuals (N, 6) [m] and their Jacobian (N, 6, 6) wrt (dP, d omega), world."""
     ra = np.einsum("nij,lj->nli", R, legs.anchor)  # (N, 3 leg, 3)
     B = legs.base[None] + d_true[..., None] * legs.rail[None]
@@ -131,7 +131,7 @@ def as_built_platform(
     P = np.stack([pose.x, pose.y, pose.z], axis=-1)
     R = pose.rotation()
     for _ in range(ITERATIONS):
-        f, J = _residual(legs, design.mobility, P, R, d_true)
+        f, J = closure_equations(legs, design.mobility, P, R, d_true)
         res = np.abs(f).max(axis=1)
         if not np.all(res < TOLERANCE):
             step = np.linalg.solve(J, -f[..., None])[..., 0]
@@ -139,7 +139,7 @@ def as_built_platform(
             R = _rotate(R, step[:, 3:])
         else:
             break
-    f, _ = _residual(legs, design.mobility, P, R, d_true)
+    f, _ = closure_equations(legs, design.mobility, P, R, d_true)
     res = np.abs(f).max(axis=1)
     if not np.all(res < 1e3 * TOLERANCE):
         k = int(np.argmax(~(res < 1e3 * TOLERANCE)))

@@ -1,0 +1,117 @@
+"""Calibration: a simulated as-built robot (random deviations +-0.5 mm / +-0.5 deg) measured with
+10 um noise at planned poses; the identified model against the truth on separate poses."""
+
+import time
+
+import numpy as np
+import pytest
+
+from puu_pin.accuracy import (
+    PARAMETER_NAMES,
+    Deviations,
+    analyse,
+    as_built_tip,
+    identify,
+    plan_calibration_poses,
+    tip_jacobian,
+    tip_jacobian_fd,
+)
+from puu_pin.accuracy.identifiability import SCALE, stack_rows
+from puu_pin.exceptions import AccuracyError
+
+NOISE = 10e-6
+
+
+def _truth(seed):
+    rng = np.random.default_rng(seed)
+    v = rng.uniform(-5e-4, 5e-4, 30)
+    rail = np.array(["rail" in n for n in PARAMETER_NAMES])
+    v[rail] = rng.uniform(-np.radians(0.5), np.radians(0.5), rail.sum())
+    return Deviations.from_vector(v), rng
+
+
+def test_analytic_identification_jacobian_matches_finite_differences(robot):
+    truth, rng = _truth(31)
+    d = rng.uniform(-0.01, 0.01, (20, 3))
+    analytic = tip_jacobian(robot.design, truth, d)
+    numeric = tip_jacobian_fd(robot.design, truth, d)
+    assert np.abs(analytic - numeric).max() < 1e-7
+
+
+def test_calibration_recovers_the_as_built_robot(robot):
+    truth, rng = _truth(5)
+    d = plan_calibration_poses(robot, 60)
+    tip, _ = as_built_tip(robot.design, truth, d)
+    measured = tip + rng.normal(0.0, NOISE, tip.shape)
+    start = time.perf_counter()
+    result = identify(robot, d, measured)
+    assert time.perf_counter() - start < 2.0
+    assert result.rms_before > 50 * NOISE
+    assert result.rms_after == pytest.approx(NOISE, rel=0.2)
+    # validation on separate poses, against the noise-free truth: within 2x the noise
+    validation = rng.uniform(-0.3, 0.3, (200, 3)) * robot.design.stroke
+    true_tip, _ = as_built_tip(robot.design, truth, validation)
+    calibrated, _ = result.tip(validation)
+    assert np.sqrt(np.mean((true_tip - calibrated) ** 2)) < 2 * NOISE
+    # identifiable parameters within 3 sigma of the truth
+    ok = ~np.isnan(result.sigma)
+    assert ok.sum() == len(result.identifiability.identifiable) > 0
+    z = (result.deviations.vector() - truth.vector())[ok] / result.sigma[ok]
+    assert np.abs(z).max() < 3.0
+    # the unseen combinations are reported, and left at zero in the fit
+    ident = result.identifiability
+    assert ident.rank == (24 if robot.design.mobility == "2R1T" else 18)
+    assert len(ident.combinations) == 30 - ident.rank
+    assert np.abs(ident.null.T @ (result.deviations.vector() / SCALE)).max() < 1e-9
+    # a base height and its actuator zero are indistinguishable: base.z - zero is unseen
+    pair = np.zeros(30)
+    pair[PARAMETER_NAMES.index("leg_1.base.z")] = 1e-3 / SCALE[2]
+    pair[PARAMETER_NAMES.index("leg_1.zero")] = 1e-3 / SCALE[9]
+    assert np.linalg.norm(ident.basis.T @ pair) < 1e-6 * np.linalg.norm(pair)
+    assert "leg_1.base.z" not in ident.identifiable and "leg_1.zero" not in ident.identifiable
+
+
+def test_calibration_with_axes(robot_2r1t):
+    truth, rng = _truth(6)
+    d = plan_calibration_poses(robot_2r1t, 40, with_axis=True)
+    tip, axis = as_built_tip(robot_2r1t.design, truth, d)
+    result = identify(
+        robot_2r1t, d, tip + rng.normal(0, NOISE, tip.shape), axis + rng.normal(0, 1e-5, axis.shape)
+    )
+    assert result.identifiability.rank == 26  # the axes see two of the platform's combinations
+    validation = rng.uniform(-0.3, 0.3, (100, 3)) * robot_2r1t.design.stroke
+    true_tip, true_axis = as_built_tip(robot_2r1t.design, truth, validation)
+    tip_c, axis_c = result.tip(validation)
+    assert np.sqrt(np.mean((true_tip - tip_c) ** 2)) < 2 * NOISE
+    assert np.abs(true_axis - axis_c).max() < 1e-4
+
+
+def test_planned_poses_beat_random_ones(robot_2r1t):
+    planned = plan_calibration_poses(robot_2r1t, 30)
+    rng = np.random.default_rng(0)
+    rand = rng.uniform(-0.8, 0.8, (30, 3)) * robot_2r1t.design.stroke
+    rand = rand[np.asarray(robot_2r1t.fk(rand, on_failure="nan").mask)]
+
+    def weakest(d):
+        a = analyse(stack_rows(tip_jacobian(robot_2r1t.design, Deviations(), d), False, 0.1))
+        return a.singular_values[a.rank - 1]
+
+    assert weakest(planned) > 1.5 * weakest(rand)
+
+
+def test_bad_measurements_are_typed_errors(robot_2r1t):
+    d = plan_calibration_poses(robot_2r1t, 12)
+    tip, _ = as_built_tip(robot_2r1t.design, Deviations(), d)
+    with pytest.raises(AccuracyError, match="tip_measured"):
+        identify(robot_2r1t, d, tip[:-1])
+    bad = tip.copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(AccuracyError, match="tip_measured"):
+        identify(robot_2r1t, d, bad)
+    with pytest.raises(AccuracyError, match="axis_measured"):
+        identify(robot_2r1t, d, tip, np.zeros((12, 2)))
+    with pytest.raises(AccuracyError, match="at least 9 poses") as info:
+        identify(robot_2r1t, d[:8], tip[:8])
+    assert info.value.parameter == "d_measured"
+    with pytest.raises(AccuracyError):
+        plan_calibration_poses(robot_2r1t, 0)
