@@ -16,6 +16,7 @@ import sys
 from collections.abc import Sequence
 
 from puu_pin.cli import (
+    accuracy,
     claims,
     dynamics,
     info,
@@ -44,6 +45,7 @@ SUBCOMMANDS: tuple[Command, ...] = (
     plan.COMMAND,
     sweep.COMMAND,
     optimize.COMMAND,
+    accuracy.COMMAND,
 )
 """Every subcommand, in the order ``--help`` lists them."""
 

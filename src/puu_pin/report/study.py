@@ -21,6 +21,7 @@ from puu_pin.exceptions import OutputDirectoryError
 from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section, write
 from puu_pin.report.sections import (
+    accuracy_section,
     assumptions_section,
     claims_section,
     design_section,
@@ -45,6 +46,7 @@ SECTIONS: list[tuple[str, Callable[[StudyContext], Section]]] = [
     ("claims", claims_section),
     ("sweeps", sweep_section),
     ("drilling", drilling_section),
+    ("accuracy", accuracy_section),
     ("scene", scene_section),
 ]
 """Section builders in report order, by key (the key of ``--only`` and of ``results.json``)."""

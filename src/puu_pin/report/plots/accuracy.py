@@ -98,3 +98,42 @@ def budget_figure(
     ax.tick_params(axis="y", labelsize=8)
     fig.suptitle(caption, fontsize=10)
     return fig
+
+
+def calibration_figure(
+    before: np.ndarray, after: np.ndarray, validation: np.ndarray, singular_values: np.ndarray, rank: int
+) -> Figure:
+    """A calibration: tip errors before and after (left), the identification spectrum (right).
+
+    Args:
+        before: (N,) |measured - nominal tip| at the measurement poses [m].
+        after: (N,) |measured - calibrated tip| there [m].
+        validation: (M,) |true - calibrated tip| at separate poses [m].
+        singular_values: (30,) of the scaled identification Jacobian, largest first.
+        rank: How many of them are identifiable.
+    """
+    fig = new_figure((11.0, 4.0))
+    left, right = fig.subplots(1, 2)
+    bins = np.logspace(
+        np.log10(max(min(after.min(), validation.min()) * 1e6, 1e-2)), np.log10(before.max() * 1e6), 40
+    )
+    left.hist(before * 1e6, bins=bins, alpha=0.6, label="before (nominal model)")
+    left.hist(after * 1e6, bins=bins, alpha=0.6, label="after, measurement poses")
+    left.hist(validation * 1e6, bins=bins, alpha=0.6, label="after, validation poses (vs truth)")
+    left.set_xscale("log")
+    left.set_xlabel("|tip error| [um]")
+    left.set_ylabel("poses")
+    left.legend(fontsize=8)
+    left.set_title("tip error", fontsize=10)
+    k = np.arange(1, len(singular_values) + 1)
+    sv = np.where(singular_values > 0, singular_values, np.nan)
+    right.semilogy(k[:rank], sv[:rank], "o", label="identifiable")
+    right.semilogy(
+        k[rank:], np.maximum(sv[rank:], 1e-20) if rank < len(sv) else [], "x", label="unseen (rounding)"
+    )
+    right.set_xlabel("singular value index")
+    right.set_ylabel("singular value (scaled Jacobian)")
+    right.set_title("identifiability", fontsize=10)
+    right.legend(fontsize=8)
+    right.grid(alpha=0.3)
+    return fig

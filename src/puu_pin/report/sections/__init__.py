@@ -3,6 +3,7 @@
 :mod:`puu_pin.report.study` runs them in report order (its ``SECTIONS``).
 """
 
+from puu_pin.report.sections.accuracy import accuracy_section
 from puu_pin.report.sections.assumptions import assumptions_section
 from puu_pin.report.sections.claims import claims_section
 from puu_pin.report.sections.design import design_section
@@ -17,6 +18,7 @@ from puu_pin.report.sections.workspace import workspace_section
 __all__ = [
     "DIRECTION_MAP_DEPTH",
     "ENVELOPE_COLUMNS",
+    "accuracy_section",
     "assumptions_section",
     "claims_section",
     "design_section",

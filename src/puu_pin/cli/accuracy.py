@@ -1,0 +1,148 @@
+"""``puu-pin accuracy``: tip deflection under the thrust and the error budget along the default plan.
+
+Prints the deflection at home under the thrust (rigid and elastic legs) and the first-order budget
+along the study's drilling plan; with ``--out DIR`` writes ``accuracy_budget.json`` and the figures
+``accuracy_deflection.png`` and ``accuracy_budget.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from puu_pin.cli.command import Command
+from puu_pin.design import Design
+from puu_pin.robot import load
+
+# run() imports the analysis and the plots inside: they load trimesh and matplotlib, which
+# `puu-pin --help` must not wait for.
+
+JSON_NAME = "accuracy_budget.json"
+
+
+def add_options(parser: argparse.ArgumentParser) -> None:
+    """The options of ``puu-pin accuracy``: the thrust, the stiffness, the tolerances, the output."""
+    parser.add_argument("--thrust-n", type=float, default=30.0, help="drilling thrust along the drill [N]")
+    parser.add_argument(
+        "--actuator-stiffness", type=float, default=1e7, help="axial stiffness of each actuator [N/m]"
+    )
+    parser.add_argument("--actuator-error-um", type=float, default=10.0, help="+- actuator error [um]")
+    parser.add_argument("--tolerance-mm", type=float, default=0.1, help="+- offsets, lengths, zeros [mm]")
+    parser.add_argument("--tilt-tolerance-mrad", type=float, default=1.0, help="+- rail tilts [mrad]")
+    parser.add_argument("--out", type=Path, metavar="DIR", help="write the JSON and the figures here")
+
+
+def _check(name: str, value: float, positive: bool) -> None:
+    if not math.isfinite(value) or value < 0 or (positive and value == 0):
+        raise ValueError(
+            f"{name} {value!r}: expected a finite {'positive' if positive else 'non-negative'} number"
+        )
+
+
+def run(args: argparse.Namespace, design: Design) -> int:
+    """Run ``puu-pin accuracy`` on ``design``; returns the exit status."""
+    from puu_pin.accuracy import thrust_wrench, tip_error_map
+    from puu_pin.analysis import plan_drilling
+    from puu_pin.analysis.holes import STUDY_HOLE
+
+    _check("--thrust-n", args.thrust_n, positive=False)
+    _check("--actuator-stiffness", args.actuator_stiffness, positive=True)
+    for name in ("actuator_error_um", "tolerance_mm", "tilt_tolerance_mrad"):
+        _check("--" + name.replace("_", "-"), getattr(args, name), positive=False)
+    robot = load(design)
+    k = args.actuator_stiffness
+    home = np.zeros(3)
+    wrench = thrust_wrench(robot, home, args.thrust_n)[0]
+    at_home = {
+        legs: robot.tip_deflection(home, wrench, actuator_stiffness=k, legs=legs)
+        for legs in ("rigid", "elastic")
+    }
+    plan = plan_drilling(robot, *STUDY_HOLE)
+    if not plan.feasible:
+        raise ValueError(f"the default drilling plan is not feasible for this design: {plan.reason}")
+    along = tip_error_map(
+        robot,
+        plan.d,
+        args.thrust_n,
+        args.actuator_error_um * 1e-6,
+        args.tolerance_mm * 1e-3,
+        args.tilt_tolerance_mrad * 1e-3,
+        actuator_stiffness=k,
+    )
+    name, value = along.budget.largest()
+    report = {
+        "thrust_N": args.thrust_n,
+        "actuator_stiffness_N_per_m": k,
+        "home_deflection_m": {legs: dx[:3].tolist() for legs, dx in at_home.items()},
+        "plan_rms_tip_error_m": float(along.position_rms.max()),
+        "plan_worst_case_tip_error_m": float(along.budget.position_worst.max()),
+        "plan_max_deflection_m": float(along.deflection.max()),
+        "largest_term": {"source": name, "rms_tip_error_m": value},
+    }
+    for legs, dx in at_home.items():
+        print(
+            f"home, {args.thrust_n:g} N thrust, {legs} legs: tip moves {np.linalg.norm(dx[:3]) * 1e6:.3f} um"
+        )
+    print(
+        f"along the default plan: RMS tip error {report['plan_rms_tip_error_m'] * 1e6:.1f} um, "
+        f"worst case {report['plan_worst_case_tip_error_m'] * 1e6:.0f} um, "
+        f"deflection {report['plan_max_deflection_m'] * 1e6:.2f} um"
+    )
+    print(f"largest term: {name}, {value * 1e6:.1f} um")
+    if args.out is not None:
+        _write(args.out, robot, report, at_home, along, plan, k)
+    return 0
+
+
+def _write(out: Path, robot, report: dict, at_home: dict, along, plan, k: float) -> None:
+    from puu_pin.accuracy import thrust_wrench, tilt_grid, tip_error_map
+    from puu_pin.report.plots.accuracy import budget_figure, deflection_figure
+    from puu_pin.report.plots.canvas import save
+
+    out.mkdir(parents=True, exist_ok=True)
+    (out / JSON_NAME).write_text(json.dumps(report, indent=2))
+    written = [out / JSON_NAME]
+    if robot.design.mobility == "2R1T":
+        tip, _ = robot.drill_tip(np.zeros(3))
+        tilts = np.linspace(-0.5, 0.5, 41)
+        d = robot.tool_ik(np.full(tilts.shape, tip[2]), alpha=tilts, beta=np.zeros_like(tilts))
+        ws = thrust_wrench(robot, d, report["thrust_N"])
+        curves = {legs: robot.tip_deflection(d, ws, actuator_stiffness=k, legs=legs) for legs in at_home}
+        written.append(
+            save(
+                deflection_figure(tilts, curves, at_home, report["thrust_N"]), out / "accuracy_deflection.png"
+            )
+        )
+        alpha, beta, dg = tilt_grid(robot, 15)
+        grid = tip_error_map(robot, dg, report["thrust_N"], actuator_stiffness=k)
+        n = len(alpha)
+        last = along.budget.position[-1]
+        order = np.argsort(last)[::-1][:10]
+        fig = budget_figure(
+            alpha,
+            beta,
+            grid.position_rms.reshape(n, n),
+            grid.deflection.reshape(n, n),
+            plan.tip_depth,
+            along.position_rms,
+            along.deflection,
+            {along.budget.sources[i]: float(last[i]) for i in order},
+            f"{report['thrust_N']:g} N thrust, actuators {k:g} N/m",
+        )
+        written.append(save(fig, out / "accuracy_budget.png"))
+    print("wrote " + ", ".join(str(p) for p in written))
+
+
+COMMAND = Command(
+    "accuracy",
+    help="tip deflection under the drilling thrust and the error budget along the default plan",
+    description="Drill-tip accuracy: the tip deflection at home under the thrust (rigid and elastic legs), "
+    "and the first-order error budget of the actuator error and the geometric tolerances along the "
+    "study's drilling plan. Stiffness of the actuators and the leg material (aluminium) are assumptions.",
+    options=add_options,
+    run=run,
+)
