@@ -127,3 +127,5 @@ def test_deviations_that_cannot_close_home_are_an_error():
     with pytest.raises(AccuracyError, match="close the home pose") as info:
         check_home_closes(design, Deviations.from_dict({"leg_1.base": (0.002, 0.0, 0.0)}))
     assert info.value.parameter == "deviations"
+    with pytest.raises(AccuracyError, match="close the home pose"):
+        as_built_mechanism(design, Deviations.from_dict({"leg_1.base": (0.002, 0.0, 0.0)}))

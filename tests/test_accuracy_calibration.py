@@ -69,6 +69,7 @@ def test_calibration_recovers_the_as_built_robot(robot):
     pair[PARAMETER_NAMES.index("leg_1.zero")] = 1e-3 / SCALE[9]
     assert np.linalg.norm(ident.basis.T @ pair) < 1e-6 * np.linalg.norm(pair)
     assert "leg_1.base.z" not in ident.identifiable and "leg_1.zero" not in ident.identifiable
+    assert {"leg_1.base.z": 1.0, "leg_1.zero": 1.0} in ident.combinations  # reported as such
 
 
 def test_calibration_with_axes(robot_2r1t):

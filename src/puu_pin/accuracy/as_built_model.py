@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from puu_pin.accuracy.as_built import check_home_closes
 from puu_pin.accuracy.deviations import Deviations
 from puu_pin.description import Mechanism, build_mechanism
 from puu_pin.description.names import CLOSURES, LEGS, PLATFORM_FRAME
@@ -31,7 +32,11 @@ def as_built_mechanism(design: Design, deviations: Deviations) -> Mechanism:
     do not know the deviations); solve its closures with Pinocchio, or use
     :func:`puu_pin.accuracy.as_built_platform`. The actuator joints read the true displacement
     (d_true = reading - zero).
+
+    Raises:
+        AccuracyError: Deviations too large to close the home pose.
     """
+    check_home_closes(design, deviations)
     nominal = build_mechanism(design)
     model = pin.Model(nominal.model)
     rails = deviations.rail_rotations()

@@ -73,9 +73,33 @@ def analyse(rows: np.ndarray) -> Identifiability:
     names = tuple(n for n, ok in zip(PARAMETER_NAMES, seen, strict=True) if ok)
     combos = tuple(
         {PARAMETER_NAMES[k]: round(float(v[k]), 3) for k in np.argsort(-np.abs(v)) if abs(v[k]) > SHOWN}
-        for v in null.T
+        for v in _readable(null).T
     )
     return Identifiability(sv, rank, basis, null, names, combos)
+
+
+def _readable(null: np.ndarray) -> np.ndarray:
+    """The same unseen space in a readable basis: reduced row echelon form of its transpose.
+
+    Each combination then has coefficient 1 on one parameter (chosen by column pivoting) that no
+    other combination uses, e.g. ``leg_1.base.z + leg_1.zero``.
+    """
+    if null.shape[1] == 0:
+        return null
+    m = null.T.copy()  # (k, 30)
+    row = 0
+    for col in range(m.shape[1]):
+        if row == m.shape[0]:
+            break
+        pivot = row + int(np.argmax(np.abs(m[row:, col])))
+        if abs(m[pivot, col]) < 1e-6:
+            continue
+        m[[row, pivot]] = m[[pivot, row]]
+        m[row] /= m[row, col]
+        others = np.arange(m.shape[0]) != row
+        m[others] -= np.outer(m[others, col], m[row])
+        row += 1
+    return m.T
 
 
 @lru_cache(maxsize=16)
