@@ -129,3 +129,47 @@ def test_deviations_that_cannot_close_home_are_an_error():
     assert info.value.parameter == "deviations"
     with pytest.raises(AccuracyError, match="close the home pose"):
         as_built_mechanism(design, Deviations.from_dict({"leg_1.base": (0.002, 0.0, 0.0)}))
+
+
+def test_as_built_compliance_matches_spring_equilibrium_on_the_pinocchio_closure(robot):
+    # the as-built Pinocchio model, its closure solved by Newton; slider springs balance the tip
+    # wrench by virtual work, k (d - d0) = J(d)^T w, J by central differences of the closed tip
+    rng = np.random.default_rng(17)
+    dev = random_deviations(rng)
+    mech = as_built_mechanism(robot.design, dev)
+    fid = mech.model.getFrameId("drill_tip")
+    k = np.array([1e7, 2e7, 1.5e7])
+    w = np.array([0.3, -0.2, 1.0, 0.01, 0.02, -0.015])
+    reading = np.array([0.004, -0.002, 0.003])
+    seed = robot.configuration(reading - dev.zero)
+
+    def tip(d_true):
+        q = seed.copy()
+        q[mech.actuated_q] = d_true
+        q = pinocchio_closed(mech, q)
+        pin.framesForwardKinematics(mech.model, mech.data, q)
+        M = mech.data.oMf[fid]
+        return M.translation.copy(), M.rotation.copy()
+
+    def jac(d_true, h=1e-6):
+        J = np.zeros((6, 3))
+        for j in range(3):
+            e = np.zeros(3)
+            e[j] = h
+            (p1, R1), (p0, R0) = tip(d_true + e), tip(d_true - e)
+            J[:3, j] = (p1 - p0) / (2 * h)
+            J[3:, j] = pin.log3(R1 @ R0.T) / (2 * h)
+        return J
+
+    d0 = reading - dev.zero
+    p0, R0 = tip(d0)
+    d = d0.copy()
+    for _ in range(5):
+        d = d0 + jac(d).T @ w / k
+    p, R = tip(d)
+    moved = np.concatenate([p - p0, pin.log3(R @ R0.T)])
+    C = robot.tip_compliance(reading, actuator_stiffness=k, deviations=dev)
+    assert np.abs(moved - C @ w).max() < 1e-3 * np.abs(C @ w).max()
+    # and the deviations matter at this level: the nominal compliance differs by more
+    nominal = robot.tip_compliance(reading, actuator_stiffness=k)
+    assert np.abs(nominal @ w - C @ w).max() > 1e-2 * np.abs(C @ w).max()

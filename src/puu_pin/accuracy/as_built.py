@@ -198,6 +198,7 @@ def as_built_geometry(design: Design, deviations: Deviations, d: np.ndarray) -> 
         np.broadcast_to(legs.rail, (n, 3, 3)),
         np.broadcast_to(legs.tangent, (n, 3, 3)),
         design.mobility,
+        np.einsum("nij,lj->nli", R, legs.outer),
     )
 
 

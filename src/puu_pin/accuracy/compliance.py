@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from puu_pin.accuracy.as_built import as_built_geometry
+from puu_pin.accuracy.deviations import Deviations
 from puu_pin.accuracy.elements import (
     ACTUATOR_STIFFNESS,
     POISSON_RATIO,
@@ -59,7 +61,8 @@ def passive_screws(geometry: LegGeometry) -> np.ndarray:
 
     2R1T: rotation about t_i through the proximal centre, and every rotation about the distal
     centre (the proximal b axis is the leg itself, so with the distal U-joint it spans a ball
-    joint). 3T: t_i and n_i = t_i x s_i at both centres (the outer axes stay parallel, the inner too).
+    joint). 3T: t_i and n_i = t_i x s_i at the proximal centre, n_i and the platform's outer axis
+    at the distal one (the inner axes stay parallel; the outer ones too on the nominal robot).
     """
     ref = geometry.tip[:, None, :]
     t, prox, dist = geometry.tangent, geometry.proximal, geometry.distal
@@ -70,7 +73,13 @@ def passive_screws(geometry: LegGeometry) -> np.ndarray:
         s = dist - prox
         n = np.cross(t, s)
         n /= np.linalg.norm(n, axis=-1, keepdims=True)
-        cols = [_screws(t, prox, ref), _screws(n, prox, ref), _screws(n, dist, ref), _screws(t, dist, ref)]
+        outer = t if geometry.outer is None else geometry.outer
+        cols = [
+            _screws(t, prox, ref),
+            _screws(n, prox, ref),
+            _screws(n, dist, ref),
+            _screws(outer, dist, ref),
+        ]
     return np.stack(cols, axis=-1)
 
 
@@ -144,6 +153,7 @@ def tip_compliance(
     joint_compliance: object = None,
     youngs_modulus: float = YOUNGS_MODULUS,
     poisson_ratio: float = POISSON_RATIO,
+    deviations: Deviations | None = None,
 ) -> np.ndarray:
     """The 6x6 compliance C of ``drill_tip`` at actuator displacements d, world frame.
 
@@ -161,6 +171,8 @@ def tip_compliance(
             centre in the directions it does not move freely.
         youngs_modulus: Of the legs [Pa] (ASSUMPTION by default: aluminium, 70 GPa).
         poisson_ratio: Of the legs (ASSUMPTION by default: 0.33).
+        deviations: As-built :class:`~puu_pin.accuracy.Deviations`; d are then the readings of
+            that robot (default: the nominal robot).
 
     Returns:
         (6, 6) for a single pose, (N, 6, 6) for a batch.
@@ -170,7 +182,10 @@ def tip_compliance(
             ``legs``.
         UnreachablePoseError, KinematicsError: d cannot be assembled.
     """
-    geometry = nominal_geometry(robot.design, d)
+    if deviations is None:
+        geometry = nominal_geometry(robot.design, d)
+    else:
+        geometry = as_built_geometry(robot.design, deviations, d)
     C = compliance_from_geometry(
         geometry,
         *_elements(robot.design, actuator_stiffness, legs, joint_compliance, youngs_modulus, poisson_ratio),

@@ -27,6 +27,8 @@ class LegGeometry:
         rail: (N, 3, 3) unit rail direction of each leg.
         tangent: (N, 3, 3) unit proximal U-joint axis of each leg (the rail's tangent t_i).
         mobility: ``"2R1T"`` or ``"3T"`` (which passive axes the legs have).
+        outer: (N, 3, 3) unit outer axis of each distal U-joint (3T), fixed in the platform;
+            None means the tangent (the nominal robot, whose platform does not turn).
     """
 
     tip: np.ndarray
@@ -36,6 +38,7 @@ class LegGeometry:
     rail: np.ndarray
     tangent: np.ndarray
     mobility: str
+    outer: np.ndarray | None = None
 
     def __len__(self) -> int:
         return self.tip.shape[0]
