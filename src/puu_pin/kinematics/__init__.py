@@ -6,6 +6,7 @@ description layer and below.
 """
 
 from puu_pin.kinematics.coordinates import coordinate_arrays
+from puu_pin.kinematics.feasibility import feasible
 from puu_pin.kinematics.forward import check_actuators, fk, home_coordinates, solve_fk
 from puu_pin.kinematics.inverse import IKResult, ik, parasitic_motion, solve
 from puu_pin.kinematics.jacobians import Jacobians, full_pose, velocity_maps
@@ -71,6 +72,7 @@ __all__ = [
     "configuration_from_pose",
     "coordinate_arrays",
     "drill_axis",
+    "feasible",
     "fk",
     "full_pose",
     "home_coordinates",

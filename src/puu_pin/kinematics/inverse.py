@@ -281,6 +281,13 @@ def _classify_failures(design, idx, branch, gap2, d, angles, check_limits, reaso
         leg[idx[hit]] = worst_leg[hit]
         margin[idx[hit]] = worst[hit]
         pending &= ~hit
+    if check_limits and pending.any():
+        # Failed, yet no margin is negative: the trig-free U-joint test (|m20| <= L sin(limit),
+        # the cross at 90 deg) failed by one rounding where the clipped angle gives a margin of 0.
+        # Still a U-joint failure (d is NaN), with the margin 0 the angles give.
+        reason[idx[pending]] = U_JOINT
+        leg[idx[pending]] = worst_leg[pending]
+        margin[idx[pending]] = np.minimum(worst[pending], 0.0)
 
 
 def solve(design: Design, check_limits: bool = True, with_angles: bool = False, **coords) -> IKResult:

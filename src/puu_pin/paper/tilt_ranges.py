@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from puu_pin.design import Design
-from puu_pin.kinematics import REACH, REASONS, STROKE, solve
+from puu_pin.kinematics import REACH, REASONS, STROKE, feasible, solve
 from puu_pin.paper.ik_equations import ik_reading
 
 ASSUMPTIONS = {
@@ -47,6 +47,9 @@ SCAN_DEG = 0.5
 
 SPAN_DEG = 179.0
 """Scanned angles: -SPAN .. +SPAN [deg] (the home assembly branch needs |alpha|, |beta| < 180)."""
+
+BISECTIONS = 32
+"""Bisection steps from the 0.5 deg scan: 0.5 deg / 2^32, about 1.2e-10 deg, the search resolution."""
 
 Z_LEVELS = 61
 """Heights scanned for the "any z" columns."""
@@ -76,6 +79,19 @@ def _feasible(
     )
     reason = np.where(~np.all(np.isfinite(d), axis=-1), REACH * 10, np.where(ok, 0, STROKE * 10))
     return ok, reason
+
+
+def _ok(design: Design, axis: str, angle: np.ndarray, z: np.ndarray, model: str) -> np.ndarray:
+    """Feasibility (N,) only, as ``_feasible(...)[0]``: the fast path of the scan and the bisection.
+
+    The exact model goes through :func:`puu_pin.kinematics.feasible` (no failure reasons, no
+    input parsing); the paper's equations are cheap already.
+    """
+    if model != "exact":
+        return _feasible(design, axis, angle, z, model)[0]
+    zero = np.zeros_like(angle)
+    alpha, beta = (angle, zero) if axis == "alpha" else (zero, angle)
+    return feasible(design, alpha, beta, z)
 
 
 def _reason_text(code: int) -> str:
@@ -116,8 +132,7 @@ def _ends_at(design: Design, axis: str, z: np.ndarray, model: str) -> tuple[np.n
     grid_rad = np.radians(grid)
     centre = int(np.argmin(np.abs(grid)))
     A, Z = np.meshgrid(grid_rad, z, indexing="xy")  # (M, K)
-    ok, _ = _feasible(design, axis, A.ravel(), Z.ravel(), model)
-    ok = ok.reshape(A.shape)
+    ok = _ok(design, axis, A.ravel(), Z.ravel(), model).reshape(A.shape)
     lo = np.full(len(z), np.nan)
     hi = np.full(len(z), np.nan)
     rows = np.flatnonzero(ok[:, centre])
@@ -129,17 +144,21 @@ def _ends_at(design: Design, axis: str, z: np.ndarray, model: str) -> tuple[np.n
     r_fail = np.where(right.all(axis=1), right.shape[1], np.argmin(right, axis=1))
     left = sub[:, : centre + 1][:, ::-1]
     l_fail = np.where(left.all(axis=1), left.shape[1], np.argmin(left, axis=1))
-    for sign, fail, out in ((1.0, r_fail, hi), (-1.0, l_fail, lo)):
-        good = grid_rad[centre] + sign * (fail - 1) * step
-        bad = good + sign * step
-        open_end = fail >= (right.shape[1] if sign > 0 else left.shape[1])
-        zr = z[rows]
-        for _ in range(32):  # 0.5 deg / 2^32: about 1e-10 deg
-            mid = 0.5 * (good + bad)
-            feasible, _ = _feasible(design, axis, mid, zr, model)
-            good = np.where(feasible, mid, good)
-            bad = np.where(feasible, bad, mid)
-        out[rows] = np.where(open_end, sign * math.radians(SPAN_DEG), good)
+    # Both ends at every height bisected together: one feasibility call per step on 2 M poses.
+    sign = np.concatenate([np.ones(rows.size), -np.ones(rows.size)])
+    fail = np.concatenate([r_fail, l_fail])
+    open_end = fail >= np.concatenate([np.full(rows.size, right.shape[1]), np.full(rows.size, left.shape[1])])
+    good = grid_rad[centre] + sign * (fail - 1) * step
+    bad = good + sign * step
+    zr = np.concatenate([z[rows], z[rows]])
+    for _ in range(BISECTIONS):
+        mid = 0.5 * (good + bad)
+        feasible_mid = _ok(design, axis, mid, zr, model)
+        good = np.where(feasible_mid, mid, good)
+        bad = np.where(feasible_mid, bad, mid)
+    ends = np.where(open_end, sign * math.radians(SPAN_DEG), good)
+    hi[rows] = ends[: rows.size]
+    lo[rows] = ends[rows.size :]
     return lo, hi
 
 

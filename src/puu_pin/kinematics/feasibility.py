@@ -1,0 +1,52 @@
+"""Reasons-free feasibility of poses: the fast path of searches that only need yes or no.
+
+:func:`puu_pin.kinematics.solve` returns, for every pose, the actuator displacements and the first
+failure reason with its leg and margin. A search (the tilt-range bisection of
+:mod:`puu_pin.paper.tilt_ranges`, thousands of calls on a few dozen poses each) reads only whether
+each pose closes, so :func:`feasible` computes the same failure mask with the same arithmetic
+(the helpers of :mod:`puu_pin.kinematics.inverse`) and skips the displacements, the passive angles
+and the classification of the failures. The inputs are trusted float arrays: no keyword parsing,
+no finiteness check (a NaN pose is infeasible), which is what makes a call on 60 poses cheap.
+
+The tests compare it with ``solve(...).ok`` on random poses and on poses at the boundary.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from puu_pin.design import Design
+from puu_pin.kinematics.inverse import _leg_geometry, _u_joints_ok_2r1t, _u_joints_ok_3t
+
+
+def feasible(
+    design: Design, c0: np.ndarray, c1: np.ndarray, c2: np.ndarray, check_limits: bool = True
+) -> np.ndarray:
+    """True (N,) where the pose closes: reach, branch and, with ``check_limits``, stroke and U-joints.
+
+    Args:
+        design: The design.
+        c0: (N,) float array, the first independent coordinate: alpha [rad] (2R1T) or x [m]
+            (3T); not validated.
+        c1: (N,) beta [rad] (2R1T) or y [m] (3T).
+        c2: (N,) z [m].
+        check_limits: Check the stroke and the U-joint limits (reach is always checked).
+
+    Returns:
+        (N,) bool, equal to ``solve(design, check_limits, ...).ok`` for the same poses.
+    """
+    L = design.leg_length
+    g, tau, gap2, hv, d, branch, rot = _leg_geometry(design, c0, c1, c2)
+    ok = gap2 < L * L  # False for NaN too
+    if check_limits:
+        ok &= np.abs(d) <= design.stroke
+        with np.errstate(invalid="ignore"):
+            ok &= (
+                _u_joints_ok_2r1t(design, rot, g, hv)
+                if design.mobility == "2R1T"
+                else _u_joints_ok_3t(design, g, tau, hv)
+            )
+    out = ok.all(axis=0)
+    if branch is not None:
+        out &= branch > 0.0
+    return out
