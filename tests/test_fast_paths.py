@@ -43,3 +43,32 @@ def test_feasible_at_the_tilt_boundary(axis):
         np.testing.assert_array_equal(ok, np.isfinite(result.d).all(axis=1))  # no OK with NaN d
         np.testing.assert_array_equal(feasible(d, alpha, beta, z), ok)
         assert ok.any() and not ok.all()
+
+
+def _full_scan_first_failures(design, axis, grid, centre, z):
+    """The reference: every scan angle at every height, then the first False each side."""
+    angle, height = np.meshgrid(grid, z, indexing="xy")
+    zero = np.zeros(angle.size)
+    alpha, beta = (angle.ravel(), zero) if axis == "alpha" else (zero, angle.ravel())
+    ok = solve(design, alpha=alpha, beta=beta, z=height.ravel()).ok.reshape(angle.shape)
+    right, left = ok[:, centre:], ok[:, : centre + 1][:, ::-1]
+    first = [np.where(side.all(axis=1), side.shape[1], np.argmin(side, axis=1)) for side in (right, left)]
+    return first[0], first[1]
+
+
+@pytest.mark.parametrize("axis", ["alpha", "beta"])
+@pytest.mark.parametrize("changes", [{}, {"theta0": 1.05, "leg_length": 0.06}, {"stroke": 0.03}])
+def test_outward_scan_is_the_full_scan(axis, changes):
+    from puu_pin.paper import tilt_ranges as tr
+
+    base = Design(**changes)
+    grid = np.radians(np.arange(-tr.SPAN_DEG, tr.SPAN_DEG + tr.SCAN_DEG / 2, tr.SCAN_DEG))
+    centre = int(np.argmin(np.abs(grid)))
+    for design in (base, unlimited(base)):
+        z0, span = design.home_height, 1.2 * design.stroke
+        z = np.linspace(z0 - span, z0 + span, 23)
+        fast = tr._first_failures(design, axis, grid, centre, z, "exact")
+        reference = _full_scan_first_failures(design, axis, grid, centre, z)
+        np.testing.assert_array_equal(fast[0], reference[0])
+        np.testing.assert_array_equal(fast[1], reference[1])
+        assert (reference[0] == 0).any() and (reference[0] > 1).any()  # both kinds of height

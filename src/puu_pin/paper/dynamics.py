@@ -81,20 +81,21 @@ def leg_angles(mechanism: Mechanism, q, q_dot, q_ddot) -> tuple[np.ndarray, np.n
     frames = [model.getFrameId(f"leg_{i}") for i in LEGS]
     Q, V, A = (np.atleast_2d(x) for x in (q, q_dot, q_ddot))
     n = Q.shape[0]
-    theta, rate, acc = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+    s, w, w_dot = np.empty((n, 3, 3)), np.empty((n, 3, 3)), np.empty((n, 3, 3))
     lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     for k in range(n):
         pin.forwardKinematics(model, data, Q[k], V[k], A[k])
         for i, fid in enumerate(frames):
-            s = pin.updateFramePlacement(model, data, fid).rotation[:, 2]
-            w = pin.getFrameVelocity(model, data, fid, lwa).angular
-            w_dot = pin.getFrameAcceleration(model, data, fid, lwa).angular
-            s_dot = np.cross(w, s)
-            s_ddot = np.cross(w_dot, s) + np.cross(w, s_dot)
-            th = np.arcsin(np.clip(s[2], -1.0, 1.0))
-            theta[k, i] = th
-            rate[k, i] = s_dot[2] / np.cos(th)
-            acc[k, i] = (s_ddot[2] + np.sin(th) * rate[k, i] ** 2) / np.cos(th)
+            s[k, i] = pin.updateFramePlacement(model, data, fid).rotation[:, 2]
+            w[k, i] = pin.getFrameVelocity(model, data, fid, lwa).angular
+            w_dot[k, i] = pin.getFrameAcceleration(model, data, fid, lwa).angular
+    # The cross products on the whole (N, 3 legs, 3) stack at once: the same arithmetic per
+    # sample as one np.cross per leg and sample, without ~10 us of call overhead each.
+    s_dot = np.cross(w, s)
+    s_ddot = np.cross(w_dot, s) + np.cross(w, s_dot)
+    theta = np.arcsin(np.clip(s[..., 2], -1.0, 1.0))
+    rate = s_dot[..., 2] / np.cos(theta)
+    acc = (s_ddot[..., 2] + np.sin(theta) * rate**2) / np.cos(theta)
     return theta, rate, acc
 
 

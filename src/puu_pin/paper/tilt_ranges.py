@@ -17,9 +17,11 @@ does not state, so each is a column (:data:`ASSUMPTIONS`):
   text claims.
 
 A range is the connected interval of the angle around 0 (the other angle 0) where every leg
-closes within the limits; its ends are found on a 0.5 deg scan and refined by bisection to
-1e-9 deg; "any z" scans 61 heights over z0 +- 1.05 stroke, then 41 around the best one. Nothing
-is fitted: each number is the model's at the stated design and limits.
+closes within the limits; its ends are found on a 0.5 deg scan (walked outward from 0 and
+stopped at the first failure each side, which is what a full -179..179 deg scan gives) and
+refined by 32 bisection steps, to 0.5 deg / 2^32 = 1.2e-10 deg, the search resolution; "any z"
+scans 61 heights over z0 +- 1.05 stroke, then 41 around the best one. Nothing is fitted: each
+number is the model's at the stated design and limits.
 """
 
 from __future__ import annotations
@@ -47,6 +49,9 @@ SCAN_DEG = 0.5
 
 SPAN_DEG = 179.0
 """Scanned angles: -SPAN .. +SPAN [deg] (the home assembly branch needs |alpha|, |beta| < 180)."""
+
+SCAN_BLOCK = 24
+"""Scan angles evaluated per height and side in one call of the outward scan."""
 
 BISECTIONS = 32
 """Bisection steps from the 0.5 deg scan: 0.5 deg / 2^32, about 1.2e-10 deg, the search resolution."""
@@ -125,29 +130,55 @@ class Interval:
         return math.degrees(self.low), math.degrees(self.high)
 
 
+def _first_failures(
+    design: Design, axis: str, grid: np.ndarray, centre: int, z: np.ndarray, model: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """First infeasible scan angle to the right and to the left of ``grid[centre]``, per height z (M,).
+
+    Each is counted in scan steps from the centre (0: the centre itself fails; the side's length,
+    centre included, when nothing on it fails), as the first False of the full scan row would
+    be. The scan walks outward in blocks of :data:`SCAN_BLOCK` angles and drops a height's side
+    once it has failed, so the angles past the first failure (most of the +-179 deg) are never
+    evaluated; the verdict of every evaluated angle is the full scan's.
+    """
+    m = z.size
+    sign = np.repeat([1, -1], m)
+    length = np.repeat([grid.size - centre, centre + 1], m)
+    heights = np.concatenate([z, z])
+    fail = length.copy()
+    active = np.arange(2 * m)
+    start = 0
+    while active.size:
+        steps = start + np.arange(SCAN_BLOCK)
+        inside = steps[None, :] < length[active, None]
+        cols = centre + sign[active, None] * np.minimum(steps[None, :], length[active, None] - 1)
+        ok = _ok(design, axis, grid[cols].ravel(), np.repeat(heights[active], SCAN_BLOCK), model)
+        bad = ~ok.reshape(active.size, SCAN_BLOCK) & inside
+        hit = bad.any(axis=1)
+        fail[active[hit]] = start + np.argmax(bad[hit], axis=1)
+        start += SCAN_BLOCK
+        active = active[~hit & (start < length[active])]
+    return fail[:m], fail[m:]
+
+
 def _ends_at(design: Design, axis: str, z: np.ndarray, model: str) -> tuple[np.ndarray, np.ndarray]:
     """Coarse-then-bisected ends (lo, hi) [rad] of the interval around 0 at each height z (M,)."""
     step = math.radians(SCAN_DEG)
     grid = np.arange(-SPAN_DEG, SPAN_DEG + SCAN_DEG / 2, SCAN_DEG)
     grid_rad = np.radians(grid)
     centre = int(np.argmin(np.abs(grid)))
-    A, Z = np.meshgrid(grid_rad, z, indexing="xy")  # (M, K)
-    ok = _ok(design, axis, A.ravel(), Z.ravel(), model).reshape(A.shape)
     lo = np.full(len(z), np.nan)
     hi = np.full(len(z), np.nan)
-    rows = np.flatnonzero(ok[:, centre])
+    r_fail, l_fail = _first_failures(design, axis, grid_rad, centre, z, model)
+    rows = np.flatnonzero(r_fail > 0)  # 0 itself feasible
     if rows.size == 0:
         return lo, hi
-    sub = ok[rows]
-    # First failure to the right and to the left of the centre.
-    right = sub[:, centre:]
-    r_fail = np.where(right.all(axis=1), right.shape[1], np.argmin(right, axis=1))
-    left = sub[:, : centre + 1][:, ::-1]
-    l_fail = np.where(left.all(axis=1), left.shape[1], np.argmin(left, axis=1))
+    r_fail, l_fail = r_fail[rows], l_fail[rows]
+    right_len, left_len = grid.size - centre, centre + 1
     # Both ends at every height bisected together: one feasibility call per step on 2 M poses.
     sign = np.concatenate([np.ones(rows.size), -np.ones(rows.size)])
     fail = np.concatenate([r_fail, l_fail])
-    open_end = fail >= np.concatenate([np.full(rows.size, right.shape[1]), np.full(rows.size, left.shape[1])])
+    open_end = fail >= np.concatenate([np.full(rows.size, right_len), np.full(rows.size, left_len)])
     good = grid_rad[centre] + sign * (fail - 1) * step
     bad = good + sign * step
     zr = np.concatenate([z[rows], z[rows]])
