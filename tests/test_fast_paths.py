@@ -72,3 +72,21 @@ def test_outward_scan_is_the_full_scan(axis, changes):
         np.testing.assert_array_equal(fast[0], reference[0])
         np.testing.assert_array_equal(fast[1], reference[1])
         assert (reference[0] == 0).any() and (reference[0] > 1).any()  # both kinds of height
+
+
+def test_slider_table_is_signed_bone_distance_entry_by_entry():
+    """The table's batched inside test against one signed_bone_distance per entry."""
+    import coal
+
+    from puu_pin.collision import build_scene, load_bone
+    from puu_pin.collision.bone_model import signed_bone_distance
+    from puu_pin.collision.sliders import slider_pose, slider_table
+
+    scene = build_scene(Design(), load_bone())
+    box = coal.Box(*(2 * scene.dims.slider_half_extents))
+    table = slider_table(scene.design, scene.dims, scene.bone, step=0.005)
+    step, stroke = 0.005, scene.design.stroke
+    d = np.arange(-stroke - step, stroke + 1.5 * step, step)  # the table's displacements, bit for bit
+    for leg in range(3):
+        reference = [signed_bone_distance(scene.bone, box, *slider_pose(scene.dims, leg, x)) for x in d]
+        np.testing.assert_array_equal(table.distance[leg], reference)

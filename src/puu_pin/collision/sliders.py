@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import coal
 import numpy as np
 
-from puu_pin.collision.bone_model import BoneGeometry, signed_bone_distance
+from puu_pin.collision.bone_model import BoneGeometry, coal_distance, distance_request
 from puu_pin.collision.sizes import Dimensions
 from puu_pin.design import Design
 from puu_pin.kinematics import LEG_ANGLES, rail_point, yaw_matrix
@@ -52,12 +52,30 @@ def slider_pose(dims: Dimensions, leg: int, d: float) -> tuple[np.ndarray, np.nd
 def slider_table(
     design: Design, dims: Dimensions, geometry: BoneGeometry, step: float = SLIDER_TABLE_STEP
 ) -> SliderTable:
-    """Tabulate the three slider-bone distances over the stroke (plus one step each side)."""
+    """Tabulate the three slider-bone distances over the stroke (plus one step each side).
+
+    Each entry is :func:`~puu_pin.collision.bone_model.signed_bone_distance` of the slider box
+    at that displacement (the tests compare them); the inside-the-volume test of the entries at
+    positive distance is made once for the whole table instead of once per entry.
+    """
     d = np.arange(-design.stroke - step, design.stroke + 1.5 * step, step)
     box = coal.Box(*(2 * dims.slider_half_extents))
     table = np.empty((3, d.size))
+    centres = np.empty((3, d.size, 3))
+    Rb, tb = geometry.bone.rotation, geometry.bone.translation
     for leg in range(3):
         for j, dj in enumerate(d):
             rot, pos = slider_pose(dims, leg, float(dj))
-            table[leg, j] = signed_bone_distance(geometry, box, rot, pos)
+            centres[leg, j] = pos
+            # A fresh request and result per query, as signed_bone_distance: a reused one warm
+            # starts GJK and moves the last digit.
+            table[leg, j] = coal_distance(
+                box, Rb.T @ rot, (pos - tb) @ Rb, geometry.bvh, distance_request(), coal.DistanceResult()
+            )
+    outside = table > 0.0
+    if outside.any():
+        inside = geometry.bone.contains(centres[outside])
+        values = table[outside]
+        values[inside] = -values[inside]
+        table[outside] = values
     return SliderTable(d0=float(d[0]), step=step, distance=table)
