@@ -1,0 +1,114 @@
+"""Study benchmarks: the tilt-range search against its reference, and the study's wall time.
+
+Run: ``.venv/bin/python bench/bench_study.py [--designs 5] [--study]``
+
+- tilt search: :func:`puu_pin.paper.max_tilt` (both U-joint assumptions) on a few designs, with
+  the fast path (outward scan, reasons-free :func:`puu_pin.kinematics.feasible`) and with the
+  reference measured in the same run: the full -179..179 deg scan at every height and
+  ``solve(...).ok`` (failure reasons and all) for every scan and bisection call. The
+  results are checked equal, bit for bit.
+- with ``--study``: ``puu-pin study --quick`` and ``puu-pin study`` in a subprocess (wall and
+  CPU seconds; imports included).
+
+One core per process (BLAS threads set to 1).
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse  # noqa: E402
+import resource  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from puu_pin import Design  # noqa: E402
+from puu_pin.kinematics import solve  # noqa: E402
+from puu_pin.paper import tilt_ranges  # noqa: E402
+
+
+def reference_ok(design, axis, angle, z, model):
+    """``solve(...).ok``: every failure classified, as the search first did."""
+    if model != "exact":
+        return tilt_ranges._feasible(design, axis, angle, z, model)[0]
+    zero = np.zeros_like(angle)
+    alpha, beta = (angle, zero) if axis == "alpha" else (zero, angle)
+    return solve(design, check_limits=True, alpha=alpha, beta=beta, z=z).ok
+
+
+def reference_first_failures(design, axis, grid, centre, z, model):
+    """Every scan angle at every height, then the first failure each side of the centre."""
+    angle, height = np.meshgrid(grid, z, indexing="xy")
+    ok = reference_ok(design, axis, angle.ravel(), height.ravel(), model).reshape(angle.shape)
+    right, left = ok[:, centre:], ok[:, : centre + 1][:, ::-1]
+    return tuple(np.where(s.all(axis=1), s.shape[1], np.argmin(s, axis=1)) for s in (right, left))
+
+
+def tilts(designs):
+    return [tilt_ranges.max_tilt(d, u) for d in designs for u in (False, True)]
+
+
+def timed_tilts(designs, reference: bool):
+    saved = tilt_ranges._ok, tilt_ranges._first_failures
+    if reference:
+        tilt_ranges._ok, tilt_ranges._first_failures = reference_ok, reference_first_failures
+    try:
+        start = time.perf_counter()
+        values = tilts(designs)
+        return time.perf_counter() - start, values
+    finally:
+        tilt_ranges._ok, tilt_ranges._first_failures = saved
+
+
+def run_study(args: list[str]) -> tuple[float, float]:
+    """Wall and CPU seconds of ``puu-pin study`` with ``args`` in a child process."""
+    exe = Path(sys.executable).with_name("puu-pin")
+    with tempfile.TemporaryDirectory() as out:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        start = time.perf_counter()
+        subprocess.run(
+            [str(exe), "study", "--no-progress", "--out", out, *args], check=True, stdout=subprocess.DEVNULL
+        )
+        wall = time.perf_counter() - start
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--designs", type=int, default=5)
+    parser.add_argument("--study", action="store_true", help="also time puu-pin study (--quick and full)")
+    args = parser.parse_args()
+    thetas = np.linspace(1.0, 1.4, args.designs)
+    designs = [Design(theta0=float(t)) for t in thetas]
+    tilts(designs[:1])  # warm up
+    t_fast, fast = min((timed_tilts(designs, False) for _ in range(3)), key=lambda r: r[0])
+    t_ref, ref = timed_tilts(designs, True)
+    same = all(a == b for a, b in zip(fast, ref, strict=True))
+    calls = 2 * len(designs)
+    print(
+        f"max_tilt, {calls} calls ({len(designs)} designs x 2 U-joint assumptions), resolution "
+        f"{tilt_ranges.SCAN_DEG / 2**tilt_ranges.BISECTIONS:.1e} deg"
+    )
+    print(f"  fast path       {t_fast / calls * 1e3:8.1f} ms a call")
+    print(
+        f"  reference       {t_ref / calls * 1e3:8.1f} ms a call   ratio {t_ref / t_fast:5.1f}x   "
+        f"(results identical: {same})"
+    )
+    if args.study:
+        for flags in (["--quick"], []):
+            wall, cpu = run_study(flags)
+            label = " ".join(["puu-pin study", *flags])
+            print(f"{label:<24} {wall:6.2f} s wall, {cpu:6.2f} s CPU (target {6 if flags else 12} s)")
+
+
+if __name__ == "__main__":
+    main()
