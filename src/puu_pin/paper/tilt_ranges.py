@@ -219,13 +219,16 @@ def angle_range(design: Design, axis: str, z: str | float = "home", model: str =
     if np.all(np.isnan(hi)):
         return Interval(math.nan, math.nan, math.nan, math.nan, "0 is not feasible", "0 is not feasible")
     ends = []
+    refined: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # both ends at one level: one search
     for values, pick in ((lo, np.nanargmin), (hi, np.nanargmax)):
         k = int(pick(values))
         if z == "any" and len(levels) > 1:
             # Refine the height around the best level.
             spacing = levels[1] - levels[0]
             fine = np.linspace(levels[k] - spacing, levels[k] + spacing, 41)
-            f_lo, f_hi = _ends_at(design, axis, fine, model)
+            if k not in refined:
+                refined[k] = _ends_at(design, axis, fine, model)
+            f_lo, f_hi = refined[k]
             f_values = f_lo if pick is np.nanargmin else f_hi
             if np.any(np.isfinite(f_values)):
                 j = int(pick(f_values))
