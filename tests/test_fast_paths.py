@@ -90,3 +90,27 @@ def test_slider_table_is_signed_bone_distance_entry_by_entry():
     for leg in range(3):
         reference = [signed_bone_distance(scene.bone, box, *slider_pose(scene.dims, leg, x)) for x in d]
         np.testing.assert_array_equal(table.distance[leg], reference)
+
+
+@pytest.mark.parametrize(
+    "changes", [{}, {"leg_length": 0.06, "theta0": 1.35}, {"stroke": 0.03, "platform_radius": 0.06}]
+)
+def test_coverage_stops_at_the_first_feasible_placement(changes):
+    """The coverage criterion against planning every placement of every hole (the reference)."""
+    from puu_pin.analysis import plan_drilling
+    from puu_pin.studies.criteria import Case, drilling_coverage
+
+    case = Case(Design(**changes))
+    o = case.options
+    feasible = []
+    for entry, target in o.holes:
+        if np.linalg.norm(np.subtract(entry, target)) >= case.design.bit_length:
+            feasible.append(False)
+            continue
+        args = dict(scene=case.scene, yaws=o.plan_yaws, heights=o.plan_heights, step=o.plan_step)
+        full = plan_drilling(case.robot, entry, target, **args)
+        first = plan_drilling(case.robot, entry, target, first_feasible=True, **args)
+        assert first.feasible == full.feasible
+        assert len(first.candidates) <= len(full.candidates)
+        feasible.append(full.feasible)
+    assert drilling_coverage(case) == sum(feasible) / len(o.holes)

@@ -171,6 +171,8 @@ def plan_drilling(
     yaws: int = 8,
     heights: int = 3,
     min_inverse_condition: float = MIN_INVERSE_CONDITION,
+    *,
+    first_feasible: bool = False,
 ) -> DrillingPlan:
     """Plan a straight hole from ``entry`` to ``target`` (bone frame) and check the whole feed.
 
@@ -185,6 +187,9 @@ def plan_drilling(
         yaws: Turns of the base about the line to try (``"free"`` only).
         heights: Base heights along the line to try, spread over the stroke's slack.
         min_inverse_condition: Singularity margin along the feed.
+        first_feasible: Stop at the first feasible placement instead of trying them all and
+            keeping the one with the most clearance to the bone: the same ``feasible``, for
+            callers that need only that (the sweep's coverage criterion).
 
     Returns:
         A :class:`DrillingPlan`; ``plan.feasible`` False with ``plan.reason`` when impossible.
@@ -273,6 +278,8 @@ def plan_drilling(
         plan.candidates.append(candidate)
         if candidate.feasible and (best is None or candidate.min_clearance > best[0]):
             best = (candidate.min_clearance, detail)
+        if first_feasible and best is not None:
+            break
     if best is None:
         plan.reason = _common_reason(plan.candidates)
         return plan

@@ -233,6 +233,7 @@ def drilling_coverage(case: Case) -> float:
             yaws=o.plan_yaws,
             heights=o.plan_heights,
             step=o.plan_step,
+            first_feasible=True,  # feasibility only: no need to rank every placement
         )
         covered += bool(plan.feasible)
     return covered / len(o.holes)
