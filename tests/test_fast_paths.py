@@ -114,3 +114,58 @@ def test_coverage_stops_at_the_first_feasible_placement(changes):
         assert len(first.candidates) <= len(full.candidates)
         feasible.append(full.feasible)
     assert drilling_coverage(case) == sum(feasible) / len(o.holes)
+
+
+def _minima_against_exact(scene, coords, d, ignore=()):
+    from puu_pin.collision import evaluate, evaluate_minima
+
+    bone_cols = [k for k, (_, b) in enumerate(scene.pairs) if b == "bone"]
+    sets = [list(range(len(scene.pairs))), bone_cols]
+    report, dist = evaluate_minima(scene, coords, d, sets, ignore=ignore)
+    exact = evaluate(scene, coords, d, exact=True)
+    np.testing.assert_array_equal(report.colliding, exact.colliding)
+    if dist is None:
+        assert exact.colliding.any()
+        return None
+    reference = exact.distances.distance.copy()
+    reference[:, list(ignore)] = np.inf
+    for cols in sets:
+        fast, slow = dist[:, cols], reference[:, cols]
+        assert fast.min() == slow.min()
+        assert np.argmin(fast) == np.argmin(slow)
+        assert np.all(fast <= slow)  # the rest are lower bounds (or exact)
+    return dist
+
+
+def test_evaluate_minima_is_the_exact_minimum():
+    """Along a planned feed (before the bit enters) and on random poses, against exact=True."""
+    from puu_pin.analysis import STUDY_HOLE, plan_drilling
+    from puu_pin.collision import default_scene
+
+    robot = __import__("puu_pin").load()
+    plan = plan_drilling(robot, *STUDY_HOLE)
+    assert plan.feasible
+    before = plan.tip_depth < -0.002  # the bit still 2 mm or more above the entry
+    bit = plan.scene.index(("drill_bit", "bone"))
+    dist = _minima_against_exact(plan.scene, plan.coords[before], plan.d[before], ignore=(bit,))
+    assert dist is not None and np.isfinite(dist[:, [k for k in range(dist.shape[1]) if k != bit]]).all()
+
+    scene = default_scene(robot.design)
+    rng = np.random.default_rng(5)
+    n = 400
+    coords = np.column_stack(
+        [
+            rng.uniform(-0.3, 0.3, n),
+            rng.uniform(-0.3, 0.3, n),
+            robot.design.home_height + rng.uniform(-0.03, 0.03, n),
+        ]
+    )
+    ok = solve(robot.design, alpha=coords[:, 0], beta=coords[:, 1], z=coords[:, 2]).ok
+    coords = coords[ok]
+    d = solve(robot.design, alpha=coords[:, 0], beta=coords[:, 1], z=coords[:, 2]).d
+    from puu_pin.collision import evaluate
+
+    clear = ~evaluate(scene, coords, d, exact=False).colliding.any(axis=1)
+    assert clear.sum() > 50 and (~clear).sum() > 0
+    assert _minima_against_exact(scene, coords, d) is None  # some collide: verdicts only
+    assert _minima_against_exact(scene, coords[clear], d[clear]) is not None

@@ -37,7 +37,7 @@ import pinocchio as pin
 import trimesh
 
 from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION, condition_number
-from puu_pin.collision import BoneError, DrillLine, Scene, default_scene, evaluate, place_bone
+from puu_pin.collision import BoneError, DrillLine, Scene, default_scene, evaluate_minima, place_bone
 from puu_pin.design import Design
 from puu_pin.exceptions import PuuPinError
 from puu_pin.kinematics import inverse as ik
@@ -361,17 +361,24 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin):
         tolerance=LINE_TOLERANCE,
         mouth=mouth,
     )
-    report = evaluate(local, coords, sol.d, exact=True, drill=line)
-    dist = report.distances.distance.copy()
-    # The bit approaches the bone and enters its hole by design: its safety is the drilling check
-    # (on the line, not past the depth, exposed part clear), not a clearance.
-    dist[:, local.index(("drill_bit", "bone"))] = np.inf
-    if report.colliding.any():
+    bone_cols = [k for k, (_, b) in enumerate(local.pairs) if b == "bone"]
+    # Exact verdicts, and exact distances wherever one can be the smallest over all pairs or over
+    # the bone pairs (what the plan reports). The bit approaches the bone and enters its hole by
+    # design: its safety is the drilling check (on the line, not past the depth, exposed part
+    # clear), not a clearance, so its column is left out.
+    report, dist = evaluate_minima(
+        local,
+        coords,
+        sol.d,
+        [list(range(len(local.pairs))), bone_cols],
+        drill=line,
+        ignore=(local.index(("drill_bit", "bone")),),
+    )
+    if dist is None:
         k = int(np.flatnonzero(report.any)[0])
         candidate.reason = f"collision at tip depth {feed[k] * 1e3:+.2f} mm: {', '.join(report[k])}"
         return candidate, None
     j = np.unravel_index(np.argmin(dist), dist.shape)
-    bone_cols = [k for k, (_, b) in enumerate(local.pairs) if b == "bone"]
     jb = np.unravel_index(np.argmin(dist[:, bone_cols]), (len(dist), len(bone_cols)))
     candidate.feasible = True
     # Placements are ranked by their clearance to the bone (the robot's own pairs barely change

@@ -18,6 +18,7 @@ from puu_pin.collision.bone import (
 )
 from puu_pin.collision.bone_model import BoneGeometry, bone_geometry, distance_request
 from puu_pin.collision.drill_line import DrillLine
+from puu_pin.collision.minima import evaluate_minima
 from puu_pin.collision.moving_parts import Placements, placements
 from puu_pin.collision.parts import BONE_PARTS, EXCLUDED, PAIR_NAMES, PAIRS, pair_name
 from puu_pin.collision.queries import collisions, default_scene, distances, evaluate
@@ -53,6 +54,7 @@ __all__ = [
     "distance_request",
     "distances",
     "evaluate",
+    "evaluate_minima",
     "femur_mesh",
     "geometry_model",
     "load_bone",

@@ -138,19 +138,21 @@ def _bone_parts(scene: Scene, pl: Placements, names: tuple[str, ...]) -> dict[st
 
 
 def bone_distances(
-    scene: Scene, pl: Placements, exact: bool, rows: np.ndarray
+    scene: Scene, pl: Placements, exact: bool, rows: np.ndarray, parts: dict[str, _BonePart] | None = None
 ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Bone distances of the parts at the poses ``rows``: name -> (distance (N,), exact mask (N,)).
 
     With ``exact`` False, the broad phase settles what it can: a lower bound above the
     clearance (bounding box, then the distance grid) is kept as the value of a pair that does not
     collide, an upper bound below the clearance (distance grid) as that of a pair that does; the
-    mask is False there. Only the poses in between go to coal.
+    mask is False there. Only the poses in between go to coal. ``parts`` are those of
+    ``_bone_parts(scene, pl, names)`` when the caller has built them already.
     """
     geom = scene.bone
     assert geom is not None
     names = tuple(a for a, b in scene.pairs if b == "bone")
-    parts = _bone_parts(scene, pl, names)
+    if parts is None:
+        parts = _bone_parts(scene, pl, names)
     request = distance_request()  # coal's default GJK tolerance leaves 1e-6 m errors
     result = coal.DistanceResult()
     n = pl.p.shape[0]

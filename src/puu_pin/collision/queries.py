@@ -20,7 +20,7 @@ import numpy as np
 from puu_pin.collision.bone import load_bone
 from puu_pin.collision.bone_pairs import bone_distances
 from puu_pin.collision.drill_line import DrillLine, bit_in_hole
-from puu_pin.collision.moving_parts import placements
+from puu_pin.collision.moving_parts import Placements, placements
 from puu_pin.collision.parts import pair_name
 from puu_pin.collision.results import Collisions, Distances
 from puu_pin.collision.robot_pairs import robot_distances
@@ -46,17 +46,31 @@ def evaluate(
             farther than the clearance keep a lower bound (fast, same collision verdict).
         drill: A planned hole: a bit in it is drilling, not a collision.
     """
-    design = scene.design
-    pl = placements(design, coords, d)
+    return assemble(scene, placements(scene.design, coords, d), exact, exact, drill)
+
+
+def assemble(
+    scene: Scene,
+    pl: Placements,
+    robot_exact: bool,
+    bone_exact: bool,
+    drill: DrillLine | None = None,
+    parts: dict | None = None,
+) -> Collisions:
+    """:func:`evaluate` from the placements, with the robot and the bone pairs' exactness apart.
+
+    ``parts`` are the bone parts of :func:`~puu_pin.collision.bone_pairs.bone_distances`, when
+    the caller has them already.
+    """
     n = pl.p.shape[0]
     valid = np.all(np.isfinite(pl.d), axis=1) & np.all(np.isfinite(pl.p), axis=1)
     pairs = scene.pairs
     distance = np.full((n, len(pairs)), np.nan)
     known = np.ones((n, len(pairs)), dtype=bool)
     with np.errstate(invalid="ignore"):
-        robot = robot_distances(scene, pl, exact)
+        robot = robot_distances(scene, pl, robot_exact)
     rows = np.flatnonzero(valid)
-    bone = bone_distances(scene, pl, exact, rows) if scene.bone is not None else {}
+    bone = bone_distances(scene, pl, bone_exact, rows, parts) if scene.bone is not None else {}
     for j, pair in enumerate(pairs):
         if pair[1] == "bone":
             distance[:, j], known[:, j] = bone[pair[0]]

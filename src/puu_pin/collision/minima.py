@@ -1,0 +1,93 @@
+"""Collision verdicts with exact minimum distances: exact only where an entry can be the minimum.
+
+A drilling plan needs, at every sample of its feed, the collision verdict of every pair, and then
+the smallest distance over all pairs and over the bone pairs, with where they are. The verdicts
+come from the broad phase (as :func:`puu_pin.collision.queries.evaluate` with ``exact=False``,
+here with the robot pairs exact): its bone distances are exact or lower bounds. An entry whose
+lower bound is above the smallest exact value of its column set cannot be that set's minimum, so
+coal is asked only for the others, until no bound is at or below the exact minimum. The minima,
+and the entries holding them, are those of ``evaluate(..., exact=True)`` (the same coal queries;
+the tests compare them); the other entries stay bounds.
+"""
+
+from __future__ import annotations
+
+import coal
+import numpy as np
+
+from puu_pin.collision.bone_model import coal_distance, distance_request
+from puu_pin.collision.bone_pairs import _bone_parts
+from puu_pin.collision.drill_line import DrillLine
+from puu_pin.collision.moving_parts import placements
+from puu_pin.collision.queries import assemble
+from puu_pin.collision.results import Collisions
+from puu_pin.collision.scene import Scene
+
+
+def evaluate_minima(
+    scene: Scene,
+    coords: np.ndarray,
+    d: np.ndarray,
+    column_sets: list[list[int]],
+    drill: DrillLine | None = None,
+    ignore: tuple[int, ...] = (),
+) -> tuple[Collisions, np.ndarray | None]:
+    """Exact verdicts and distances (N, P) exact wherever they can be a minimum of a column set.
+
+    Args:
+        scene: The scene.
+        coords: (N, 3) independent coordinates of valid poses (SI).
+        d: (N, 3) their actuator displacements [m].
+        column_sets: Lists of pair columns whose smallest distance is wanted exactly.
+        drill: A planned hole (see :func:`~puu_pin.collision.queries.evaluate`).
+        ignore: Columns left out of the minima: set to +inf in the returned distances.
+
+    Returns:
+        The verdicts (``evaluate(..., exact=False)``) and, when no pair collides, the distances
+        [m]: exact for the robot pairs and for every bone entry that could hold a minimum, lower
+        bounds above those minima elsewhere; None when a pair collides.
+    """
+    pl = placements(scene.design, coords, d)
+    bone_col = {j: pair[0] for j, pair in enumerate(scene.pairs) if pair[1] == "bone"}
+    parts = _bone_parts(scene, pl, tuple(bone_col.values())) if scene.bone is not None else {}
+    # Robot pairs exact (closed form, cheap), bone pairs by the broad phase: exact verdicts.
+    report = assemble(scene, pl, True, False, drill, parts)
+    if report.colliding.any():
+        return report, None
+    dist = report.distances.distance.copy()
+    known = report.distances.exact.copy()
+    for j in ignore:
+        dist[:, j] = np.inf
+        known[:, j] = True
+    geom = scene.bone
+    request, result = distance_request(), coal.DistanceResult()
+    for cols in column_sets:
+        sub = np.zeros(dist.shape[1], dtype=bool)
+        sub[cols] = True
+        while True:
+            exact_values = dist[:, sub][known[:, sub]]
+            best = exact_values.min() if exact_values.size else np.inf
+            todo = ~known & sub[None, :] & (dist <= best)
+            if not todo.any():
+                break
+            for j in np.flatnonzero(todo.any(axis=0)):
+                part = parts[bone_col[j]]
+                rows = np.flatnonzero(todo[:, j])
+                rows = rows[np.isfinite(part.lower[rows])]  # as bone_distances: else keep the bound
+                surface = np.array(
+                    [
+                        coal_distance(part.shape, part.rot[i], part.pos[i], geom.bvh, request, result)
+                        for i in rows
+                    ]
+                )
+                outside = surface > 0.0  # a BVH is a surface: the part may be fully inside the bone
+                if outside.any():
+                    inside = np.asarray(geom.bone.mesh.contains(part.probe[rows[outside]]), dtype=bool)
+                    flip = np.flatnonzero(outside)[inside]
+                    surface[flip] = -surface[flip]
+                dist[rows, j] = surface
+            known |= todo
+    return report, dist
+
+
+__all__ = ["evaluate_minima"]
