@@ -39,15 +39,15 @@ def reference_ok(design, axis, angle, z, model):
     """``solve(...).ok``: every failure classified, as the search first did."""
     if model != "exact":
         return tilt_ranges._feasible(design, axis, angle, z, model)[0]
-    zero = np.zeros_like(angle)
-    alpha, beta = (angle, zero) if axis == "alpha" else (zero, angle)
+    alpha, beta = tilt_ranges._alpha_beta(axis, angle)  # axis: a name, or per pose True for alpha
     return solve(design, check_limits=True, alpha=alpha, beta=beta, z=z).ok
 
 
 def reference_first_failures(design, axis, grid, centre, z, model):
     """Every scan angle at every height, then the first failure each side of the centre."""
     angle, height = np.meshgrid(grid, z, indexing="xy")
-    ok = reference_ok(design, axis, angle.ravel(), height.ravel(), model).reshape(angle.shape)
+    lanes = axis if isinstance(axis, str) else np.repeat(axis, grid.size)  # per height -> per pose
+    ok = reference_ok(design, lanes, angle.ravel(), height.ravel(), model).reshape(angle.shape)
     right, left = ok[:, centre:], ok[:, : centre + 1][:, ::-1]
     return tuple(np.where(s.all(axis=1), s.shape[1], np.argmin(s, axis=1)) for s in (right, left))
 

@@ -68,12 +68,23 @@ def unlimited(design: Design) -> Design:
     return design.replace(proximal_u_limit=NO_LIMIT, distal_u_limit=NO_LIMIT)
 
 
+def _alpha_beta(axis: str | np.ndarray, angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(alpha, beta) of poses tilted by ``angle`` about ``axis``.
+
+    ``axis`` is ``"alpha"``, ``"beta"``, or per pose a bool array (True: about x), so that the
+    searches on both axes share their calls.
+    """
+    if isinstance(axis, str):
+        zero = np.zeros_like(angle)
+        return (angle, zero) if axis == "alpha" else (zero, angle)
+    return np.where(axis, angle, 0.0), np.where(axis, 0.0, angle)
+
+
 def _feasible(
     design: Design, axis: str, angle: np.ndarray, z: np.ndarray, model: str
 ) -> tuple[np.ndarray, np.ndarray]:
     """Feasibility (N,) of poses (angle about ``axis``, the other angle 0, height z) and reasons."""
-    zero = np.zeros_like(angle)
-    alpha, beta = (angle, zero) if axis == "alpha" else (zero, angle)
+    alpha, beta = _alpha_beta(axis, angle)
     if model == "exact":
         result = solve(design, check_limits=True, alpha=alpha, beta=beta, z=z)
         return result.ok, result.reason.astype(int) * 10 + np.maximum(result.leg, -1).astype(int) + 1
@@ -94,9 +105,7 @@ def _ok(design: Design, axis: str, angle: np.ndarray, z: np.ndarray, model: str)
     """
     if model != "exact":
         return _feasible(design, axis, angle, z, model)[0]
-    zero = np.zeros_like(angle)
-    alpha, beta = (angle, zero) if axis == "alpha" else (zero, angle)
-    return feasible(design, alpha, beta, z)
+    return feasible(design, *_alpha_beta(axis, angle), z)
 
 
 def _reason_text(code: int) -> str:
@@ -131,7 +140,7 @@ class Interval:
 
 
 def _first_failures(
-    design: Design, axis: str, grid: np.ndarray, centre: int, z: np.ndarray, model: str
+    design: Design, axis: str | np.ndarray, grid: np.ndarray, centre: int, z: np.ndarray, model: str
 ) -> tuple[np.ndarray, np.ndarray]:
     """First infeasible scan angle to the right and to the left of ``grid[centre]``, per height z (M,).
 
@@ -145,6 +154,7 @@ def _first_failures(
     sign = np.repeat([1, -1], m)
     length = np.repeat([grid.size - centre, centre + 1], m)
     heights = np.concatenate([z, z])
+    axes = axis if isinstance(axis, str) else np.concatenate([axis, axis])
     fail = length.copy()
     active = np.arange(2 * m)
     start = 0
@@ -152,7 +162,8 @@ def _first_failures(
         steps = start + np.arange(SCAN_BLOCK)
         inside = steps[None, :] < length[active, None]
         cols = centre + sign[active, None] * np.minimum(steps[None, :], length[active, None] - 1)
-        ok = _ok(design, axis, grid[cols].ravel(), np.repeat(heights[active], SCAN_BLOCK), model)
+        lanes = axes if isinstance(axes, str) else np.repeat(axes[active], SCAN_BLOCK)
+        ok = _ok(design, lanes, grid[cols].ravel(), np.repeat(heights[active], SCAN_BLOCK), model)
         bad = ~ok.reshape(active.size, SCAN_BLOCK) & inside
         hit = bad.any(axis=1)
         fail[active[hit]] = start + np.argmax(bad[hit], axis=1)
@@ -161,8 +172,13 @@ def _first_failures(
     return fail[:m], fail[m:]
 
 
-def _ends_at(design: Design, axis: str, z: np.ndarray, model: str) -> tuple[np.ndarray, np.ndarray]:
-    """Coarse-then-bisected ends (lo, hi) [rad] of the interval around 0 at each height z (M,)."""
+def _ends_at(
+    design: Design, axis: str | np.ndarray, z: np.ndarray, model: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """Coarse-then-bisected ends (lo, hi) [rad] of the interval around 0 at each height z (M,).
+
+    ``axis`` is ``"alpha"``, ``"beta"`` or a bool array (M,) (True: alpha) to search both at once.
+    """
     step = math.radians(SCAN_DEG)
     grid = np.arange(-SPAN_DEG, SPAN_DEG + SCAN_DEG / 2, SCAN_DEG)
     grid_rad = np.radians(grid)
@@ -182,9 +198,10 @@ def _ends_at(design: Design, axis: str, z: np.ndarray, model: str) -> tuple[np.n
     good = grid_rad[centre] + sign * (fail - 1) * step
     bad = good + sign * step
     zr = np.concatenate([z[rows], z[rows]])
+    lanes = axis if isinstance(axis, str) else np.concatenate([axis[rows], axis[rows]])
     for _ in range(BISECTIONS):
         mid = 0.5 * (good + bad)
-        feasible_mid = _ok(design, axis, mid, zr, model)
+        feasible_mid = _ok(design, lanes, mid, zr, model)
         good = np.where(feasible_mid, mid, good)
         bad = np.where(feasible_mid, bad, mid)
     ends = np.where(open_end, sign * math.radians(SPAN_DEG), good)
@@ -208,6 +225,11 @@ def angle_range(design: Design, axis: str, z: str | float = "home", model: str =
         raise ValueError(f"model must be 'exact' or 'paper'; got {model!r}")
     if design.mobility != "2R1T":
         raise ValueError(f"tilt ranges need mobility '2R1T'; this design is {design.mobility!r}")
+    return _intervals(design, (axis,), z, model)[axis]
+
+
+def _intervals(design: Design, axes: tuple[str, ...], z: str | float, model: str) -> dict[str, Interval]:
+    """:func:`angle_range` of each of ``axes``, with the searches of all axes in shared calls."""
     z0 = design.home_height
     if z == "home":
         levels = np.array([z0])
@@ -215,20 +237,49 @@ def angle_range(design: Design, axis: str, z: str | float = "home", model: str =
         levels = np.linspace(z0 - 1.05 * design.stroke, z0 + 1.05 * design.stroke, Z_LEVELS)
     else:
         levels = np.array([float(z)])
-    lo, hi = _ends_at(design, axis, levels, model)
+    m = len(levels)
+    flags = np.repeat([a == "alpha" for a in axes], m)
+    lo_all, hi_all = _ends_at(design, flags, np.tile(levels, len(axes)), model)
+    coarse = {a: (lo_all[i * m : (i + 1) * m], hi_all[i * m : (i + 1) * m]) for i, a in enumerate(axes)}
+    # The levels to refine (the best one of each end), all in one search.
+    spacing = levels[1] - levels[0] if m > 1 else 0.0
+    jobs = []
+    if z == "any" and m > 1:
+        for a in axes:
+            lo, hi = coarse[a]
+            if not np.all(np.isnan(hi)):
+                for k in dict.fromkeys((int(np.nanargmin(lo)), int(np.nanargmax(hi)))):
+                    jobs.append((a, k))
+    refined: dict[tuple[str, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    if jobs:
+        fines = [np.linspace(levels[k] - spacing, levels[k] + spacing, 41) for _, k in jobs]
+        job_flags = np.concatenate(
+            [np.full(f.size, a == "alpha") for (a, _), f in zip(jobs, fines, strict=True)]
+        )
+        f_lo, f_hi = _ends_at(design, job_flags, np.concatenate(fines), model)
+        for i, (job, fine) in enumerate(zip(jobs, fines, strict=True)):
+            part = slice(41 * i, 41 * (i + 1))
+            refined[job] = (fine, f_lo[part], f_hi[part])
+    return {a: _interval(design, a, levels, *coarse[a], refined, model) for a in axes}
+
+
+def _interval(
+    design: Design,
+    axis: str,
+    levels: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    refined: dict[tuple[str, int], tuple[np.ndarray, np.ndarray, np.ndarray]],
+    model: str,
+) -> Interval:
+    """The interval of ``axis`` from its coarse ends (lo, hi) per level and the refined levels."""
     if np.all(np.isnan(hi)):
         return Interval(math.nan, math.nan, math.nan, math.nan, "0 is not feasible", "0 is not feasible")
     ends = []
-    refined: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # both ends at one level: one search
     for values, pick in ((lo, np.nanargmin), (hi, np.nanargmax)):
         k = int(pick(values))
-        if z == "any" and len(levels) > 1:
-            # Refine the height around the best level.
-            spacing = levels[1] - levels[0]
-            fine = np.linspace(levels[k] - spacing, levels[k] + spacing, 41)
-            if k not in refined:
-                refined[k] = _ends_at(design, axis, fine, model)
-            f_lo, f_hi = refined[k]
+        if (axis, k) in refined:
+            fine, f_lo, f_hi = refined[(axis, k)]
             f_values = f_lo if pick is np.nanargmin else f_hi
             if np.any(np.isfinite(f_values)):
                 j = int(pick(f_values))
@@ -263,8 +314,7 @@ def max_tilt(design: Design, u_joints: bool) -> dict[str, float]:
     magnitude of the two ends.
     """
     d = design if u_joints else unlimited(design)
-    a = angle_range(d, "alpha", "any")
-    b = angle_range(d, "beta", "any")
+    a, b = _intervals(d, ("alpha", "beta"), "any", "exact").values()
     return {
         "x_deg": max(abs(v) for v in a.degrees()),
         "y_deg": max(abs(v) for v in b.degrees()),
