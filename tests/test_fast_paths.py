@@ -169,3 +169,19 @@ def test_evaluate_minima_is_the_exact_minimum():
     assert clear.sum() > 50 and (~clear).sum() > 0
     assert _minima_against_exact(scene, coords, d) is None  # some collide: verdicts only
     assert _minima_against_exact(scene, coords[clear], d[clear]) is not None
+
+
+def test_default_scenes_share_the_bone_grid():
+    """One distance grid for every design's default scene, with the distances of a fresh one."""
+    from puu_pin.collision import build_scene, default_scene, evaluate, load_bone
+
+    a, b = Design(), Design(leg_length=0.08)
+    assert default_scene(a).bone.grid is default_scene(b).bone.grid
+    fresh = build_scene(b, load_bone())
+    assert fresh.bone.grid is not default_scene(b).bone.grid
+    coords = np.column_stack(
+        [np.linspace(-0.2, 0.2, 9), np.linspace(0.1, -0.1, 9), np.full(9, b.home_height)]
+    )
+    shared = evaluate(default_scene(b), coords, exact=True).distances.distance
+    np.testing.assert_array_equal(shared, evaluate(fresh, coords, exact=True).distances.distance)
+    np.testing.assert_array_equal(default_scene(b).bone.grid.sdf, fresh.bone.grid.sdf)

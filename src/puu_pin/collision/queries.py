@@ -17,7 +17,7 @@ import functools
 
 import numpy as np
 
-from puu_pin.collision.bone import load_bone
+from puu_pin.collision.bone import Bone, load_bone
 from puu_pin.collision.bone_pairs import bone_distances
 from puu_pin.collision.drill_line import DrillLine, bit_in_hole
 from puu_pin.collision.moving_parts import Placements, placements
@@ -93,13 +93,23 @@ def assemble(
     return Collisions(pairs=names, colliding=colliding, drilling=drilling, valid=valid, distances=report)
 
 
+@functools.lru_cache(maxsize=1)
+def _default_bone() -> Bone:
+    """The procedural bone at its default pose, once per process.
+
+    Its BVH and distance grid (about 0.5 s to build, 12 MB) live in the bone's cache and depend
+    only on the bone, so the default scenes of every design share them.
+    """
+    return load_bone()
+
+
 @functools.lru_cache(maxsize=4)
 def default_scene(design: Design) -> Scene:
     """The scene of a design with the procedural bone at its default pose (cached per design).
 
-    A scene holds the bone's distance grid (about 12 MB), so only the last few are kept.
+    Every design's default scene shares one bone, with its distance grid (built once per process).
     """
-    return build_scene(design, load_bone())
+    return build_scene(design, _default_bone())
 
 
 def _coords_from_actuators(design: Design, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
