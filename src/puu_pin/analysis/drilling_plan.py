@@ -37,7 +37,7 @@ import pinocchio as pin
 import trimesh
 
 from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION, condition_number
-from puu_pin.collision import BoneError, DrillLine, Scene, default_scene, evaluate, place_bone
+from puu_pin.collision import BoneError, DrillLine, Scene, default_scene, evaluate_minima, place_bone
 from puu_pin.design import Design
 from puu_pin.exceptions import PuuPinError
 from puu_pin.kinematics import inverse as ik
@@ -171,6 +171,8 @@ def plan_drilling(
     yaws: int = 8,
     heights: int = 3,
     min_inverse_condition: float = MIN_INVERSE_CONDITION,
+    *,
+    first_feasible: bool = False,
 ) -> DrillingPlan:
     """Plan a straight hole from ``entry`` to ``target`` (bone frame) and check the whole feed.
 
@@ -185,6 +187,9 @@ def plan_drilling(
         yaws: Turns of the base about the line to try (``"free"`` only).
         heights: Base heights along the line to try, spread over the stroke's slack.
         min_inverse_condition: Singularity margin along the feed.
+        first_feasible: Stop at the first feasible placement instead of trying them all and
+            keeping the one with the most clearance to the bone: the same ``feasible``, for
+            callers that need only that (the sweep's coverage criterion).
 
     Returns:
         A :class:`DrillingPlan`; ``plan.feasible`` False with ``plan.reason`` when impossible.
@@ -273,6 +278,8 @@ def plan_drilling(
         plan.candidates.append(candidate)
         if candidate.feasible and (best is None or candidate.min_clearance > best[0]):
             best = (candidate.min_clearance, detail)
+        if first_feasible and best is not None:
+            break
     if best is None:
         plan.reason = _common_reason(plan.candidates)
         return plan
@@ -354,17 +361,24 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin):
         tolerance=LINE_TOLERANCE,
         mouth=mouth,
     )
-    report = evaluate(local, coords, sol.d, exact=True, drill=line)
-    dist = report.distances.distance.copy()
-    # The bit approaches the bone and enters its hole by design: its safety is the drilling check
-    # (on the line, not past the depth, exposed part clear), not a clearance.
-    dist[:, local.index(("drill_bit", "bone"))] = np.inf
-    if report.colliding.any():
+    bone_cols = [k for k, (_, b) in enumerate(local.pairs) if b == "bone"]
+    # Exact verdicts, and exact distances wherever one can be the smallest over all pairs or over
+    # the bone pairs (what the plan reports). The bit approaches the bone and enters its hole by
+    # design: its safety is the drilling check (on the line, not past the depth, exposed part
+    # clear), not a clearance, so its column is left out.
+    report, dist = evaluate_minima(
+        local,
+        coords,
+        sol.d,
+        [list(range(len(local.pairs))), bone_cols],
+        drill=line,
+        ignore=(local.index(("drill_bit", "bone")),),
+    )
+    if dist is None:
         k = int(np.flatnonzero(report.any)[0])
         candidate.reason = f"collision at tip depth {feed[k] * 1e3:+.2f} mm: {', '.join(report[k])}"
         return candidate, None
     j = np.unravel_index(np.argmin(dist), dist.shape)
-    bone_cols = [k for k, (_, b) in enumerate(local.pairs) if b == "bone"]
     jb = np.unravel_index(np.argmin(dist[:, bone_cols]), (len(dist), len(bone_cols)))
     candidate.feasible = True
     # Placements are ranked by their clearance to the bone (the robot's own pairs barely change

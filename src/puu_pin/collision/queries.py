@@ -17,10 +17,10 @@ import functools
 
 import numpy as np
 
-from puu_pin.collision.bone import load_bone
+from puu_pin.collision.bone import Bone, load_bone
 from puu_pin.collision.bone_pairs import bone_distances
 from puu_pin.collision.drill_line import DrillLine, bit_in_hole
-from puu_pin.collision.moving_parts import placements
+from puu_pin.collision.moving_parts import Placements, placements
 from puu_pin.collision.parts import pair_name
 from puu_pin.collision.results import Collisions, Distances
 from puu_pin.collision.robot_pairs import robot_distances
@@ -46,17 +46,31 @@ def evaluate(
             farther than the clearance keep a lower bound (fast, same collision verdict).
         drill: A planned hole: a bit in it is drilling, not a collision.
     """
-    design = scene.design
-    pl = placements(design, coords, d)
+    return assemble(scene, placements(scene.design, coords, d), exact, exact, drill)
+
+
+def assemble(
+    scene: Scene,
+    pl: Placements,
+    robot_exact: bool,
+    bone_exact: bool,
+    drill: DrillLine | None = None,
+    parts: dict | None = None,
+) -> Collisions:
+    """:func:`evaluate` from the placements, with the robot and the bone pairs' exactness apart.
+
+    ``parts`` are the bone parts of :func:`~puu_pin.collision.bone_pairs.bone_distances`, when
+    the caller has them already.
+    """
     n = pl.p.shape[0]
     valid = np.all(np.isfinite(pl.d), axis=1) & np.all(np.isfinite(pl.p), axis=1)
     pairs = scene.pairs
     distance = np.full((n, len(pairs)), np.nan)
     known = np.ones((n, len(pairs)), dtype=bool)
     with np.errstate(invalid="ignore"):
-        robot = robot_distances(scene, pl, exact)
+        robot = robot_distances(scene, pl, robot_exact)
     rows = np.flatnonzero(valid)
-    bone = bone_distances(scene, pl, exact, rows) if scene.bone is not None else {}
+    bone = bone_distances(scene, pl, bone_exact, rows, parts) if scene.bone is not None else {}
     for j, pair in enumerate(pairs):
         if pair[1] == "bone":
             distance[:, j], known[:, j] = bone[pair[0]]
@@ -79,13 +93,23 @@ def evaluate(
     return Collisions(pairs=names, colliding=colliding, drilling=drilling, valid=valid, distances=report)
 
 
+@functools.lru_cache(maxsize=1)
+def _default_bone() -> Bone:
+    """The procedural bone at its default pose, once per process.
+
+    Its BVH and distance grid (about 0.5 s to build, 12 MB) live in the bone's cache and depend
+    only on the bone, so the default scenes of every design share them.
+    """
+    return load_bone()
+
+
 @functools.lru_cache(maxsize=4)
 def default_scene(design: Design) -> Scene:
     """The scene of a design with the procedural bone at its default pose (cached per design).
 
-    A scene holds the bone's distance grid (about 12 MB), so only the last few are kept.
+    Every design's default scene shares one bone, with its distance grid (built once per process).
     """
-    return build_scene(design, load_bone())
+    return build_scene(design, _default_bone())
 
 
 def _coords_from_actuators(design: Design, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

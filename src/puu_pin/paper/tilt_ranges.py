@@ -17,9 +17,11 @@ does not state, so each is a column (:data:`ASSUMPTIONS`):
   text claims.
 
 A range is the connected interval of the angle around 0 (the other angle 0) where every leg
-closes within the limits; its ends are found on a 0.5 deg scan and refined by bisection to
-1e-9 deg; "any z" scans 61 heights over z0 +- 1.05 stroke, then 41 around the best one. Nothing
-is fitted: each number is the model's at the stated design and limits.
+closes within the limits; its ends are found on a 0.5 deg scan (walked outward from 0 and
+stopped at the first failure each side, which is what a full -179..179 deg scan gives) and
+refined by 32 bisection steps, to 0.5 deg / 2^32 = 1.2e-10 deg, the search resolution; "any z"
+scans 61 heights over z0 +- 1.05 stroke, then 41 around the best one. Nothing is fitted: each
+number is the model's at the stated design and limits.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from puu_pin.design import Design
-from puu_pin.kinematics import REACH, REASONS, STROKE, solve
+from puu_pin.kinematics import REACH, REASONS, STROKE, feasible, solve
 from puu_pin.paper.ik_equations import ik_reading
 
 ASSUMPTIONS = {
@@ -48,6 +50,12 @@ SCAN_DEG = 0.5
 SPAN_DEG = 179.0
 """Scanned angles: -SPAN .. +SPAN [deg] (the home assembly branch needs |alpha|, |beta| < 180)."""
 
+SCAN_BLOCK = 24
+"""Scan angles evaluated per height and side in one call of the outward scan."""
+
+BISECTIONS = 32
+"""Bisection steps from the 0.5 deg scan: 0.5 deg / 2^32, about 1.2e-10 deg, the search resolution."""
+
 Z_LEVELS = 61
 """Heights scanned for the "any z" columns."""
 
@@ -60,12 +68,23 @@ def unlimited(design: Design) -> Design:
     return design.replace(proximal_u_limit=NO_LIMIT, distal_u_limit=NO_LIMIT)
 
 
+def _alpha_beta(axis: str | np.ndarray, angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(alpha, beta) of poses tilted by ``angle`` about ``axis``.
+
+    ``axis`` is ``"alpha"``, ``"beta"``, or per pose a bool array (True: about x), so that the
+    searches on both axes share their calls.
+    """
+    if isinstance(axis, str):
+        zero = np.zeros_like(angle)
+        return (angle, zero) if axis == "alpha" else (zero, angle)
+    return np.where(axis, angle, 0.0), np.where(axis, 0.0, angle)
+
+
 def _feasible(
     design: Design, axis: str, angle: np.ndarray, z: np.ndarray, model: str
 ) -> tuple[np.ndarray, np.ndarray]:
     """Feasibility (N,) of poses (angle about ``axis``, the other angle 0, height z) and reasons."""
-    zero = np.zeros_like(angle)
-    alpha, beta = (angle, zero) if axis == "alpha" else (zero, angle)
+    alpha, beta = _alpha_beta(axis, angle)
     if model == "exact":
         result = solve(design, check_limits=True, alpha=alpha, beta=beta, z=z)
         return result.ok, result.reason.astype(int) * 10 + np.maximum(result.leg, -1).astype(int) + 1
@@ -76,6 +95,17 @@ def _feasible(
     )
     reason = np.where(~np.all(np.isfinite(d), axis=-1), REACH * 10, np.where(ok, 0, STROKE * 10))
     return ok, reason
+
+
+def _ok(design: Design, axis: str, angle: np.ndarray, z: np.ndarray, model: str) -> np.ndarray:
+    """Feasibility (N,) only, as ``_feasible(...)[0]``: the fast path of the scan and the bisection.
+
+    The exact model goes through :func:`puu_pin.kinematics.feasible` (no failure reasons, no
+    input parsing); the paper's equations are cheap already.
+    """
+    if model != "exact":
+        return _feasible(design, axis, angle, z, model)[0]
+    return feasible(design, *_alpha_beta(axis, angle), z)
 
 
 def _reason_text(code: int) -> str:
@@ -109,37 +139,74 @@ class Interval:
         return math.degrees(self.low), math.degrees(self.high)
 
 
-def _ends_at(design: Design, axis: str, z: np.ndarray, model: str) -> tuple[np.ndarray, np.ndarray]:
-    """Coarse-then-bisected ends (lo, hi) [rad] of the interval around 0 at each height z (M,)."""
+def _first_failures(
+    design: Design, axis: str | np.ndarray, grid: np.ndarray, centre: int, z: np.ndarray, model: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """First infeasible scan angle to the right and to the left of ``grid[centre]``, per height z (M,).
+
+    Each is counted in scan steps from the centre (0: the centre itself fails; the side's length,
+    centre included, when nothing on it fails), as the first False of the full scan row would
+    be. The scan walks outward in blocks of :data:`SCAN_BLOCK` angles and drops a height's side
+    once it has failed, so the angles past the first failure (most of the +-179 deg) are never
+    evaluated; the verdict of every evaluated angle is the full scan's.
+    """
+    m = z.size
+    sign = np.repeat([1, -1], m)
+    length = np.repeat([grid.size - centre, centre + 1], m)
+    heights = np.concatenate([z, z])
+    axes = axis if isinstance(axis, str) else np.concatenate([axis, axis])
+    fail = length.copy()
+    active = np.arange(2 * m)
+    start = 0
+    while active.size:
+        steps = start + np.arange(SCAN_BLOCK)
+        inside = steps[None, :] < length[active, None]
+        cols = centre + sign[active, None] * np.minimum(steps[None, :], length[active, None] - 1)
+        lanes = axes if isinstance(axes, str) else np.repeat(axes[active], SCAN_BLOCK)
+        ok = _ok(design, lanes, grid[cols].ravel(), np.repeat(heights[active], SCAN_BLOCK), model)
+        bad = ~ok.reshape(active.size, SCAN_BLOCK) & inside
+        hit = bad.any(axis=1)
+        fail[active[hit]] = start + np.argmax(bad[hit], axis=1)
+        start += SCAN_BLOCK
+        active = active[~hit & (start < length[active])]
+    return fail[:m], fail[m:]
+
+
+def _ends_at(
+    design: Design, axis: str | np.ndarray, z: np.ndarray, model: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """Coarse-then-bisected ends (lo, hi) [rad] of the interval around 0 at each height z (M,).
+
+    ``axis`` is ``"alpha"``, ``"beta"`` or a bool array (M,) (True: alpha) to search both at once.
+    """
     step = math.radians(SCAN_DEG)
     grid = np.arange(-SPAN_DEG, SPAN_DEG + SCAN_DEG / 2, SCAN_DEG)
     grid_rad = np.radians(grid)
     centre = int(np.argmin(np.abs(grid)))
-    A, Z = np.meshgrid(grid_rad, z, indexing="xy")  # (M, K)
-    ok, _ = _feasible(design, axis, A.ravel(), Z.ravel(), model)
-    ok = ok.reshape(A.shape)
     lo = np.full(len(z), np.nan)
     hi = np.full(len(z), np.nan)
-    rows = np.flatnonzero(ok[:, centre])
+    r_fail, l_fail = _first_failures(design, axis, grid_rad, centre, z, model)
+    rows = np.flatnonzero(r_fail > 0)  # 0 itself feasible
     if rows.size == 0:
         return lo, hi
-    sub = ok[rows]
-    # First failure to the right and to the left of the centre.
-    right = sub[:, centre:]
-    r_fail = np.where(right.all(axis=1), right.shape[1], np.argmin(right, axis=1))
-    left = sub[:, : centre + 1][:, ::-1]
-    l_fail = np.where(left.all(axis=1), left.shape[1], np.argmin(left, axis=1))
-    for sign, fail, out in ((1.0, r_fail, hi), (-1.0, l_fail, lo)):
-        good = grid_rad[centre] + sign * (fail - 1) * step
-        bad = good + sign * step
-        open_end = fail >= (right.shape[1] if sign > 0 else left.shape[1])
-        zr = z[rows]
-        for _ in range(32):  # 0.5 deg / 2^32: about 1e-10 deg
-            mid = 0.5 * (good + bad)
-            feasible, _ = _feasible(design, axis, mid, zr, model)
-            good = np.where(feasible, mid, good)
-            bad = np.where(feasible, bad, mid)
-        out[rows] = np.where(open_end, sign * math.radians(SPAN_DEG), good)
+    r_fail, l_fail = r_fail[rows], l_fail[rows]
+    right_len, left_len = grid.size - centre, centre + 1
+    # Both ends at every height bisected together: one feasibility call per step on 2 M poses.
+    sign = np.concatenate([np.ones(rows.size), -np.ones(rows.size)])
+    fail = np.concatenate([r_fail, l_fail])
+    open_end = fail >= np.concatenate([np.full(rows.size, right_len), np.full(rows.size, left_len)])
+    good = grid_rad[centre] + sign * (fail - 1) * step
+    bad = good + sign * step
+    zr = np.concatenate([z[rows], z[rows]])
+    lanes = axis if isinstance(axis, str) else np.concatenate([axis[rows], axis[rows]])
+    for _ in range(BISECTIONS):
+        mid = 0.5 * (good + bad)
+        feasible_mid = _ok(design, lanes, mid, zr, model)
+        good = np.where(feasible_mid, mid, good)
+        bad = np.where(feasible_mid, bad, mid)
+    ends = np.where(open_end, sign * math.radians(SPAN_DEG), good)
+    hi[rows] = ends[: rows.size]
+    lo[rows] = ends[rows.size :]
     return lo, hi
 
 
@@ -158,6 +225,11 @@ def angle_range(design: Design, axis: str, z: str | float = "home", model: str =
         raise ValueError(f"model must be 'exact' or 'paper'; got {model!r}")
     if design.mobility != "2R1T":
         raise ValueError(f"tilt ranges need mobility '2R1T'; this design is {design.mobility!r}")
+    return _intervals(design, (axis,), z, model)[axis]
+
+
+def _intervals(design: Design, axes: tuple[str, ...], z: str | float, model: str) -> dict[str, Interval]:
+    """:func:`angle_range` of each of ``axes``, with the searches of all axes in shared calls."""
     z0 = design.home_height
     if z == "home":
         levels = np.array([z0])
@@ -165,17 +237,49 @@ def angle_range(design: Design, axis: str, z: str | float = "home", model: str =
         levels = np.linspace(z0 - 1.05 * design.stroke, z0 + 1.05 * design.stroke, Z_LEVELS)
     else:
         levels = np.array([float(z)])
-    lo, hi = _ends_at(design, axis, levels, model)
+    m = len(levels)
+    flags = np.repeat([a == "alpha" for a in axes], m)
+    lo_all, hi_all = _ends_at(design, flags, np.tile(levels, len(axes)), model)
+    coarse = {a: (lo_all[i * m : (i + 1) * m], hi_all[i * m : (i + 1) * m]) for i, a in enumerate(axes)}
+    # The levels to refine (the best one of each end), all in one search.
+    spacing = levels[1] - levels[0] if m > 1 else 0.0
+    jobs = []
+    if z == "any" and m > 1:
+        for a in axes:
+            lo, hi = coarse[a]
+            if not np.all(np.isnan(hi)):
+                for k in dict.fromkeys((int(np.nanargmin(lo)), int(np.nanargmax(hi)))):
+                    jobs.append((a, k))
+    refined: dict[tuple[str, int], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    if jobs:
+        fines = [np.linspace(levels[k] - spacing, levels[k] + spacing, 41) for _, k in jobs]
+        job_flags = np.concatenate(
+            [np.full(f.size, a == "alpha") for (a, _), f in zip(jobs, fines, strict=True)]
+        )
+        f_lo, f_hi = _ends_at(design, job_flags, np.concatenate(fines), model)
+        for i, (job, fine) in enumerate(zip(jobs, fines, strict=True)):
+            part = slice(41 * i, 41 * (i + 1))
+            refined[job] = (fine, f_lo[part], f_hi[part])
+    return {a: _interval(design, a, levels, *coarse[a], refined, model) for a in axes}
+
+
+def _interval(
+    design: Design,
+    axis: str,
+    levels: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    refined: dict[tuple[str, int], tuple[np.ndarray, np.ndarray, np.ndarray]],
+    model: str,
+) -> Interval:
+    """The interval of ``axis`` from its coarse ends (lo, hi) per level and the refined levels."""
     if np.all(np.isnan(hi)):
         return Interval(math.nan, math.nan, math.nan, math.nan, "0 is not feasible", "0 is not feasible")
     ends = []
     for values, pick in ((lo, np.nanargmin), (hi, np.nanargmax)):
         k = int(pick(values))
-        if z == "any" and len(levels) > 1:
-            # Refine the height around the best level.
-            spacing = levels[1] - levels[0]
-            fine = np.linspace(levels[k] - spacing, levels[k] + spacing, 41)
-            f_lo, f_hi = _ends_at(design, axis, fine, model)
+        if (axis, k) in refined:
+            fine, f_lo, f_hi = refined[(axis, k)]
             f_values = f_lo if pick is np.nanargmin else f_hi
             if np.any(np.isfinite(f_values)):
                 j = int(pick(f_values))
@@ -210,8 +314,7 @@ def max_tilt(design: Design, u_joints: bool) -> dict[str, float]:
     magnitude of the two ends.
     """
     d = design if u_joints else unlimited(design)
-    a = angle_range(d, "alpha", "any")
-    b = angle_range(d, "beta", "any")
+    a, b = _intervals(d, ("alpha", "beta"), "any", "exact").values()
     return {
         "x_deg": max(abs(v) for v in a.degrees()),
         "y_deg": max(abs(v) for v in b.degrees()),
