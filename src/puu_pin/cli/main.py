@@ -6,7 +6,8 @@ design options are added to every one. To add a subcommand, write its module and
 ``COMMAND`` to :data:`SUBCOMMANDS`.
 
 Errors a user can cause (a :class:`~puu_pin.DesignError` or any other ``ValueError``) print one
-line on stderr and exit with status 2, like argparse's own usage errors; no traceback.
+line on stderr and exit with status 2, like argparse's own usage errors; no traceback. Ctrl-C and
+SIGTERM print one line and exit with 130 and 143 (:mod:`puu_pin.cli.interrupts`).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from puu_pin.cli import (
     workspace,
 )
 from puu_pin.cli.command import Command
+from puu_pin.cli.interrupts import exit_status, terminate_as_interrupt
 from puu_pin.exceptions import PuuPinError
 from puu_pin.version import __version__
 
@@ -76,10 +78,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as stop:  # --help, --version and argparse's usage errors
         return stop.code if isinstance(stop.code, int) else (0 if stop.code is None else USAGE_ERROR)
     try:
-        return int(args.run(args) or 0)
+        with terminate_as_interrupt():
+            return int(args.run(args) or 0)
     except (PuuPinError, ValueError) as error:
         print(f"puu-pin {args.command}: error: {error}", file=sys.stderr)
         return USAGE_ERROR
+    except KeyboardInterrupt as interrupt:  # Ctrl-C, or SIGTERM (Terminated): one line, 128 + signal
+        print(f"puu-pin {args.command}: interrupted", file=sys.stderr)
+        return exit_status(interrupt)
 
 
 if __name__ == "__main__":

@@ -89,6 +89,7 @@ class connect:  # noqa: N801 - used as a function: ``with connect(...) as client
                 )
             self.client = Client(self.cluster)
         else:
+            probe_scheduler(self.scheduler, self.timeout)
             try:
                 self.client = Client(self.scheduler, timeout=self.timeout)
             except (OSError, TimeoutError) as error:
@@ -100,6 +101,37 @@ class connect:  # noqa: N801 - used as a function: ``with connect(...) as client
             self.client.close()
         if self.cluster is not None:
             self.cluster.close()
+
+
+def probe_scheduler(address: str, timeout: float) -> None:
+    """Check that a Dask scheduler answers the Dask handshake at ``address`` within ``timeout`` s.
+
+    ``Client(address, timeout=...)`` bounds only the TCP connection: its handshake read has no
+    deadline, so a port where something else listens (an HTTP server) hangs it forever, and one
+    that sends other bytes makes it read them as frame lengths (a multi-exabyte allocation). Here
+    the whole exchange runs under one deadline, and any failure reads as "not a scheduler".
+
+    Raises:
+        SchedulerUnreachableError: Naming the address, the timeout and what happened.
+    """
+    import asyncio
+
+    from distributed.comm import connect as dask_connect
+
+    async def handshake() -> dict:
+        comm = await dask_connect(address, timeout=timeout)
+        try:
+            return dict(comm.remote_info or {})
+        finally:
+            comm.abort()
+
+    try:
+        asyncio.run(asyncio.wait_for(handshake(), timeout))
+    except (TimeoutError, asyncio.TimeoutError):
+        raise SchedulerUnreachableError(address, timeout, "no Dask handshake") from None
+    except (Exception, MemoryError) as error:  # whatever a foreign server's bytes make dask raise
+        detail = f"no Dask handshake: {type(error).__name__}"
+        raise SchedulerUnreachableError(address, timeout, detail) from None
 
 
 def check_execution(scheduler: str | None, workers: int | None, timeout: float) -> str | None:

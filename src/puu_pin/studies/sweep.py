@@ -37,7 +37,7 @@ from puu_pin.design import Design
 from puu_pin.exceptions import PuuPinError, SweepError
 from puu_pin.studies.criteria import CRITERIA, Case, check_criteria
 from puu_pin.studies.design_sets import base_design, check_designs
-from puu_pin.studies.execution import CONNECT_TIMEOUT, check_execution, connect, run_tasks
+from puu_pin.studies.execution import CONNECT_TIMEOUT, check_execution, connect, probe_scheduler, run_tasks
 from puu_pin.studies.options import Options
 from puu_pin.studies.store import (
     DEFAULT_CHUNK_SIZE,
@@ -284,6 +284,8 @@ def run_sweep(
         if on_chunk is not None:
             on_chunk(k, sum(len(chunks[j]) for j in done), n)
 
+    if missing and mode not in (None, "serial"):
+        probe_scheduler(mode, timeout)  # before the bar: a foreign address gives one line
     bar = tqdm(
         total=n,
         initial=sum(len(chunks[k]) for k in reused),

@@ -41,9 +41,8 @@ from puu_pin.viz.overlays import (
 )
 from puu_pin.viz.paths import actuator_path
 from puu_pin.viz.placements import configurations, placements_along
+from puu_pin.viz.server import LOCALHOST, start_server, stop_server
 
-LOCALHOST = "127.0.0.1"
-"""The only address the meshcat server binds to."""
 CLOSURE_FRAMES = ("platform_anchor_2", "leg_2_tip", "platform_anchor_3", "leg_3_tip")
 """The frames each loop closure welds together (pairs), shown by :meth:`Viewer.show_closure_frames`."""
 
@@ -86,8 +85,10 @@ class Viewer:
         self.collision_scene = self._collision_scene(bone)
         self._own_scene = self.collision_scene
         self.drill: DrillLine | None = None
+        # Our own server (puu_pin.viz.server): web and zmq on 127.0.0.1, ended with its parent.
+        self._server, zmq_url, _ = start_server()
         with contextlib.redirect_stdout(io.StringIO()):
-            self.viewer = meshcat.Visualizer()
+            self.viewer = meshcat.Visualizer(zmq_url=zmq_url)
         if not self.viewer.url().startswith(f"http://{LOCALHOST}:"):
             self.close()
             raise RuntimeError(f"meshcat server is not on {LOCALHOST}: {self.viewer.url()}")
@@ -374,12 +375,10 @@ class Viewer:
         return out
 
     def close(self) -> None:
-        """Stop the meshcat server process."""
-        window = getattr(getattr(self, "viewer", None), "window", None)
-        server = getattr(window, "server_proc", None)
-        if server is not None and server.poll() is None:
-            server.kill()
-            server.wait()
+        """Stop the meshcat server process (idempotent)."""
+        server = getattr(self, "_server", None)
+        if server is not None:
+            stop_server(server)
 
     def __enter__(self) -> Viewer:
         return self

@@ -1,0 +1,214 @@
+"""Servers bind 127.0.0.1 only and stop with the command: meshcat (web and zmq) and Dask.
+
+The listening sockets are read from /proc/net/tcp and /proc/net/tcp6 (state 0A, LISTEN) and
+matched to the processes through their socket inodes, so the check does not trust any address the
+code prints.
+"""
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+
+def _listening() -> dict[int, tuple[str, int]]:
+    """Every listening TCP socket of this machine: inode -> (address, port)."""
+    out = {}
+    for name in ("/proc/net/tcp", "/proc/net/tcp6"):
+        with open(name) as table:
+            next(table)
+            for line in table:
+                fields = line.split()
+                local, state, inode = fields[1], fields[3], int(fields[9])
+                if state != "0A":
+                    continue
+                hexaddr, hexport = local.split(":")
+                raw = bytes.fromhex(hexaddr)
+                if len(raw) == 4:
+                    address = ".".join(str(b) for b in raw[::-1])
+                else:
+                    words = [raw[i : i + 4][::-1] for i in range(0, 16, 4)]
+                    address = b"".join(words).hex()
+                    address = ":".join(address[i : i + 4] for i in range(0, 32, 4))
+                out[inode] = (address, int(hexport, 16))
+    return out
+
+
+def _tree(pid: int) -> list[int]:
+    """``pid`` and every process whose chain of parents leads to it, or that names it (our server)."""
+    parents = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as stat:
+                    parents[int(entry)] = int(stat.read().rsplit(")", 1)[1].split()[1])
+            except OSError:
+                continue
+    tree = {pid}
+    changed = True
+    while changed:
+        changed = False
+        for child, parent in parents.items():
+            if parent in tree and child not in tree:
+                tree.add(child)
+                changed = True
+    return sorted(tree)
+
+
+def _sockets_of(pids: list[int]) -> list[tuple[int, str, int]]:
+    """(pid, address, port) of every listening TCP socket the processes ``pids`` hold."""
+    listening = _listening()
+    found = []
+    for pid in pids:
+        try:
+            fds = os.listdir(f"/proc/{pid}/fd")
+        except OSError:
+            continue
+        for fd in fds:
+            try:
+                target = os.readlink(f"/proc/{pid}/fd/{fd}")
+            except OSError:
+                continue
+            match = re.fullmatch(r"socket:\[(\d+)\]", target)
+            if match and int(match.group(1)) in listening:
+                found.append((pid, *listening[int(match.group(1))]))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_view_listens_on_localhost_only_and_leaves_nothing_after_a_signal(signum):
+    process = subprocess.Popen(
+        [sys.executable, "-m", "puu_pin.cli.main", "view", "--trajectory", "home"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        line = process.stdout.readline()
+        assert "127.0.0.1" in line, (line, process.stderr.read() if process.poll() is not None else "")
+        pids = _tree(process.pid)
+        assert len(pids) >= 2, "the meshcat server should be a child process"
+        sockets = _sockets_of(pids)
+        ports = {port for _, _, port in sockets}
+        assert len(ports) >= 2, f"web and zmq servers expected, found {sockets}"
+        assert all(address == "127.0.0.1" for _, address, _ in sockets), sockets
+        process.send_signal(signum)
+        status = process.wait(timeout=30)
+        assert status == 0, process.stderr.read()  # stopping the viewer is its normal end
+        deadline = time.monotonic() + 5
+        while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not [p for p in pids if _alive(p)], "a process outlived the viewer"
+        left = {port for _, port in _listening().values()} & ports
+        assert not left, f"ports still listening after {signal.Signals(signum).name}: {left}"
+    finally:
+        if process.poll() is None:
+            process.kill()
+
+
+def test_meshcat_server_dies_with_its_parent_even_after_sigkill():
+    code = (
+        "from puu_pin.viz.server import start_server\n"
+        "proc, zmq, web = start_server()\n"
+        "print(proc.pid, web, flush=True)\n"
+        "import time; time.sleep(60)\n"
+    )
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        pid_text, web = parent.stdout.readline().split()
+        server = int(pid_text)
+        assert web.startswith("http://127.0.0.1:")
+        assert _sockets_of([server]) and all(a == "127.0.0.1" for _, a, _ in _sockets_of([server]))
+        parent.kill()
+        parent.wait()
+        deadline = time.monotonic() + 5
+        while _alive(server) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not _alive(server), "the meshcat server outlived a SIGKILL of its parent"
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+
+
+class _Foreign:
+    """A TCP server on 127.0.0.1 that is not Dask: it answers every connection with ``reply``."""
+
+    def __init__(self, reply: bytes | None):
+        import socket
+        import threading
+
+        self.reply = reply
+        self.sock = socket.socket()
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.listen()
+        self.port = self.sock.getsockname()[1]
+        self.held = []
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self):
+        while True:
+            try:
+                conn, _ = self.sock.accept()
+            except OSError:
+                return
+            if self.reply is not None:
+                conn.sendall(self.reply)
+            self.held.append(conn)  # keep it open, like a server waiting for a request
+
+    def close(self):
+        for conn in self.held:
+            conn.close()
+        self.sock.close()
+
+
+@pytest.mark.parametrize(
+    "reply",
+    [None, b"HTTP/1.0 400 Bad Request\r\n\r\n", b"\xff" * 64],
+    ids=["silent", "http", "garbage"],
+)
+def test_sweep_against_a_server_that_is_not_dask_gives_one_line_within_the_timeout(tmp_path, reply):
+    server = _Foreign(reply)
+    try:
+        start = time.monotonic()
+        result = subprocess.run(
+            [
+                *(sys.executable, "-m", "puu_pin.cli.main", "sweep", "--grid", "leg_length=50mm:100mm:3"),
+                *("--scheduler", f"tcp://127.0.0.1:{server.port}", "--timeout", "2"),
+                *("--out", str(tmp_path / "s")),
+            ],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        elapsed = time.monotonic() - start
+    finally:
+        server.close()
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Dask scheduler" in lines[0], result.stderr
+    assert elapsed < 30
+
+
+def test_local_cluster_binds_every_service_to_localhost():
+    from puu_pin.studies.execution import connect
+
+    with connect(None, workers=1) as client:
+        info = client.scheduler_info()
+        addresses = [client.scheduler.address, *info["workers"]]
+        pids = _tree(os.getpid())
+        sockets = _sockets_of(pids)
+    assert all(a.startswith("tcp://127.0.0.1:") for a in addresses), addresses
+    assert len(sockets) >= 3, sockets  # scheduler, its HTTP server, the worker (and its nanny)
+    assert all(address == "127.0.0.1" for _, address, _ in sockets), sockets
