@@ -114,3 +114,19 @@ class OutputDirectoryError(PuuPinError, OSError):
         super().__init__(
             f"cannot write to the output directory {str(path)!r}: {reason}; choose a writable --out"
         )
+
+
+class OutputPathError(PuuPinError, ValueError):
+    """An output path given on the command line cannot receive the output (checked before any work).
+
+    Attributes:
+        option: The option, e.g. ``"--out"``.
+        path: The path as given.
+        reason: Why it cannot be used.
+    """
+
+    def __init__(self, option: str, path: object, reason: str) -> None:
+        self.option = option
+        self.path = path
+        self.reason = reason
+        super().__init__(f"{option} {str(path)!r}: {reason}")

@@ -10,6 +10,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from puu_pin.cli.args import add_design_arguments, design_from_args
+from puu_pin.cli.outputs import check_outputs
 from puu_pin.design import Design
 
 
@@ -83,5 +84,10 @@ class Command:
         return parser
 
     def execute(self, args: argparse.Namespace) -> int:
-        """Run the command on parsed arguments; returns the exit status."""
+        """Run the command on parsed arguments; returns the exit status.
+
+        The output paths (``--out``, ``--csv``, ``--export``) are checked first, before the design
+        or anything else is built (:func:`~puu_pin.cli.outputs.check_outputs`).
+        """
+        check_outputs(args)
         return self.run(args, design_from_args(args))
