@@ -13,8 +13,10 @@ SIGTERM print one line and exit with 130 and 143 (:mod:`puu_pin.cli.interrupts`)
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from puu_pin.cli import (
     claims,
@@ -56,9 +58,42 @@ USAGE_ERROR = 2
 """Exit status for bad input (argparse uses the same)."""
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse's parser whose usage errors are one line (the usage text stays in ``--help``)."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``PROG: error: MESSAGE`` and the pointer to ``--help`` on one line; exit 2."""
+        self.exit(USAGE_ERROR, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+_NEGATIVE = re.compile(r"^-\.?\d")
+"""A value that starts like a negative number (``-5,5,5``, ``-.5mm``), not like an option."""
+
+
+def join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--opt -5,5,5`` -> ``--opt=-5,5,5``: argparse reads a negative list as an unknown option.
+
+    argparse accepts ``-5`` after an option but not ``-5,5,5`` or ``-5mm`` (it only knows plain
+    negative numbers); joined with ``=`` the value reaches the option's own check, whose message
+    names what is valid.
+    """
+    out: list[str] = []
+    items = list(argv)
+    k = 0
+    while k < len(items):
+        item = items[k]
+        if item.startswith("--") and "=" not in item and k + 1 < len(items) and _NEGATIVE.match(items[k + 1]):
+            out.append(f"{item}={items[k + 1]}")
+            k += 2
+            continue
+        out.append(item)
+        k += 1
+    return out
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand of :data:`SUBCOMMANDS`."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="puu-pin",
         description="The 3-PUU bone-drilling parallel manipulator as a closed-loop Pinocchio model.",
         epilog="Design values given with --set are SI (m, rad, kg); append mm or deg to use those.",
@@ -74,7 +109,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``puu-pin`` with ``argv`` (default ``sys.argv[1:]``) and return the exit status."""
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
     except SystemExit as stop:  # --help, --version and argparse's usage errors
         return stop.code if isinstance(stop.code, int) else (0 if stop.code is None else USAGE_ERROR)
     try:
