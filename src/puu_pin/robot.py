@@ -16,6 +16,7 @@ import pinocchio as pin
 from puu_pin import kinematics
 from puu_pin.description import Mechanism, build_mechanism, urdf_to_mjcf
 from puu_pin.design import Design
+from puu_pin.exceptions import DesignError
 from puu_pin.kinematics import Jacobians, Pose, Singularity
 
 
@@ -257,9 +258,14 @@ def load(design: Design | None = None, **params: Any) -> Robot:
         **params: Design parameters (SI; short names r, L, R accepted).
 
     Raises:
-        DesignError: For an unknown parameter or an invalid value.
+        DesignError: For an unknown parameter or an invalid value, or a ``design`` that is not a
+            :class:`Design` (a dict: pass ``load(**params)`` or ``Design.from_params(**params)``).
     """
     if design is not None:
+        if not isinstance(design, Design):
+            hint = "load(**params) or Design.from_params(**params)" if isinstance(design, dict) else ""
+            valid = f"a Design, or keyword parameters{'; use ' + hint if hint else ''}"
+            raise DesignError("design", design, f"{valid} (got {type(design).__name__})")
         if params:
             design = design.replace(**params)
         return Robot(design)

@@ -21,6 +21,10 @@ if TYPE_CHECKING:
     from puu_pin.collision import Scene
 
 
+MAX_DESIGN_BYTES = 1_000_000
+"""Largest design file read [bytes]: a design is a few dozen lines; anything bigger is a mistake."""
+
+
 def add_design_arguments(parser: argparse.ArgumentParser) -> None:
     """Add ``--design FILE.toml`` and ``--set name=value`` (repeatable) to a subcommand's parser."""
     parser.add_argument(
@@ -82,9 +86,24 @@ def read_design_file(path: str | Path) -> dict[str, Any]:
 
     path = Path(path)
     try:
-        document = tomllib.loads(path.read_text())
+        if path.is_file() and path.stat().st_size > MAX_DESIGN_BYTES:
+            size = path.stat().st_size
+            limit = MAX_DESIGN_BYTES
+            raise ValueError(f"design file {str(path)!r}: {size} bytes, more than the {limit} a design takes")
+        with path.open("rb") as stream:
+            # Read one byte more than the limit: a device or a pipe (/dev/zero) has no size to check.
+            data = stream.read(MAX_DESIGN_BYTES + 1)
+        if len(data) > MAX_DESIGN_BYTES:
+            limit = MAX_DESIGN_BYTES
+            raise ValueError(f"design file {str(path)!r}: longer than the {limit} bytes a design takes")
+        document = tomllib.loads(data.decode("utf-8"))
     except OSError as error:
         raise ValueError(f"design file {str(path)!r}: {error.strerror or error}") from None
+    except UnicodeDecodeError as error:
+        raise ValueError(
+            f"design file {str(path)!r} is not a text file (byte {error.start} is not UTF-8): "
+            "a TOML file is needed"
+        ) from None
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"design file {str(path)!r} is not valid TOML: {error}") from None
     table = document.get("design", document)
