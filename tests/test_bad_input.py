@@ -1,10 +1,11 @@
 """Bad input gets a typed error naming the value and what is valid (items 5, 10-13, 16, 18-20)."""
 
+import numpy as np
 import pytest
 
 import puu_pin
 from puu_pin.cli.main import main
-from puu_pin.exceptions import DesignError
+from puu_pin.exceptions import DesignError, UnreachablePoseError
 
 
 def _one_line(argv, capsys):
@@ -38,3 +39,51 @@ def test_load_of_something_that_is_not_a_design_is_a_design_error(design):
     with pytest.raises(DesignError, match="a Design, or keyword parameters") as caught:
         puu_pin.load(design)
     assert caught.value.parameter == "design"
+
+
+FAR = {"alpha": 1.5, "beta": 0.0, "z": 0.066}  # leg 2 cannot reach its rail here
+
+
+@pytest.mark.parametrize("method", ["singularity", "jacobians"])
+def test_an_unreachable_pose_is_the_error_ik_gives_naming_the_pose(method):
+    robot = puu_pin.load()
+    with pytest.raises(UnreachablePoseError) as from_ik:
+        robot.ik(**FAR)
+    with pytest.raises(UnreachablePoseError, match=r"alpha=1\.5, beta=0, z=0\.066") as caught:
+        getattr(robot, method)(**FAR)
+    assert (caught.value.leg, caught.value.reason) == (from_ik.value.leg, from_ik.value.reason)
+    assert caught.value.index is None
+
+
+@pytest.mark.parametrize("method", ["singularity", "jacobians"])
+def test_a_batch_with_an_unreachable_pose_names_its_index(method):
+    robot = puu_pin.load()
+    batch = np.array([[0.0, 0.0, 0.066], [0.1, 0.0, 0.07], [1.5, 0.0, 0.066]])
+    with pytest.raises(UnreachablePoseError, match="at pose index 2") as caught:
+        getattr(robot, method)(batch)
+    assert caught.value.index == 2
+
+
+def test_nan_only_when_asked_and_the_reachable_poses_keep_their_values():
+    robot = puu_pin.load()
+    batch = np.array([[0.0, 0.0, 0.066], [1.5, 0.0, 0.066]])
+    s = robot.singularity(batch, on_unreachable="nan")
+    alone = robot.singularity(batch[:1])
+    assert np.isnan(s.wrench_sigma_min[1]) and np.isnan(s.det_A[1])
+    assert s.wrench_sigma_min[0] == pytest.approx(alone.wrench_sigma_min[0], rel=1e-12)
+    j = robot.jacobians(batch, on_unreachable="nan")
+    assert np.isnan(j.J[1]).any() and np.allclose(j.J[0], robot.jacobians(batch[:1]).J[0])
+
+
+def test_distances_outside_the_stroke_raise_like_fk():
+    robot = puu_pin.load()
+    with pytest.raises(UnreachablePoseError, match="stroke exceeded") as from_fk:
+        robot.fk([1.0, 1.0, 1.0])
+    with pytest.raises(UnreachablePoseError, match="stroke exceeded") as caught:
+        robot.distances([1.0, 1.0, 1.0])
+    assert caught.value.margin == pytest.approx(from_fk.value.margin)
+    with pytest.raises(UnreachablePoseError, match="at pose index 1"):
+        robot.distances([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
+    asked = robot.distances([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]], on_unreachable="nan")
+    assert list(asked.valid) == [True, False] and np.isnan(asked.distance[1]).all()
+    assert np.isfinite(asked.distance[0]).all()

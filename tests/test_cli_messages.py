@@ -15,7 +15,7 @@ def _one_line(argv, capsys):
 @pytest.mark.parametrize("grid", ["-5,5,5", "0,5,5", "5,5", "a,b,c"])
 def test_a_bad_grid_names_the_option_and_what_is_valid(grid, capsys):
     line = _one_line(["workspace", "--grid", grid], capsys)
-    assert "--grid" in line and ("positive integers" in line or "three integers" in line)
+    assert "grid" in line and ("positive integer" in line or "three integers" in line)
 
 
 def test_argparse_usage_errors_are_one_line(capsys):

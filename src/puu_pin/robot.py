@@ -16,8 +16,16 @@ import pinocchio as pin
 from puu_pin import kinematics
 from puu_pin.description import Mechanism, build_mechanism, urdf_to_mjcf
 from puu_pin.design import Design
-from puu_pin.exceptions import DesignError
+from puu_pin.exceptions import DesignError, UnreachablePoseError
 from puu_pin.kinematics import Jacobians, Pose, Singularity
+
+REACH_TOLERANCE = 1e-9
+"""A leg that misses its rail by less than this [m] counts as reaching it (rounding of a horizontal leg)."""
+
+
+def _batched(coords: dict[str, Any]) -> bool:
+    """Whether keyword coordinates hold arrays (a batch) rather than one number each."""
+    return any(np.ndim(v) > 0 for v in coords.values())
 
 
 def _mechanism_attribute(name: str) -> property:
@@ -126,24 +134,71 @@ class Robot:
         """(q, q_dot, q_ddot) on the constraint manifold for d, d_dot, d_ddot, (3,) or (N, 3), SI."""
         return kinematics.manifold_states(self.mechanism, d, d_dot, d_ddot)
 
-    def jacobians(self, pose: Pose | np.ndarray | None = None, **coords: Any) -> Jacobians:
+    def jacobians(
+        self, pose: Pose | np.ndarray | None = None, on_unreachable: str = "raise", **coords: Any
+    ) -> Jacobians:
         """A, B, J = A^-1 B and the 6 x 3 platform twist map (:mod:`puu_pin.kinematics.jacobians`).
 
         Args:
             pose: A :class:`Pose`, or independent coordinates (..., 3); or give them as keywords.
+            on_unreachable: ``"raise"`` (default): :class:`UnreachablePoseError` for the first
+                pose whose legs cannot reach their rails (as :meth:`ik`); ``"nan"``: NaN there.
             **coords: The independent coordinates as keywords, instead of ``pose``.
+
+        Raises:
+            UnreachablePoseError: Naming the leg, the pose and its index in a batch.
         """
-        return kinematics.velocity_maps(self.design, self._coords_array(pose, coords))
+        c = self._coords_array(pose, coords)
+        self._check_reachable(c, on_unreachable, scalar=pose is None and not _batched(coords))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return kinematics.velocity_maps(self.design, c)
 
     def singularity(
-        self, pose: Pose | np.ndarray | None = None, threshold: float = 1e-6, **coords: Any
+        self,
+        pose: Pose | np.ndarray | None = None,
+        threshold: float = 1e-6,
+        on_unreachable: str = "raise",
+        **coords: Any,
     ) -> Singularity:
         """Singularity measures and classification; see :mod:`puu_pin.kinematics.singularities`.
 
         det A, det B (normalised), cond(J) (angle columns / r), the wrench singular values and
-        the Type I / II / III / constraint class.
+        the Type I / II / III / constraint class. ``on_unreachable`` as in :meth:`jacobians`
+        (``"nan"``: NaN measures at the poses that do not assemble).
+
+        Raises:
+            UnreachablePoseError: Naming the leg, the pose and its index in a batch.
         """
-        return kinematics.singularity(self.design, self._coords_array(pose, coords), threshold)
+        c = self._coords_array(pose, coords)
+        self._check_reachable(c, on_unreachable, scalar=pose is None and not _batched(coords))
+        return kinematics.singularity(self.design, c, threshold)
+
+    def _check_reachable(self, c: np.ndarray, on_unreachable: str, scalar: bool) -> None:
+        """Raise for the first pose of ``c`` (N, 3) whose legs cannot reach their rails.
+
+        Only the geometric reach counts (as ``ik(check_limits=False)``): the velocity maps are
+        defined beyond the stroke, not where a leg is shorter than its distance to the rail.
+        """
+        if on_unreachable not in ("raise", "nan"):
+            raise ValueError(f"on_unreachable must be 'raise' or 'nan'; got {on_unreachable!r}")
+        if on_unreachable == "nan":
+            return
+        names = self.coordinates
+        _, ok = kinematics.ik(
+            self.design, on_unreachable="nan", check_limits=False, **dict(zip(names, c.T, strict=True))
+        )
+        bad = np.flatnonzero(~np.asarray(ok, dtype=bool))
+        if bad.size == 0:
+            return
+        for k in bad:
+            try:
+                kinematics.ik(self.design, check_limits=False, **dict(zip(names, c[k], strict=True)))
+            except UnreachablePoseError as error:
+                if error.margin >= -REACH_TOLERANCE:
+                    continue  # a leg exactly horizontal (a Type I pose) misses by rounding only
+                pose = ", ".join(f"{n}={v:.6g}" for n, v in zip(names, c[k], strict=True))
+                index = None if scalar else int(k)
+                raise UnreachablePoseError(error.leg, error.reason, error.margin, index, pose) from None
 
     def drill_tip(self, d: np.ndarray, **fk_options: Any) -> tuple[np.ndarray, np.ndarray]:
         """Position [m] and rotation of the ``drill_tip`` frame (world) for actuator displacements d."""
@@ -239,15 +294,16 @@ class Robot:
 
         return collisions(self.design, d, scene=scene, drill=drill)
 
-    def distances(self, d: np.ndarray, scene: Any = None):
+    def distances(self, d: np.ndarray, scene: Any = None, on_unreachable: str = "raise"):
         """Signed minimum distance [m] of every scene pair at d (3,) or (N, 3) [m].
 
-        See :func:`puu_pin.collision.queries.distances`.
+        A displacement outside the stroke raises like :meth:`fk` (``on_unreachable="nan"``: NaN
+        distances there). See :func:`puu_pin.collision.queries.distances`.
         """
         # lazy: the collision layer loads trimesh and builds the bone grid, kept out of ``import puu_pin``
         from puu_pin.collision import distances
 
-        return distances(self.design, d, scene=scene)
+        return distances(self.design, d, scene=scene, on_unreachable=on_unreachable)
 
 
 def load(design: Design | None = None, **params: Any) -> Robot:

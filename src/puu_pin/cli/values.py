@@ -96,12 +96,12 @@ def parse_counts(text: str, name: str) -> tuple[int, int, int]:
     """``N0,N1,N2``: points per coordinate of a grid (their range is checked by the caller).
 
     Raises:
-        ValueError: Naming the option when the text is not three positive integers.
+        ValueError: Naming the option when the text is not three integers.
     """
     try:
         counts = tuple(int(p.strip()) for p in str(text).split(","))
     except ValueError:
         raise ValueError(f"{name} {text!r}: expected three integers N0,N1,N2") from None
-    if len(counts) != 3 or min(counts) < 1:
-        raise ValueError(f"{name} {text!r}: expected three positive integers N0,N1,N2")
+    if len(counts) != 3:
+        raise ValueError(f"{name} {text!r}: expected three integers N0,N1,N2")
     return counts  # type: ignore[return-value]

@@ -88,11 +88,16 @@ def default_scene(design: Design) -> Scene:
     return build_scene(design, load_bone())
 
 
-def _coords_from_actuators(design: Design, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _coords_from_actuators(
+    design: Design, d: np.ndarray, on_failure: str = "nan"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     dd = np.atleast_2d(np.asarray(d, dtype=float))
     if dd.shape[-1] != 3 or dd.ndim != 2:
         raise ValueError(f"d must have shape (3,) or (N, 3) [m]; got {np.shape(d)}")
-    pose = fk(design, dd, on_failure="nan")
+    if on_failure not in ("raise", "nan"):
+        raise ValueError(f"on_unreachable must be 'raise' or 'nan'; got {on_failure!r}")
+    # "raise": fk's own typed error (stroke exceeded, no assembly), with the index in a batch.
+    pose = fk(design, dd if np.ndim(d) == 2 else dd[0], on_failure=on_failure)
     coords = np.atleast_2d(pose.coordinates(design.coordinates))
     mask = np.atleast_1d(pose.mask if pose.mask is not None else np.ones(len(dd), dtype=bool))
     return coords, dd, mask
@@ -120,10 +125,24 @@ def collisions(
     return result
 
 
-def distances(design: Design, d: np.ndarray, scene: Scene | None = None) -> Distances:
-    """Signed minimum distance of every scene pair at actuator displacements d (3,) or (N, 3) [m]."""
+def distances(
+    design: Design, d: np.ndarray, scene: Scene | None = None, on_unreachable: str = "raise"
+) -> Distances:
+    """Signed minimum distance of every scene pair at actuator displacements d (3,) or (N, 3) [m].
+
+    Args:
+        design: The design.
+        d: Actuator displacements; the platform pose comes from the forward kinematics.
+        scene: The scene; default: the procedural bone at its default pose.
+        on_unreachable: ``"raise"`` (default): the :class:`~puu_pin.UnreachablePoseError` of
+            :func:`~puu_pin.kinematics.fk` for a displacement outside the stroke or a pose that
+            does not assemble; ``"nan"``: NaN distances there (``valid`` False).
+
+    Raises:
+        UnreachablePoseError: In ``"raise"`` mode, for the first such pose (its index in a batch).
+    """
     scene = default_scene(design) if scene is None else scene
-    coords, dd, mask = _coords_from_actuators(design, d)
+    coords, dd, mask = _coords_from_actuators(design, d, on_unreachable)
     coords = np.where(mask[:, None], coords, 0.0)
     return evaluate(scene, coords, np.where(mask[:, None], dd, np.nan), exact=True).distances
 

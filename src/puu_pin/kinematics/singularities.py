@@ -104,10 +104,17 @@ def singularity(design: Design, coords: np.ndarray, threshold: float = THRESHOLD
     finite = np.all(np.isfinite(jac.J), axis=(1, 2))
     if finite.any():
         condition[finite] = np.linalg.cond(jac.J[finite] * col_scale)
-    actuation, constraint = wrench_matrices(design, c, jac)
+    with np.errstate(invalid="ignore"):
+        actuation, constraint = wrench_matrices(design, c, jac)
     W = np.concatenate([actuation, constraint], axis=2)
-    wrench_sigma = np.linalg.svd(W, compute_uv=False)[:, -1]
-    constraint_sigma = np.linalg.svd(constraint, compute_uv=False)[:, -1]
+    # An unreachable pose has NaN wrenches, on which LAPACK's SVD fails for the whole batch:
+    # decompose the finite ones only and leave NaN where the pose does not assemble.
+    wrench_sigma = np.full(len(c), np.nan)
+    constraint_sigma = np.full(len(c), np.nan)
+    whole = np.all(np.isfinite(W), axis=(1, 2))
+    if whole.any():
+        wrench_sigma[whole] = np.linalg.svd(W[whole], compute_uv=False)[:, -1]
+        constraint_sigma[whole] = np.linalg.svd(constraint[whole], compute_uv=False)[:, -1]
     a_sing = np.abs(det_A) < threshold
     b_sing = (np.abs(det_B) < threshold) | (wrench_sigma < threshold)
     kind = np.full(len(c), REGULAR, dtype=object)
