@@ -87,3 +87,32 @@ def test_distances_outside_the_stroke_raise_like_fk():
     asked = robot.distances([[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]], on_unreachable="nan")
     assert list(asked.valid) == [True, False] and np.isnan(asked.distance[1]).all()
     assert np.isfinite(asked.distance[0]).all()
+
+
+def test_inverse_dynamics_with_no_samples_is_a_clear_error():
+    robot = puu_pin.load()
+    empty = np.zeros((0, 3))
+    with pytest.raises(ValueError, match=r"d has no samples .*at least one"):
+        robot.inverse_dynamics(empty, empty, empty)
+
+
+def test_a_force_callable_of_the_wrong_shape_is_named_with_the_time():
+    robot = puu_pin.load()
+    with pytest.raises(
+        ValueError, match=r"force\(t, q, q_dot\) must return shape \(3,\); got \(2,\) at t = 0 s"
+    ):
+        puu_pin.simulate(robot, np.array([0.0, 0.01]), np.zeros(3), np.zeros(3), lambda t, q, v: np.zeros(2))
+
+
+def test_simulate_stops_when_the_motion_leaves_the_stroke():
+    robot = puu_pin.load()
+    # one step of 1e6 s under gravity: d = 1e15 m before; now the first sample past the stroke
+    with pytest.raises(UnreachablePoseError, match=r"left the stroke at t = 1e\+06 s") as caught:
+        puu_pin.simulate(robot, np.array([0.0, 1e6]), np.zeros(3), np.zeros(3), np.zeros(3))
+    assert caught.value.reason == "stroke exceeded" and caught.value.index == 1
+    # zero force: the platform falls; it leaves the 50 mm stroke at t = sqrt(2 s / g') s, not at 1 s
+    t = np.arange(0.0, 1.0, 1e-3)
+    with pytest.raises(UnreachablePoseError, match="left the stroke") as caught:
+        puu_pin.simulate(robot, t, np.zeros(3), np.zeros(3), np.zeros(3))
+    k = caught.value.index
+    assert 0.05 < t[k] < 0.5 and caught.value.margin < 0

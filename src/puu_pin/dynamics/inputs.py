@@ -19,6 +19,8 @@ def samples(name: str, value: ArrayLike, width: int, n: int | None = None) -> np
     if a.ndim not in (1, 2) or a.shape[-1] != width:
         raise ValueError(f"{name} must have shape ({width},) or (N, {width}); got {a.shape}")
     a = np.atleast_2d(a)
+    if a.shape[0] == 0:
+        raise ValueError(f"{name} has no samples (shape {a.shape}); at least one ({width},) sample is needed")
     if n is not None and a.shape[0] != n:
         if a.shape[0] == 1:
             a = np.broadcast_to(a, (n, width))

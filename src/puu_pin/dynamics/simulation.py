@@ -30,6 +30,7 @@ from puu_pin.dynamics.joint_space import inverse_dynamics_sample
 from puu_pin.dynamics.solver import solver_cache
 from puu_pin.dynamics.task_space import inverse_dynamics_pose
 from puu_pin.dynamics.trajectory import Trajectory
+from puu_pin.exceptions import UnreachablePoseError
 from puu_pin.kinematics import acceleration as _closure_acceleration
 from puu_pin.kinematics import configuration as _configuration
 from puu_pin.kinematics import velocity as _closure_velocity
@@ -129,7 +130,17 @@ def _schedule(name: str, value, n: int, width: int):
     if value is None:
         return None
     if callable(value):
-        return lambda k, t, q, v: np.asarray(value(t, q, v), dtype=float).reshape(width)
+
+        def call(k: int, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+            out = np.asarray(value(t, q, v), dtype=float)
+            if out.shape != (width,):
+                shape = f"must return shape ({width},); got {out.shape}"
+                raise ValueError(f"{name}(t, q, q_dot) {shape} at t = {t:.6g} s")
+            if not np.all(np.isfinite(out)):
+                raise ValueError(f"{name}(t, q, q_dot) returned a non-finite value at t = {t:.6g} s: {out}")
+            return out
+
+        return call
     a = np.asarray(value, dtype=float)
     if a.shape == (width,):
         a = np.broadcast_to(a, (n, width))
@@ -139,6 +150,19 @@ def _schedule(name: str, value, n: int, width: int):
         k = int(np.argwhere(~np.isfinite(a))[0, 0])
         raise ValueError(f"{name} must be finite; not at sample {k}")
     return lambda k, t, q, v: a[k]
+
+
+def _check_stroke(mechanism: Mechanism, d: np.ndarray, t: float, k: int) -> None:
+    """Stop a simulation whose actuators left the stroke: past it the rails end, the model does not.
+
+    Raises:
+        UnreachablePoseError: Naming the leg, the overshoot (margin, m), the time and the sample.
+    """
+    over = np.abs(d) - mechanism.design.stroke
+    if over.max() > 0:
+        leg = int(np.argmax(over))
+        detail = f"the motion left the stroke at t = {t:.6g} s, d = {d[leg]:.6g} m"
+        raise UnreachablePoseError(leg + 1, "stroke exceeded", -float(over[leg]), k, detail)
 
 
 def simulate(
@@ -168,7 +192,10 @@ def simulate(
         method: ``"rk4"`` (default) or ``"euler"`` (semi-implicit).
 
     Raises:
-        ValueError: Bad t, shapes, NaN, unknown method; a state that becomes non-finite.
+        ValueError: Bad t, shapes, NaN, unknown method; a state that becomes non-finite; a force
+            callable that returns another shape or a non-finite value (naming the time).
+        UnreachablePoseError: The motion leaves the stroke (naming the time, the leg and the
+            sample): the integration stops there rather than run past the rails' ends.
     """
     mechanism = getattr(mechanism, "mechanism", mechanism)  # a Robot works too
     if method not in ("rk4", "euler"):
@@ -196,6 +223,7 @@ def simulate(
             q, v = stepper.step(q, v, F[k], w, tt[k + 1] - tt[k], method)
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
                 raise ValueError(f"the simulation diverged in the step after t = {tt[k]:.6g} s (sample {k})")
+            _check_stroke(mechanism, q[stepper.act], tt[k + 1], k + 1)
     result = SimulationResult(tt, Q, V, F, W, err)
     result._act = stepper.act
     return result
