@@ -116,3 +116,30 @@ def test_simulate_stops_when_the_motion_leaves_the_stroke():
         puu_pin.simulate(robot, t, np.zeros(3), np.zeros(3), np.zeros(3))
     k = caught.value.index
     assert 0.05 < t[k] < 0.5 and caught.value.margin < 0
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["dynamics", "--depth-mm", "1e6"], "outside the stroke of +-50 mm"),
+        (["dynamics", "--approach-mm", "60"], "outside the stroke"),
+        (["dynamics", "--feed-mm-s", "1e-9"], "samples, more than"),
+        (["dynamics", "--thrust-n", "1e30"], "thrust must be between 0 and 500 N"),
+        (["dynamics", "--torque-nm", "1e9"], "torque must be between 0 and 5 N m"),
+        (["plan", "--entry-mm", "0,0,10", "--target-mm", "0,0,-2", "--step-mm", "1e-9"], "resolution"),
+    ],
+)
+def test_numeric_options_are_checked_against_a_physical_range(argv, needle, capsys):
+    assert needle in _one_line(argv, capsys)
+
+
+def test_a_feed_inside_the_stroke_is_accepted_up_to_its_end():
+    from puu_pin.dynamics import Feed, drilling_feed
+
+    design = puu_pin.load().design
+    # from home, approach + depth may use the whole stroke below home, not a millimetre more
+    ok = drilling_feed(design, Feed(approach=0.01, depth=design.stroke - 0.01 - 1e-9), rate=100)
+    # the plan's lowest height is home - stroke; the sampled path dips by its smoothing only (< 0.1 mm)
+    assert ok.coords[:, 2].min() == pytest.approx(design.home_height - design.stroke, abs=1e-4)
+    with pytest.raises(ValueError, match="outside the stroke"):
+        drilling_feed(design, Feed(approach=0.01, depth=design.stroke - 0.01 + 1e-6), rate=100)

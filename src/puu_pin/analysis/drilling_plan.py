@@ -45,6 +45,8 @@ from puu_pin.kinematics import velocity_maps
 
 MIN_DEPTH = 1e-4
 """Shortest hole [m]: entry and target closer than this are one point."""
+MIN_STEP = 1e-6
+"""Smallest feed sampling step [m] (1 um): finer steps only multiply the poses checked."""
 
 ENTRY_TOLERANCE = 1e-3
 """Largest distance of the entry from the bone surface [m]."""
@@ -204,6 +206,16 @@ def plan_drilling(
     for name, value in (("approach", approach), ("step", step)):
         if not (math.isfinite(value) and value > 0):
             raise DrillingError(f"{name} must be a positive distance [m]; got {value!r}")
+    if step < MIN_STEP:
+        raise DrillingError(
+            f"step {step!r} m is below the {MIN_STEP * 1e6:g} um resolution a feed is sampled at; "
+            "use a step of at least that (the default is 0.5 mm)"
+        )
+    if approach > 2 * design.stroke:
+        raise DrillingError(
+            f"approach {approach * 1e3:.6g} mm is longer than the actuators' travel "
+            f"({2 * design.stroke * 1e3:g} mm, twice the stroke)"
+        )
     depth = float(np.linalg.norm(t_b - e_b))
     if depth < MIN_DEPTH:
         raise DrillingError(

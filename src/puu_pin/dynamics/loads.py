@@ -46,6 +46,11 @@ DEFAULT_THRUST = 30.0
 DEFAULT_TORQUE = 0.03
 """ASSUMPTION: full drilling torque [N m] (order of magnitude, see module docstring)."""
 
+MAX_THRUST = 500.0
+"""Largest accepted thrust [N]: bone drilling stays below ~150 N; 500 N is a typo's bound, not a model."""
+MAX_TORQUE = 5.0
+"""Largest accepted drilling torque [N m] (bone drilling stays below ~1 N m)."""
+
 DEFAULT_POINT_ANGLE = math.radians(118.0)
 """Point angle of a standard twist drill [rad]."""
 
@@ -71,10 +76,13 @@ class DrillingLoad:
     spin: int = 1
 
     def __post_init__(self) -> None:
-        for name in ("thrust", "torque"):
+        for name, most, unit in (("thrust", MAX_THRUST, "N"), ("torque", MAX_TORQUE, "N m")):
             value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"DrillingLoad.{name} must be finite and >= 0; got {value!r}")
+            if not (math.isfinite(value) and 0 <= value <= most):
+                raise ValueError(
+                    f"DrillingLoad.{name} must be between 0 and {most:g} {unit} (a plausible most for "
+                    f"drilling bone by hand-held or robot drills); got {value!r}"
+                )
         if not 0 < self.point_angle < math.pi:
             raise ValueError(f"DrillingLoad.point_angle must be in (0, pi) rad; got {self.point_angle!r}")
         if self.engage_depth is not None and not (math.isfinite(self.engage_depth) and self.engage_depth > 0):

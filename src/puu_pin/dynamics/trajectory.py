@@ -114,6 +114,10 @@ def quintic(s, T: float, p0, v0, a0, p1, v1, a1) -> tuple[np.ndarray, np.ndarray
     return pos, vel, acc
 
 
+MAX_SAMPLES = 2_000_000
+"""Most samples of a default time grid (about 1 GB of states along a trajectory)."""
+
+
 def _grid(duration: float, rate: float) -> np.ndarray:
     if not rate > 0:
         raise ValueError(f"rate must be positive; got {rate!r}")
@@ -226,6 +230,20 @@ def drilling_feed(
     z_start = design.home_height if plan.start_z is None else float(plan.start_z)
     z_entry = z_start - plan.approach
     z_bottom = z_entry - plan.depth
+    # A vertical translation moves every slider by the same amount as the platform: the feed
+    # stays inside the stroke when its lowest and highest heights do.
+    low, high = z_bottom - design.home_height, z_start - design.home_height
+    if low < -design.stroke or high > design.stroke:
+        raise ValueError(
+            f"the feed (approach {plan.approach * 1e3:.6g} mm + depth {plan.depth * 1e3:.6g} mm from "
+            f"z = {z_start * 1e3:.6g} mm) runs the actuators from {high * 1e3:.6g} mm to "
+            f"{low * 1e3:.6g} mm, outside the stroke of +-{design.stroke * 1e3:g} mm"
+        )
+    if t is None and plan.duration * rate > MAX_SAMPLES:
+        raise ValueError(
+            f"the feed lasts {plan.duration:.6g} s: at {rate:g} Hz that is {plan.duration * rate:.3g} "
+            f"samples, more than {MAX_SAMPLES}; raise the feed rate or lower the sample rate"
+        )
     t1 = plan.approach_time
     t2 = t1 + plan.drill_time
     t3 = t2 + plan.retract_time
