@@ -143,3 +143,35 @@ def test_a_feed_inside_the_stroke_is_accepted_up_to_its_end():
     assert ok.coords[:, 2].min() == pytest.approx(design.home_height - design.stroke, abs=1e-4)
     with pytest.raises(ValueError, match="outside the stroke"):
         drilling_feed(design, Feed(approach=0.01, depth=design.stroke - 0.01 + 1e-6), rate=100)
+
+
+@pytest.mark.parametrize(
+    ("extents", "units", "needle"),
+    [
+        ((0.04, 0.03, 0.2), "mm", "it is 0.2 mm; read in m it would be 200 mm: pass units='m'"),
+        ((40.0, 30.0, 200.0), "m", "it is 2e+05 mm; read in mm it would be 200 mm: pass units='mm'"),
+        ((0.002, 0.002, 0.004), "m", "it is 4 mm"),
+        ((2.0, 0.5, 0.5), "m", "it is 2000 mm"),
+    ],
+)
+def test_a_bone_of_implausible_size_is_refused_with_its_size_and_a_hint(tmp_path, extents, units, needle):
+    import trimesh
+
+    from puu_pin.collision import BoneError, load_bone
+
+    path = tmp_path / "box.stl"
+    trimesh.creation.box(extents=extents).export(str(path))
+    with pytest.raises(BoneError, match="a bone between 5 mm and 1000 mm across") as caught:
+        load_bone(path, units=units)
+    assert needle in str(caught.value)
+
+
+def test_a_bone_in_its_right_units_is_accepted(tmp_path):
+    import trimesh
+
+    from puu_pin.collision import load_bone
+
+    path = tmp_path / "box.stl"
+    trimesh.creation.box(extents=(40.0, 30.0, 200.0)).export(str(path))
+    bone = load_bone(path, units="mm")
+    assert np.max(bone.mesh.extents) == pytest.approx(0.2)

@@ -243,6 +243,12 @@ def validate_mesh(mesh: object, source: str) -> trimesh.Trimesh:
     return mesh
 
 
+MIN_BONE_SIZE = 0.005
+"""Smallest accepted bone, across its bounding box [m] (5 mm)."""
+MAX_BONE_SIZE = 1.0
+"""Largest accepted bone, across its bounding box [m] (1 m; a femur is about 0.5 m)."""
+
+
 def load_mesh(path: str | Path, units: str = "m") -> trimesh.Trimesh:
     """Load a bone mesh from an STL, OBJ or PLY file, scaled to metres.
 
@@ -275,6 +281,30 @@ def load_mesh(path: str | Path, units: str = "m") -> trimesh.Trimesh:
     return mesh
 
 
+def check_bone_size(mesh: trimesh.Trimesh, name: str, units: str) -> None:
+    """Refuse a mesh whose size, read in ``units``, is no bone's: a file in other units.
+
+    The size is the largest side of the axis-aligned bounding box [m]; a bone (a finger's phalanx
+    to a whole femur) is between :data:`MIN_BONE_SIZE` and :data:`MAX_BONE_SIZE` across.
+
+    Raises:
+        BoneError: With the size and the units that would make it plausible.
+    """
+    size = float(np.max(mesh.extents))
+    if MIN_BONE_SIZE <= size <= MAX_BONE_SIZE:
+        return
+    other = {"m": "mm", "mm": "m"}[units]
+    scaled = size / UNITS[units] * UNITS[other]  # the same numbers read in the other unit
+    fits = MIN_BONE_SIZE <= scaled <= MAX_BONE_SIZE
+    hint = f"; read in {other} it would be {scaled * 1e3:.4g} mm: pass units={other!r} (--bone-units {other})"
+    raise BoneError(
+        "mesh",
+        name,
+        f"a bone between {MIN_BONE_SIZE * 1e3:g} mm and {MAX_BONE_SIZE * 1e3:g} mm across; read in "
+        f"{units} it is {size * 1e3:.4g} mm{hint if fits else ''}",
+    )
+
+
 def load_bone(
     path: str | Path | None = None,
     units: str = "m",
@@ -291,7 +321,8 @@ def load_bone(
         shape: Dimensions of the procedural bone.
 
     Raises:
-        BoneError: For a bad file, unit or pose (see :func:`load_mesh`, :func:`parse_pose`).
+        BoneError: For a bad file, unit or pose (see :func:`load_mesh`, :func:`parse_pose`), or a
+            mesh that, in ``units``, is below 5 mm or above 1 m across (:func:`check_bone_size`).
     """
     if path is None:
         if units not in UNITS:
@@ -301,6 +332,7 @@ def load_bone(
         default = DEFAULT_POSE
     else:
         mesh = load_mesh(path, units)
+        check_bone_size(mesh, str(path), units)  # load_mesh reads any mesh; a bone has a size
         source = str(path)
         default = (0.0,) * 6
     rotation, translation = parse_pose(default if pose is None else pose)
@@ -312,6 +344,7 @@ __all__ = [
     "Bone",
     "BoneError",
     "FemurShape",
+    "check_bone_size",
     "femur_mesh",
     "load_bone",
     "load_mesh",
