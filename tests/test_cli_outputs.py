@@ -5,7 +5,7 @@ import os
 import pytest
 
 from puu_pin.cli.main import main
-from puu_pin.cli.outputs import check_output
+from puu_pin.cli.outputs import check_output, check_path
 from puu_pin.exceptions import OutputPathError
 
 FOLDER_COMMANDS = [
@@ -76,7 +76,7 @@ def test_an_unwritable_folder_is_refused_even_for_root(tmp_path, monkeypatch):
 
     monkeypatch.setattr(tempfile, "TemporaryFile", refuse)
     with pytest.raises(OutputPathError, match="Read-only file system") as caught:
-        check_output(tmp_path / "new", "--out", "folder")
+        check_path(tmp_path / "new", "--out", "folder")
     assert caught.value.option == "--out" and isinstance(caught.value, ValueError)
 
 

@@ -5,7 +5,8 @@ and ``--export FILE`` (files). :func:`check_outputs` looks at each one given, be
 even built: a path inside a system folder (``/`` itself, ``/proc``, ``/sys``, ``/dev``, ``/etc``,
 ``/usr``, ...), a file where a folder is wanted or the reverse, a parent that is a file, or a place
 that cannot be written is an :class:`~puu_pin.exceptions.OutputPathError` naming the option, the
-path and the reason, which the command line prints as one line with exit status 2. Nothing is
+path and the reason (an :class:`~puu_pin.exceptions.OutputDirectoryError` for a folder), which
+the command line prints as one line with exit status 2. Nothing is
 created by the check: missing folders are created later by the command, as before, when the
 nearest existing folder above them is writable.
 """
@@ -17,7 +18,7 @@ import os
 import tempfile
 from pathlib import Path
 
-from puu_pin.exceptions import OutputPathError
+from puu_pin.exceptions import OutputDirectoryError, OutputPathError
 
 OUTPUT_OPTIONS: dict[str, tuple[str, str]] = {
     "out": ("--out", "folder"),
@@ -69,6 +70,16 @@ def _writable(folder: Path) -> str | None:
 
 
 def check_output(path: str | Path, option: str, kind: str) -> Path:
+    """:func:`check_path`, with a folder's problems as :class:`OutputDirectoryError` (its wording)."""
+    try:
+        return check_path(path, option, kind)
+    except OutputPathError as error:
+        if kind != "folder":
+            raise
+        raise OutputDirectoryError(path, f"{error.reason} ({option})") from None
+
+
+def check_path(path: str | Path, option: str, kind: str) -> Path:
     """Check that ``path`` can receive the output ``kind`` (``"folder"`` or ``"file"``) of ``option``.
 
     Returns:

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from puu_pin.cli.command import Command
+from puu_pin.cli.interrupts import exit_status
 from puu_pin.cli.sweep_args import (
     BOUNDS_FORM,
     add_execution_arguments,
@@ -141,10 +142,10 @@ def run(args: argparse.Namespace, base: Design) -> int:
             chunk_size=DEFAULT_CHUNK_SIZE if args.chunk_size is None else args.chunk_size,
             **execution_from_args(args),
         )
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as interrupt:  # Ctrl-C or SIGTERM: 130 or 143
         print(f"puu-pin sweep: interrupted; the finished chunks are in {args.out}/chunks, rerun the same "
               "command to compute only the rest", file=sys.stderr)
-        return 130
+        return exit_status(interrupt)
     files = ["results.csv", "results.npz"]
     if not args.no_plots:
         plot_table(table, args.out / "sweep.png")

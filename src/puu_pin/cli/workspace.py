@@ -116,7 +116,7 @@ def run(args: argparse.Namespace, design: Design) -> int:
             "samples; the finished part is kept",
             file=sys.stderr,
         )
-        return 1
+        return 130 if result.error == "interrupted" else 1  # Ctrl-C: the shell's 128 + SIGINT
     return 0
 
 

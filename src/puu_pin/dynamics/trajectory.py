@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from puu_pin.design import Design
+from puu_pin.exceptions import UnreachablePoseError
 from puu_pin.kinematics import parasitic_motion
 
 PHASES = ("hold", "approach", "drill", "retract")
@@ -234,10 +235,15 @@ def drilling_feed(
     # stays inside the stroke when its lowest and highest heights do.
     low, high = z_bottom - design.home_height, z_start - design.home_height
     if low < -design.stroke or high > design.stroke:
-        raise ValueError(
-            f"the feed (approach {plan.approach * 1e3:.6g} mm + depth {plan.depth * 1e3:.6g} mm from "
-            f"z = {z_start * 1e3:.6g} mm) runs the actuators from {high * 1e3:.6g} mm to "
-            f"{low * 1e3:.6g} mm, outside the stroke of +-{design.stroke * 1e3:g} mm"
+        # the same error as the IK's for a pose past the stroke (every leg at once: leg None)
+        margin = design.stroke - max(-low, high)
+        raise UnreachablePoseError(
+            None,
+            "stroke exceeded",
+            margin,
+            detail=f"the feed (approach {plan.approach * 1e3:.6g} mm + depth {plan.depth * 1e3:.6g} mm "
+            f"from z = {z_start * 1e3:.6g} mm) runs the actuators from {high * 1e3:.6g} mm to "
+            f"{low * 1e3:.6g} mm, outside the stroke of +-{design.stroke * 1e3:g} mm",
         )
     if t is None and plan.duration * rate > MAX_SAMPLES:
         raise ValueError(

@@ -3,7 +3,9 @@
 Each part of the study is a section builder ``(StudyContext) -> Section`` (one module each in
 :mod:`puu_pin.report.sections`), run in the order of :data:`SECTIONS`. A section that fails is
 reported as failed and the others still run, so a late error never loses the finished work.
-Progress is shown with tqdm.
+An interrupt (Ctrl-C, SIGTERM) keeps the finished sections too: ``report.html`` then opens with
+an "Interrupted" section and ``results.json`` has ``"status": "interrupted"`` (else
+``"running"`` between sections, ``"complete"`` at the end). Progress is shown with tqdm.
 """
 
 from __future__ import annotations
@@ -74,32 +76,59 @@ def run_study(
     out_dir = writable_directory(out)
     ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick)
     sections: list[Section] = []
-    for name, build in tqdm(selected, desc="study", unit="section", disable=not progress):
-        ctx.section = name
-        try:
-            sections.append(build(ctx))
-        except Exception as error:  # a failed section must not lose the others
-            detail = "".join(traceback.format_exception_only(type(error), error)).strip()
-            sections.append(Section(name, f"<pre>{html.escape(detail)}</pre>", error=detail))
-        ctx.record().update(
-            title=sections[-1].title,
-            status="failed" if sections[-1].error else "ok",
-            error=sections[-1].error,
-            files=[
-                str(f.relative_to(out_dir)) if f.is_relative_to(out_dir) else str(f)
-                for f in sections[-1].files
-            ],
-        )
-        # The report is rewritten after each section, so an interruption keeps what is done.
-        write(out_dir / "report.html", f"3-PUU study ({design.mobility})", sections)
-        _write_results(out_dir / "results.json", design, ctx, quick)
+    title = f"3-PUU study ({design.mobility})"
+    try:
+        for name, build in tqdm(selected, desc="study", unit="section", disable=not progress):
+            ctx.section = name
+            try:
+                sections.append(build(ctx))
+            except Exception as error:  # a failed section must not lose the others
+                detail = "".join(traceback.format_exception_only(type(error), error)).strip()
+                sections.append(Section(name, f"<pre>{html.escape(detail)}</pre>", error=detail))
+            ctx.record().update(
+                title=sections[-1].title,
+                status="failed" if sections[-1].error else "ok",
+                error=sections[-1].error,
+                files=[
+                    str(f.relative_to(out_dir)) if f.is_relative_to(out_dir) else str(f)
+                    for f in sections[-1].files
+                ],
+            )
+            # The report is rewritten after each section, so an interruption keeps what is done.
+            write(out_dir / "report.html", title, sections)
+            _write_results(out_dir / "results.json", design, ctx, quick, "running")
+    except KeyboardInterrupt:
+        # Ctrl-C or SIGTERM: the finished sections stay, and both files say the study stopped.
+        done = [n for n, _ in selected][: len(sections)]
+        missing = [n for n, _ in selected][len(sections) :]
+        reason = f"interrupted during the {ctx.section!r} section; not run: {', '.join(missing)}"
+        ctx.record().update(title=ctx.section, status="interrupted", error=reason, files=[])
+        note = Section("Interrupted", f"<p>{html.escape(reason)}.</p>", error=reason)
+        write(out_dir / "report.html", f"{title}: INTERRUPTED", [note, *sections])
+        _write_results(out_dir / "results.json", design, ctx, quick, "interrupted", reason, done)
+        raise
+    _write_results(out_dir / "results.json", design, ctx, quick, "complete")
     return out_dir / "report.html", sections
 
 
-def _write_results(path: Path, design: Design, ctx: StudyContext, quick: bool) -> None:
-    """Write ``results.json`` (atomically: a temporary file renamed over it)."""
+def _write_results(
+    path: Path,
+    design: Design,
+    ctx: StudyContext,
+    quick: bool,
+    status: str,
+    reason: str | None = None,
+    done: list[str] | None = None,
+) -> None:
+    """Write ``results.json`` (atomically: a temporary file renamed over it).
+
+    ``status`` is ``"running"`` while sections remain, ``"complete"`` at the end, or
+    ``"interrupted"`` (with ``reason`` and the ``done`` sections) after Ctrl-C or SIGTERM.
+    """
     document = {
         "puu_pin": __version__,
+        "status": status,
+        **({"interrupted": {"reason": reason, "finished_sections": done}} if status == "interrupted" else {}),
         "units": "SI (m, rad, s, kg, N); a column or key naming mm or deg says so",
         "quick": quick,
         "design": design.to_dict(),

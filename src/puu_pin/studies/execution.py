@@ -12,10 +12,12 @@ A worker that dies is restarted by its nanny and the scheduler reruns its tasks;
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import os
-from collections.abc import Callable, Mapping
+import signal
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
 import numpy as np
@@ -24,6 +26,26 @@ from puu_pin.exceptions import SchedulerUnreachableError, SweepError
 
 CONNECT_TIMEOUT = 10.0
 """Seconds to wait for an existing scheduler before :class:`SchedulerUnreachableError`."""
+
+
+@contextlib.contextmanager
+def _workers_ignore_ctrl_c() -> Iterator[None]:
+    """Start processes that ignore SIGINT: a terminal's Ctrl-C goes to the whole process group.
+
+    The worker processes would each raise KeyboardInterrupt inside their event loop and print
+    their own tracebacks, dozens of lines before this process's one-line message. An ignored
+    signal stays ignored across ``exec`` and Python keeps it so, so the nannies and their workers
+    leave the interrupt to this process, which closes the cluster on its way out.
+    """
+    try:
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:  # not the main thread: signals are not ours to change
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def machine_workers() -> int:
@@ -75,7 +97,7 @@ class connect:  # noqa: N801 - used as a function: ``with connect(...) as client
                 "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
                 "distributed.worker.profile.enabled": False,
             }
-            with dask.config.set(settings):
+            with dask.config.set(settings), _workers_ignore_ctrl_c():
                 self.cluster = LocalCluster(
                     n_workers=self.workers or machine_workers(),
                     threads_per_worker=1,
@@ -85,7 +107,10 @@ class connect:  # noqa: N801 - used as a function: ``with connect(...) as client
                     # The scheduler still serves health and metrics over HTTP: on 127.0.0.1 and
                     # a free port, not the dashboard's well-known 8787.
                     scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-                    silence_logs=logging.ERROR,
+                    # CRITICAL, not ERROR: after Ctrl-C the workers outlive the scheduler by a few
+                    # heartbeats and log each failed one with a traceback. A task's own error
+                    # still reaches this process, through its future.
+                    silence_logs=logging.CRITICAL,
                 )
             self.client = Client(self.cluster)
         else:
