@@ -117,9 +117,8 @@ def test_workspace_criteria_match_a_plain_workspace_run():
         pose[2] += lift
         scene = build_scene(robot.design, load_bone(pose=pose))
         summary = workspace(robot, grid=(9, 9, 5), scene=scene, progress=False).summary()
-        # Samples times the cell, where the summary has the fraction times the box.
-        cells = np.prod([(n - 1) / n for n in (9, 9, 5)])
-        assert row["workspace_volume"] * cells == pytest.approx(summary["volume_coordinates"], rel=1e-12)
+        # One definition of the volume (issue 13, item 21): the sweep's is the single run's.
+        assert row["workspace_volume"] == pytest.approx(summary["volume_coordinates"], rel=1e-12)
         assert row["tip_volume_m3"] == pytest.approx(summary["tip_volume"]["hull_m3"], rel=1e-12)
         assert row["gci"] == pytest.approx(summary["gci"], rel=1e-12)
         # The margin from the singularity module on the poses the IK reaches.

@@ -106,13 +106,38 @@ class WorkspaceResult:
         ranges = np.asarray(self.settings["ranges"])
         return float(np.prod(ranges[:, 1] - ranges[:, 0]))
 
+    def sample_weights(self) -> np.ndarray:
+        """The share of the sampled box each sample stands for (sums to 1 over all samples).
+
+        A grid is the trapezoidal rule: each sample stands for the cell around it, range / (N - 1)
+        per axis, halved on the box's faces (the cells end at the box); an axis of one point has
+        weight 1. A random sample: 1 / N each.
+        """
+        n = len(self.status)
+        if self.grid_shape is None:
+            return np.full(n, 1.0 / n)
+        per_axis = []
+        for count in self.grid_shape:
+            w = np.ones(count)
+            if count > 1:
+                w[[0, -1]] = 0.5
+            per_axis.append(w / w.sum())
+        return np.einsum("i,j,k->ijk", *per_axis).reshape(-1)
+
     def volume(self) -> float:
         """Reachable volume in the coordinates (rad^2 m for 2R1T, m^3 for 3T).
 
-        The reachable fraction of the evaluated samples times the sampled box.
+        The one definition of the workspace volume (the sweep's ``workspace_volume`` and ``puu-pin
+        workspace`` print this): the box times the weighted share of reachable samples among those
+        evaluated, each sample weighted by :meth:`sample_weights`. On a grid this is the
+        trapezoidal integral of the reachable indicator: a workspace inside the box gets
+        reachable samples x cell, a box fully reachable its own volume, and refining the grid
+        converges to the true volume (a plain reachable fraction x box reads low by
+        prod((N - 1) / N), 0.91 at 41 x 41 x 21). A random sample: the reachable fraction x box.
         """
-        done = self.n_done
-        return float(self.reachable.sum() / done * self.sample_volume()) if done else 0.0
+        w = self.sample_weights()
+        done = float(w[self.evaluated].sum())
+        return float(w[self.reachable].sum() / done * self.sample_volume()) if done > 0 else 0.0
 
     def tip_volume(self, voxel: float | None = None) -> dict[str, float]:
         """Volume [m^3] of the cloud of drill tip positions of reachable poses.

@@ -196,9 +196,8 @@ def _run_sweep(args: argparse.Namespace, design: Design, options: dict) -> int:
         print(json.dumps(table.rows, indent=2, default=str))
         return 0
     unit = "rad^2 m" if design.mobility == "2R1T" else "m^3"
-    cells = math.prod((n - 1) / n for n in options["grid"])
-    print(f"volume: reachable samples x grid cell [{unit}] (a single run prints the reachable fraction x the "
-          f"box, {cells:.3g} times this); hull: convex hull of the drill-tip cloud")
+    print(f"volume: reachable samples x grid cell [{unit}] (half cells on the box's faces, as a single run "
+          "prints it); hull: convex hull of the drill-tip cloud")
     print(f"{name:>16} {'status':>7} {'volume':>12} {'hull [cm^3]':>12} {'GCI':>8} {'min 1/kappa':>12}")
     for value, row in zip(values, table.rows, strict=True):
         print(

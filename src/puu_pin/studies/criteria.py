@@ -128,18 +128,13 @@ class Case:
 def workspace_volume(case: Case) -> float:
     """Reachable volume in the independent coordinates [rad^2 m for 2R1T, m^3 for 3T].
 
-    The number of reachable ``workspace_grid`` samples times the grid cell, range / (N - 1) per
-    axis; reachable means within reach, stroke and U-joint limits, 1/kappa above the margin and,
-    with ``collisions``, clear. The workspace lies inside the sampled box, so each sample stands
-    for one cell around it; :meth:`~puu_pin.analysis.WorkspaceResult.volume` (reachable
-    fraction times the box) counts the box's faces as half cells and is lower by the factor
-    prod((N - 1) / N), 0.87 at 25 x 25 x 13. At the default grid this is within about 3 % of a
+    :meth:`~puu_pin.analysis.WorkspaceResult.volume` of the ``workspace_grid`` (the one
+    definition: reachable samples times the grid cell, range / (N - 1) per axis, a half cell on
+    the box's faces); reachable means within reach, stroke and U-joint limits, 1/kappa above the
+    margin and, with ``collisions``, clear. At the default grid this is within about 3 % of a
     61 x 61 x 31 grid for the paper's design, L = 90 mm and the 3T layout.
     """
-    result = case.workspace
-    ranges = np.asarray(result.settings["ranges"])
-    cell = np.prod((ranges[:, 1] - ranges[:, 0]) / (np.array(result.grid_shape) - 1))
-    return float(result.reachable.sum() * cell)
+    return case.workspace.volume()
 
 
 def tip_volume_m3(case: Case) -> float:
