@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from puu_pin.cli.limits import add_force_argument, check_faces
 from puu_pin.cli.values import parse_pose, parse_value
 from puu_pin.design import ALIASES, Design
 from puu_pin.exceptions import DesignError
@@ -130,7 +131,7 @@ def design_from_args(args: argparse.Namespace) -> Design:
 
 
 def add_bone_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--bone``, ``--bone-units``, ``--bone-pose`` and ``--clearance-mm``."""
+    """Add ``--bone``, ``--bone-units``, ``--bone-pose``, ``--clearance-mm`` and ``--force``."""
     group = parser.add_argument_group("bone and scene")
     group.add_argument(
         "--bone", metavar="FILE", help="bone mesh (STL, OBJ or PLY); default: the procedural femur"
@@ -148,6 +149,7 @@ def add_bone_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--clearance-mm", type=float, default=0.0, help="safety distance counted as contact [mm]"
     )
+    add_force_argument(parser)
 
 
 def scene_from_args(design: Design, args: argparse.Namespace) -> Scene:
@@ -156,6 +158,8 @@ def scene_from_args(design: Design, args: argparse.Namespace) -> Scene:
 
     pose = parse_pose(args.bone_pose) if args.bone_pose else None
     bone = load_bone(args.bone, units=args.bone_units, pose=pose)
+    if args.bone:
+        check_faces(len(bone.mesh.faces), args.bone, getattr(args, "force", False))
     if not (math.isfinite(args.clearance_mm) and args.clearance_mm >= 0):
         raise ValueError(f"--clearance-mm {args.clearance_mm!r}: a distance >= 0 mm is needed")
     return build_scene(design, bone, clearance=args.clearance_mm * 1e-3)

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 from puu_pin.cli.args import add_bone_arguments, scene_from_args
 from puu_pin.cli.command import Command
+from puu_pin.cli.limits import check_poses
 from puu_pin.cli.sweep_args import add_execution_arguments, execution_from_args, options_from_args, split_spec
 from puu_pin.cli.values import parse_counts, parse_triplet, parse_value
 from puu_pin.design import Design
@@ -87,6 +88,8 @@ def run(args: argparse.Namespace, design: Design) -> int:
         "min_inverse_condition": margin,
         "collisions": not args.no_collisions,
     }
+    count = options["samples"] if "samples" in options else math.prod(options["grid"])
+    check_poses(count, "--samples" if "samples" in options else "--grid", args.force)
     if args.sweep:
         return _run_sweep(args, design, options)
     robot = load(design)

@@ -1,0 +1,66 @@
+"""Size limits of the ``puu-pin`` commands: estimate a run's memory and time, refuse it above a limit.
+
+A grid of poses or a bone mesh can be made arbitrarily large by one typo (``--grid 400,400,200``
+is 32 million poses). :func:`check_poses` and :func:`check_faces` estimate the memory and time
+first, from figures measured on this project's 2-core VM, and refuse a run above the limit with
+one line naming the option, the estimate and ``--force``; with ``--force`` the run goes ahead
+(the progress bar shows it).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+MAX_POSES = 4_000_000
+"""Most poses of a workspace grid or sample without ``--force`` (about 0.35 GB, 20 s)."""
+BYTES_PER_POSE = 84.0
+"""Memory per pose of a workspace run [bytes]: 60 kept in the result (measured) + 24 of coordinates."""
+POSES_PER_SECOND = 2.0e5
+"""Workspace poses classified per second, with collisions (measured: 520 k poses in 2.4 s)."""
+
+MAX_FACES = 300_000
+"""Most triangles of a bone mesh without ``--force``."""
+SECONDS_PER_100K_FACES = 2.8
+"""Time to load a mesh and build its scene, per 100 000 triangles [s] (327 680: 0.9 + 9.0 s)."""
+GB_PER_100K_FACES = 0.28
+"""Peak memory of that, per 100 000 triangles [GB] (327 680: 0.93 GB)."""
+
+
+def add_force_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--force`` (once per parser: several groups may ask for it)."""
+    if "--force" not in parser._option_string_actions:
+        parser.add_argument(
+            "--force", action="store_true", help="run even above the size limits (large grids or meshes)"
+        )
+
+
+def check_poses(count: int, option: str, force: bool) -> None:
+    """Refuse ``count`` poses above :data:`MAX_POSES` unless ``force``, with the estimate.
+
+    Raises:
+        ValueError: Naming the option, the count, the memory and time estimates and ``--force``.
+    """
+    if count <= MAX_POSES or force:
+        return
+    gigabytes = count * BYTES_PER_POSE / 1e9
+    seconds = count / POSES_PER_SECOND
+    raise ValueError(
+        f"{option}: {count:,} poses would take about {gigabytes:.2g} GB and {seconds:.0f} s; the limit "
+        f"is {MAX_POSES:,} without --force (use a coarser grid, or add --force)"
+    )
+
+
+def check_faces(count: int, name: str, force: bool) -> None:
+    """Refuse a bone mesh of ``count`` triangles above :data:`MAX_FACES` unless ``force``.
+
+    Raises:
+        ValueError: Naming the file, the count and the remedies.
+    """
+    if count <= MAX_FACES or force:
+        return
+    raise ValueError(
+        f"--bone {name!r}: {count:,} triangles, more than the {MAX_FACES:,} a scene is built from "
+        f"without --force (building its scene takes about {count / 1e5 * SECONDS_PER_100K_FACES:.0f} s "
+        f"and {count / 1e5 * GB_PER_100K_FACES:.1f} GB); simplify the mesh (e.g. trimesh's "
+        "simplify_quadric_decimation) or add --force"
+    )

@@ -1,0 +1,42 @@
+"""Grids and meshes estimate their memory and time first and refuse above a limit unless --force."""
+
+import pytest
+
+from puu_pin.cli.limits import MAX_FACES, MAX_POSES, check_faces, check_poses
+from puu_pin.cli.main import main
+
+
+def _one_line(argv, capsys):
+    status = main(argv)
+    captured = capsys.readouterr()
+    err = captured.err.strip().splitlines()
+    assert status == 2 and len(err) == 1 and captured.out == "", captured
+    return err[0]
+
+
+def test_a_huge_grid_is_refused_with_its_estimate(capsys):
+    line = _one_line(["workspace", "--grid", "400,400,200"], capsys)
+    assert "--grid: 32,000,000 poses would take about 2.7 GB and 160 s" in line and "--force" in line
+    line = _one_line(["workspace", "--samples", "10000000"], capsys)
+    assert "--samples: 10,000,000 poses" in line
+
+
+def test_the_limit_is_the_limit_and_force_lifts_it():
+    check_poses(MAX_POSES, "--grid", force=False)
+    with pytest.raises(ValueError, match="without --force"):
+        check_poses(MAX_POSES + 1, "--grid", force=False)
+    check_poses(10 * MAX_POSES, "--grid", force=True)
+    check_faces(MAX_FACES, "bone.stl", force=False)
+    with pytest.raises(ValueError, match="simplify the mesh"):
+        check_faces(MAX_FACES + 1, "bone.stl", force=False)
+    check_faces(10 * MAX_FACES, "bone.stl", force=True)
+
+
+def test_a_huge_bone_mesh_is_refused_before_its_scene_is_built(tmp_path, capsys):
+    import trimesh
+
+    mesh = trimesh.creation.icosphere(subdivisions=7, radius=0.03)  # 327 680 triangles
+    path = tmp_path / "sphere.stl"
+    mesh.export(str(path))
+    line = _one_line(["workspace", "--grid", "3,3,3", "--bone", str(path)], capsys)
+    assert "327,680 triangles" in line and "--force" in line
