@@ -175,6 +175,7 @@ def simulate(
     kp: float = BAUMGARTE_KP,
     kd: float = BAUMGARTE_KD,
     method: str = "rk4",
+    check_stroke: bool = True,
 ) -> SimulationResult:
     """Integrate the closed-loop dynamics over the sample times t.
 
@@ -190,6 +191,8 @@ def simulate(
         kp: Baumgarte position gain [1/s^2].
         kd: Baumgarte velocity gain [1/s].
         method: ``"rk4"`` (default) or ``"euler"`` (semi-implicit).
+        check_stroke: Stop with :class:`UnreachablePoseError` when an actuator leaves the stroke
+            (default); False integrates on past the rails' ends (to study a divergence).
 
     Raises:
         ValueError: Bad t, shapes, NaN, unknown method; a state that becomes non-finite; a force
@@ -223,7 +226,8 @@ def simulate(
             q, v = stepper.step(q, v, F[k], w, tt[k + 1] - tt[k], method)
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
                 raise ValueError(f"the simulation diverged in the step after t = {tt[k]:.6g} s (sample {k})")
-            _check_stroke(mechanism, q[stepper.act], tt[k + 1], k + 1)
+            if check_stroke:
+                _check_stroke(mechanism, q[stepper.act], tt[k + 1], k + 1)
     result = SimulationResult(tt, Q, V, F, W, err)
     result._act = stepper.act
     return result
