@@ -6,7 +6,7 @@ figures of a sweep are drawn in :mod:`puu_pin.report.plots`.
 
 from puu_pin.studies.criteria import CRITERIA, WORKSPACE_CRITERIA, Case, Criterion, check_criteria
 from puu_pin.studies.design_sets import axis_values, check_bounds, grid, latin_hypercube, random_designs
-from puu_pin.studies.execution import check_execution, connect, machine_workers
+from puu_pin.studies.execution import check_execution, connect, machine_workers, probe_scheduler
 from puu_pin.studies.optimizer import PENALTY, Objective, OptimizeResult, optimize, pareto_front
 from puu_pin.studies.options import Options
 from puu_pin.studies.paper_studies import (
@@ -51,6 +51,7 @@ __all__ = [
     "paper_leg_lengths",
     "paper_study_designs",
     "pareto_front",
+    "probe_scheduler",
     "random_designs",
     "run_paper_studies",
     "run_sweep",

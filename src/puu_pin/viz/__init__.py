@@ -20,6 +20,7 @@ from puu_pin.viz.overlays import (
 )
 from puu_pin.viz.paths import actuator_path, tilt_sweep
 from puu_pin.viz.placements import configurations, geometry_placements, placements_along
+from puu_pin.viz.server import start_server, stop_server
 from puu_pin.viz.shortcuts import export_html, play, show
 from puu_pin.viz.viewer import CLOSURE_FRAMES, LOCALHOST, Viewer
 
@@ -41,6 +42,8 @@ __all__ = [
     "placements_along",
     "play",
     "show",
+    "start_server",
+    "stop_server",
     "tilt_sweep",
     "workspace_points",
 ]
