@@ -30,3 +30,18 @@ def test_negative_values_join_their_option_and_nothing_else():
     assert join_negative_values(["x", "--z-mm", "-.5,3"]) == ["x", "--z-mm=-.5,3"]
     assert join_negative_values(["x", "--json", "--grid", "3,3,3"]) == ["x", "--json", "--grid", "3,3,3"]
     assert join_negative_values(["x", "--a=-1", "-h"]) == ["x", "--a=-1", "-h"]
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [
+        ("--polar-deg", "1e308"),
+        ("--polar-deg", "-1"),
+        ("--polar-deg", "nan"),
+        ("--azimuth-deg", "720"),
+        ("--polar-deg", ""),
+    ],
+)
+def test_plan_angles_outside_their_range_are_one_line(option, value, capsys):
+    line = _one_line(["plan", "--entry-mm", "0,0,10", "--target-mm", "0,0,-2", option, value], capsys)
+    assert option in line and "deg" in line

@@ -44,17 +44,28 @@ def add_options(parser: argparse.ArgumentParser) -> None:
     add_bone_arguments(parser)
 
 
+ANGLE_RANGES = {"--polar-deg": (0.0, 90.0), "--azimuth-deg": (-360.0, 360.0)}
+"""Valid angles [deg]: from the inward normal up to the surface's plane; one turn either way about it."""
+
+
 def _angles(text: str, name: str) -> list[float]:
+    """Comma-separated angles [deg], each finite and inside :data:`ANGLE_RANGES` of ``name``."""
     try:
-        return [float(v) for v in text.split(",") if v.strip()]
+        values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
         raise ValueError(f"{name} {text!r}: expected comma-separated numbers in deg") from None
+    low, high = ANGLE_RANGES[name]
+    if not values or not all(low <= v <= high for v in values):  # NaN fails the comparison too
+        raise ValueError(f"{name} {text!r}: expected comma-separated angles from {low:g} to {high:g} deg")
+    return values
 
 
 def run(args: argparse.Namespace, design: Design) -> int:
     """Run ``puu-pin plan`` on ``design``; returns the exit status."""
     from puu_pin.analysis import direction_map, plan_drilling
 
+    for name, text in (("--polar-deg", args.polar_deg), ("--azimuth-deg", args.azimuth_deg)):
+        _angles(text, name)  # checked in every mode, before the scene is built
     robot = load(design)
     scene = scene_from_args(design, args)
     entry = parse_triplet(args.entry_mm, "--entry-mm")
