@@ -13,12 +13,17 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from puu_pin.cli.limits import add_force_argument, check_faces
 from puu_pin.cli.values import parse_pose, parse_value
 from puu_pin.design import ALIASES, Design
 from puu_pin.exceptions import DesignError
 
 if TYPE_CHECKING:
     from puu_pin.collision import Scene
+
+
+MAX_DESIGN_BYTES = 1_000_000
+"""Largest design file read [bytes]: a design is a few dozen lines; anything bigger is a mistake."""
 
 
 def add_design_arguments(parser: argparse.ArgumentParser) -> None:
@@ -82,9 +87,24 @@ def read_design_file(path: str | Path) -> dict[str, Any]:
 
     path = Path(path)
     try:
-        document = tomllib.loads(path.read_text())
+        if path.is_file() and path.stat().st_size > MAX_DESIGN_BYTES:
+            size = path.stat().st_size
+            limit = MAX_DESIGN_BYTES
+            raise ValueError(f"design file {str(path)!r}: {size} bytes, more than the {limit} a design takes")
+        with path.open("rb") as stream:
+            # Read one byte more than the limit: a device or a pipe (/dev/zero) has no size to check.
+            data = stream.read(MAX_DESIGN_BYTES + 1)
+        if len(data) > MAX_DESIGN_BYTES:
+            limit = MAX_DESIGN_BYTES
+            raise ValueError(f"design file {str(path)!r}: longer than the {limit} bytes a design takes")
+        document = tomllib.loads(data.decode("utf-8"))
     except OSError as error:
         raise ValueError(f"design file {str(path)!r}: {error.strerror or error}") from None
+    except UnicodeDecodeError as error:
+        raise ValueError(
+            f"design file {str(path)!r} is not a text file (byte {error.start} is not UTF-8): "
+            "a TOML file is needed"
+        ) from None
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"design file {str(path)!r} is not valid TOML: {error}") from None
     table = document.get("design", document)
@@ -111,7 +131,7 @@ def design_from_args(args: argparse.Namespace) -> Design:
 
 
 def add_bone_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--bone``, ``--bone-units``, ``--bone-pose`` and ``--clearance-mm``."""
+    """Add ``--bone``, ``--bone-units``, ``--bone-pose``, ``--clearance-mm`` and ``--force``."""
     group = parser.add_argument_group("bone and scene")
     group.add_argument(
         "--bone", metavar="FILE", help="bone mesh (STL, OBJ or PLY); default: the procedural femur"
@@ -129,6 +149,7 @@ def add_bone_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--clearance-mm", type=float, default=0.0, help="safety distance counted as contact [mm]"
     )
+    add_force_argument(parser)
 
 
 def scene_from_args(design: Design, args: argparse.Namespace) -> Scene:
@@ -137,6 +158,8 @@ def scene_from_args(design: Design, args: argparse.Namespace) -> Scene:
 
     pose = parse_pose(args.bone_pose) if args.bone_pose else None
     bone = load_bone(args.bone, units=args.bone_units, pose=pose)
+    if args.bone:
+        check_faces(len(bone.mesh.faces), args.bone, getattr(args, "force", False))
     if not (math.isfinite(args.clearance_mm) and args.clearance_mm >= 0):
         raise ValueError(f"--clearance-mm {args.clearance_mm!r}: a distance >= 0 mm is needed")
     return build_scene(design, bone, clearance=args.clearance_mm * 1e-3)

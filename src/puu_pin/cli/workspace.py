@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 from puu_pin.cli.args import add_bone_arguments, scene_from_args
 from puu_pin.cli.command import Command
+from puu_pin.cli.limits import check_poses
 from puu_pin.cli.sweep_args import add_execution_arguments, execution_from_args, options_from_args, split_spec
 from puu_pin.cli.values import parse_counts, parse_triplet, parse_value
 from puu_pin.design import Design
@@ -87,6 +88,8 @@ def run(args: argparse.Namespace, design: Design) -> int:
         "min_inverse_condition": margin,
         "collisions": not args.no_collisions,
     }
+    count = options["samples"] if "samples" in options else math.prod(options["grid"])
+    check_poses(count, "--samples" if "samples" in options else "--grid", args.force)
     if args.sweep:
         return _run_sweep(args, design, options)
     robot = load(design)
@@ -116,7 +119,7 @@ def run(args: argparse.Namespace, design: Design) -> int:
             "samples; the finished part is kept",
             file=sys.stderr,
         )
-        return 1
+        return 130 if result.error == "interrupted" else 1  # Ctrl-C: the shell's 128 + SIGINT
     return 0
 
 
@@ -196,9 +199,8 @@ def _run_sweep(args: argparse.Namespace, design: Design, options: dict) -> int:
         print(json.dumps(table.rows, indent=2, default=str))
         return 0
     unit = "rad^2 m" if design.mobility == "2R1T" else "m^3"
-    cells = math.prod((n - 1) / n for n in options["grid"])
-    print(f"volume: reachable samples x grid cell [{unit}] (a single run prints the reachable fraction x the "
-          f"box, {cells:.3g} times this); hull: convex hull of the drill-tip cloud")
+    print(f"volume: reachable samples x grid cell [{unit}] (half cells on the box's faces, as a single run "
+          "prints it); hull: convex hull of the drill-tip cloud")
     print(f"{name:>16} {'status':>7} {'volume':>12} {'hull [cm^3]':>12} {'GCI':>8} {'min 1/kappa':>12}")
     for value, row in zip(values, table.rows, strict=True):
         print(
