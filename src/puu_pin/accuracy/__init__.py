@@ -1,7 +1,8 @@
 """The accuracy layer: tip compliance, as-built geometry, error budget, calibration.
 
-Sits with collision and dynamics, below the robot (whose ``tip_compliance`` and ``tip_deflection``
-delegate here): imports kinematics and below; a ``robot`` argument is used only for its design.
+Sits between the robot (whose ``tip_compliance`` and ``tip_deflection`` delegate here) and the
+collision and dynamics layers: imports dynamics (the drilling-load defaults) and below; a ``robot``
+argument is used only for its design.
 """
 
 from puu_pin.accuracy.as_built import (

@@ -16,8 +16,7 @@ import pinocchio as pin
 
 from puu_pin.accuracy.as_built import check_home_closes
 from puu_pin.accuracy.deviations import Deviations
-from puu_pin.description import Mechanism, build_mechanism
-from puu_pin.description.names import CLOSURES, LEGS, PLATFORM_FRAME
+from puu_pin.description import LEGS, PLATFORM_FRAME, Mechanism, build_mechanism, closure_constraints
 from puu_pin.design import Design
 
 _PLATFORM_FIRST_FRAME = "platform_mount"
@@ -55,7 +54,7 @@ def as_built_mechanism(design: Design, deviations: Deviations) -> Mechanism:
         model,
         nominal.visual_model,
         nominal.collision_model,
-        _closures(model),
+        closure_constraints(model),
     )
 
 
@@ -78,21 +77,3 @@ def _move_platform(model: pin.Model, deviations: Deviations) -> None:
         model.frames[fid] = frame
 
 
-def _closures(model: pin.Model) -> pin.StdVec_RigidConstraintModel:
-    # the same welds as build_mechanism, from the moved frames
-    out = pin.StdVec_RigidConstraintModel()
-    for closure in CLOSURES:
-        f1 = model.frames[model.getFrameId(closure.frame1)]
-        f2 = model.frames[model.getFrameId(closure.frame2)]
-        c = pin.RigidConstraintModel(
-            pin.ContactType.CONTACT_6D,
-            model,
-            f1.parentJoint,
-            f1.placement,
-            f2.parentJoint,
-            f2.placement,
-            pin.ReferenceFrame.LOCAL,
-        )
-        c.name = f"{closure.frame1}={closure.frame2}"
-        out.append(c)
-    return out

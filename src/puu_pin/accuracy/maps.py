@@ -13,10 +13,11 @@ import numpy as np
 
 from puu_pin import kinematics
 from puu_pin.accuracy.budget import ACTUATOR_ERROR, TILT_TOLERANCE, TOLERANCE, ErrorBudget, error_budget
+from puu_pin.dynamics import DEFAULT_THRUST
 from puu_pin.exceptions import AccuracyError
 
-THRUST = 30.0
-"""Default drilling thrust [N] (the order of cortical bone drilling)."""
+THRUST = DEFAULT_THRUST
+"""Default drilling thrust [N]: the drilling-load model's (an assumption, see puu_pin.dynamics.loads)."""
 
 
 def thrust_wrench(robot, d: np.ndarray, thrust: float = THRUST) -> np.ndarray:

@@ -11,6 +11,7 @@ from puu_pin.description.mechanism import (
     GRAVITY,
     Mechanism,
     build_mechanism,
+    closure_constraints,
     closure_residual,
     constraint_jacobian,
 )
@@ -52,6 +53,7 @@ __all__ = [
     "Slider",
     "add_actuators",
     "build_mechanism",
+    "closure_constraints",
     "closure_residual",
     "closures_document",
     "constraint_jacobian",

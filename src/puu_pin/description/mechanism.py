@@ -102,7 +102,17 @@ def build_mechanism(design: Design) -> Mechanism:
     _rename_geometry(visual_model)
     _rename_geometry(collision_model)
 
-    constraint_models = pin.StdVec_RigidConstraintModel()
+    constraint_models = closure_constraints(model)
+    return Mechanism(design, urdf, model, visual_model, collision_model, constraint_models)
+
+
+def closure_constraints(model: pin.Model) -> pin.StdVec_RigidConstraintModel:
+    """The two 6D loop closures of :data:`CLOSURES` on ``model``, from its frames as they are.
+
+    Each weld is a ``CONTACT_6D`` ``RigidConstraintModel`` in the LOCAL frame of its platform
+    anchor (frame 1), named ``"frame1=frame2"``.
+    """
+    out = pin.StdVec_RigidConstraintModel()
     for closure in CLOSURES:
         frame1 = model.frames[model.getFrameId(closure.frame1)]
         frame2 = model.frames[model.getFrameId(closure.frame2)]
@@ -116,8 +126,8 @@ def build_mechanism(design: Design) -> Mechanism:
             pin.ReferenceFrame.LOCAL,
         )
         constraint.name = f"{closure.frame1}={closure.frame2}"
-        constraint_models.append(constraint)
-    return Mechanism(design, urdf, model, visual_model, collision_model, constraint_models)
+        out.append(constraint)
+    return out
 
 
 def closure_residual(mechanism: Mechanism, q: np.ndarray) -> np.ndarray:
