@@ -28,10 +28,6 @@ def main() -> None:
     grid = tip_error_map(robot, d)
     plan = plan_drilling(robot, *STUDY_HOLE)
     along = tip_error_map(robot, plan.d)
-    last = along.budget.position[-1]
-    order = np.argsort(last)[::-1][:10]
-    terms = {along.budget.sources[k]: float(last[k]) for k in order}
-    n = len(alpha)
     print(
         f"tilt grid: RMS {np.nanmin(grid.position_rms) * 1e6:.0f}.."
         f"{np.nanmax(grid.position_rms) * 1e6:.0f} um"
@@ -48,17 +44,7 @@ def main() -> None:
         "30 N thrust, +-10 um actuators, +-0.1 mm offsets/lengths/zeros, +-1 mrad rail tilts "
         "(uniform); elastic Al legs, 1e7 N/m actuators"
     )
-    fig = budget_figure(
-        alpha,
-        beta,
-        grid.position_rms.reshape(n, n),
-        grid.deflection.reshape(n, n),
-        plan.tip_depth,
-        along.position_rms,
-        along.deflection,
-        terms,
-        caption,
-    )
+    fig = budget_figure(alpha, beta, grid, plan.tip_depth, along, caption)
     save(fig, OUT)
 
 

@@ -119,19 +119,8 @@ def _write(out: Path, robot, report: dict, at_home: dict, along, plan, k: float)
         )
         alpha, beta, dg = tilt_grid(robot, 15)
         grid = tip_error_map(robot, dg, report["thrust_N"], actuator_stiffness=k)
-        n = len(alpha)
-        last = along.budget.position[-1]
-        order = np.argsort(last)[::-1][:10]
         fig = budget_figure(
-            alpha,
-            beta,
-            grid.position_rms.reshape(n, n),
-            grid.deflection.reshape(n, n),
-            plan.tip_depth,
-            along.position_rms,
-            along.deflection,
-            {along.budget.sources[i]: float(last[i]) for i in order},
-            f"{report['thrust_N']:g} N thrust, actuators {k:g} N/m",
+            alpha, beta, grid, plan.tip_depth, along, f"{report['thrust_N']:g} N thrust, actuators {k:g} N/m"
         )
         written.append(save(fig, out / "accuracy_budget.png"))
     print("wrote " + ", ".join(str(p) for p in written))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from puu_pin.accuracy import TipErrorMap
 from puu_pin.report.plots.canvas import new_figure
 
 _COMPONENTS = ("x", "y", "z")
@@ -46,30 +47,33 @@ def deflection_figure(
     return fig
 
 
+def largest_terms(along: TipErrorMap, count: int = 10) -> dict[str, float]:
+    """The ``count`` largest budget terms at the last (deepest) sample of a map along a plan [m]."""
+    last = along.budget.position[-1]
+    return {along.budget.sources[k]: float(last[k]) for k in np.argsort(last)[::-1][:count]}
+
+
 def budget_figure(
     alpha: np.ndarray,
     beta: np.ndarray,
-    grid_rms: np.ndarray,
-    grid_deflection: np.ndarray,
+    grid: TipErrorMap,
     depth: np.ndarray,
-    plan_rms: np.ndarray,
-    plan_deflection: np.ndarray,
-    terms: dict[str, float],
+    along: TipErrorMap,
     caption: str,
 ) -> Figure:
     """The tip error budget: over the drill tilts, along a drilling plan, and its largest terms.
 
     Args:
-        alpha: (n,) tilts about x [rad] (rows of the grids).
-        beta: (m,) tilts about y [rad] (columns).
-        grid_rms: (n, m) RMS tip error of tolerances and actuators [m], NaN where unreachable.
-        grid_deflection: (n, m) |tip displacement| under the thrust [m].
+        alpha: (n,) tilts about x [rad] (rows of the grid map).
+        beta: (n,) tilts about y [rad] (columns).
+        grid: The map over the n x n tilts of :func:`~puu_pin.accuracy.tilt_grid`.
         depth: (K,) tip depth along the planned hole [m].
-        plan_rms: (K,) RMS tip error along the plan [m].
-        plan_deflection: (K,) |tip displacement| under the thrust along the plan [m].
-        terms: The largest terms, name -> RMS tip error [m] (at the plan's deepest sample).
+        along: The map at the K samples of the plan.
         caption: The sources and amplitudes, for the suptitle.
     """
+    shape = (len(alpha), len(beta))
+    grid_rms, grid_deflection = grid.position_rms.reshape(shape), grid.deflection.reshape(shape)
+    plan_rms, plan_deflection, terms = along.position_rms, along.deflection, largest_terms(along)
     fig = new_figure((13.0, 7.5))
     axes = fig.subplots(2, 2)
     extent = (np.degrees(beta[0]), np.degrees(beta[-1]), np.degrees(alpha[0]), np.degrees(alpha[-1]))

@@ -19,7 +19,7 @@ from puu_pin.analysis import plan_drilling
 from puu_pin.analysis.holes import STUDY_HOLE
 from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section
-from puu_pin.report.plots.accuracy import budget_figure, calibration_figure, deflection_figure
+from puu_pin.report.plots.accuracy import budget_figure, calibration_figure, deflection_figure, largest_terms
 
 CALIBRATION_NOISE = 10e-6
 """Measurement noise of the simulated calibration [m] (per coordinate)."""
@@ -71,12 +71,10 @@ def _budget(ctx: StudyContext) -> str:
         name, value = along.budget.largest()
         ctx.results["error_budget_rms_along_plan_m"] = float(along.position_rms.max())
         ctx.results["error_budget_largest_term_m"] = value
-        last = along.budget.position[-1]
-        order = np.argsort(last)[::-1][:10]
         body += ctx.table(
             "budget",
             ["source", "RMS tip error at the hole bottom [m]"],
-            [[along.budget.sources[k], float(last[k])] for k in order]
+            [[source, error] for source, error in largest_terms(along).items()]
             + [
                 ["all sources (RMS)", float(along.position_rms[-1])],
                 ["thrust deflection", float(along.deflection[-1])],
@@ -87,17 +85,13 @@ def _budget(ctx: StudyContext) -> str:
     if robot.design.mobility == "2R1T" and along is not None:
         alpha, beta, d = tilt_grid(robot, 11 if ctx.quick else 21)
         grid = tip_error_map(robot, d)
-        n = len(alpha)
         body += ctx.figure(
             budget_figure(
                 alpha,
                 beta,
-                grid.position_rms.reshape(n, n),
-                grid.deflection.reshape(n, n),
+                grid,
                 plan.tip_depth,
-                along.position_rms,
-                along.deflection,
-                {along.budget.sources[k]: float(last[k]) for k in order},
+                along,
                 "30 N thrust, +-10 um actuators, +-0.1 mm offsets/lengths/zeros, +-1 mrad rail tilts",
             ),
             "accuracy_budget",
