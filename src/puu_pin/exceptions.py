@@ -11,11 +11,14 @@ class PuuPinError(Exception):
     """Base class of every error raised on purpose by puu_pin."""
 
 
-class DesignError(PuuPinError, ValueError):
-    """A design parameter is unknown, non-numeric, out of range or inconsistent.
+class InvalidValueError(PuuPinError, ValueError):
+    """A named input has a value that is not valid.
+
+    The message names the input, the value and what would be valid:
+    ``"<subject> = <value> is invalid: <valid>"``.
 
     Attributes:
-        parameter: Name of the offending parameter.
+        parameter: Name of the offending input.
         value: The value that was given.
         valid: Human-readable description of what would be valid.
     """
@@ -24,23 +27,26 @@ class DesignError(PuuPinError, ValueError):
         self.parameter = parameter
         self.value = value
         self.valid = valid
-        super().__init__(f"design parameter {parameter!r} = {value!r} is invalid: {valid}")
+        super().__init__(f"{self.subject()} = {value!r} is invalid: {valid}")
+
+    def subject(self) -> str:
+        """How the message names the input."""
+        return str(self.parameter)
 
 
-class AccuracyError(PuuPinError, ValueError):
+class DesignError(InvalidValueError):
+    """A design parameter is unknown, non-numeric, out of range or inconsistent."""
+
+    def subject(self) -> str:
+        """``design parameter 'name'``."""
+        return f"design parameter {self.parameter!r}"
+
+
+class AccuracyError(InvalidValueError):
     """An input of the accuracy layer (stiffness, deviation, wrench, measurement) is invalid.
 
-    Attributes:
-        parameter: Name of the offending input (a deviation key such as ``leg_2.rail``).
-        value: The value that was given.
-        valid: Human-readable description of what would be valid.
+    ``parameter`` is the input's name, e.g. a deviation key such as ``leg_2.rail``.
     """
-
-    def __init__(self, parameter: str, value: object, valid: str) -> None:
-        self.parameter = parameter
-        self.value = value
-        self.valid = valid
-        super().__init__(f"{parameter} = {value!r} is invalid: {valid}")
 
 
 class UnreachablePoseError(PuuPinError, ValueError):

@@ -98,14 +98,7 @@ def _residual(design, dev, d, tip, axis, weight) -> np.ndarray:
 
 
 def _deviations(x: np.ndarray) -> Deviations:
-    per_leg = (x * SCALE).reshape(3, -1)
-    return Deviations(
-        per_leg[:, 0:3].copy(),
-        per_leg[:, 3:5].copy(),
-        per_leg[:, 5:8].copy(),
-        per_leg[:, 8].copy(),
-        per_leg[:, 9].copy(),
-    )
+    return Deviations.from_vector_unchecked(x * SCALE)
 
 
 def identify(

@@ -105,6 +105,22 @@ class Deviations:
                 k += len(comps)
         return cls.from_dict(out)
 
+    @classmethod
+    def from_vector_unchecked(cls, vector: np.ndarray) -> Deviations:
+        """Deviations from the 30 numbers of :data:`PARAMETER_NAMES` without the range checks.
+
+        For the solvers' own perturbations and iterates of a validated vector, where the dictionary
+        round trip of :meth:`from_vector` would cost more than the step.
+        """
+        per_leg = np.asarray(vector, dtype=float).reshape(3, PER_LEG)
+        return cls(
+            per_leg[:, 0:3].copy(),
+            per_leg[:, 3:5].copy(),
+            per_leg[:, 5:8].copy(),
+            per_leg[:, 8].copy(),
+            per_leg[:, 9].copy(),
+        )
+
     def vector(self) -> np.ndarray:
         """The 30 numbers in the order of :data:`PARAMETER_NAMES`."""
         parts = [self.base, self.rail, self.platform, self.length[:, None], self.zero[:, None]]

@@ -37,8 +37,9 @@ def tip_jacobian_fd(design: Design, deviations: Deviations, d: np.ndarray) -> np
     for k in range(base.size):
         step = np.zeros_like(base)
         step[k] = STEP
-        plus = np.concatenate(as_built_tip(design, _unchecked(base + step), dd), axis=1)
-        minus = np.concatenate(as_built_tip(design, _unchecked(base - step), dd), axis=1)
+        shifted = Deviations.from_vector_unchecked
+        plus = np.concatenate(as_built_tip(design, shifted(base + step), dd), axis=1)
+        minus = np.concatenate(as_built_tip(design, shifted(base - step), dd), axis=1)
         cols.append((plus - minus) / (2 * STEP))
     return np.stack(cols, axis=-1)
 
@@ -123,15 +124,3 @@ def tip_jacobian(design: Design, deviations: Deviations, d: np.ndarray) -> np.nd
 def reading_jacobian(jacobian: np.ndarray) -> np.ndarray:
     """(N, 6, 3) derivative of (tip, axis) wrt the actuator readings, from the tip Jacobian."""
     return -jacobian[..., ZERO_COLUMNS]
-
-
-def _unchecked(vector: np.ndarray) -> Deviations:
-    # the perturbed vectors differ from a validated one by STEP: skip the dictionary round trip
-    per_leg = vector.reshape(3, -1)
-    return Deviations(
-        per_leg[:, 0:3].copy(),
-        per_leg[:, 3:5].copy(),
-        per_leg[:, 5:8].copy(),
-        per_leg[:, 8].copy(),
-        per_leg[:, 9].copy(),
-    )
