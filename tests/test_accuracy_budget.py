@@ -108,5 +108,6 @@ def test_error_map_over_tilts_skips_unreachable_and_matches_the_budget(robot_2r1
     w = thrust_wrench(robot_2r1t, d[k])
     dx = robot_2r1t.tip_deflection(d[k], w[0], legs="elastic")
     assert m.deflection[k] == pytest.approx(np.linalg.norm(dx[:3]), rel=1e-12)
-    with pytest.raises(AccuracyError):
-        thrust_wrench(robot_2r1t, d[k], float("inf"))
+    for bad in (float("inf"), -1.0, 1e30):
+        with pytest.raises(AccuracyError, match="thrust"):
+            thrust_wrench(robot_2r1t, d[k], bad)

@@ -29,7 +29,8 @@ def test_accuracy_command_thrust_and_stiffness_scale_the_deflection(capsys):
 
 
 @pytest.mark.parametrize(
-    "bad", [["--thrust-n", "nan"], ["--actuator-stiffness", "0"], ["--tolerance-mm", "-1"]]
+    "bad",
+    [["--thrust-n", "nan"], ["--thrust-n", "1e30"], ["--actuator-stiffness", "0"], ["--tolerance-mm", "-1"]],
 )
 def test_accuracy_command_bad_input_exits_2(bad, capsys):
     assert main(["accuracy", *bad]) == 2

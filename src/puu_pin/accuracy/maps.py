@@ -13,7 +13,7 @@ import numpy as np
 
 from puu_pin import kinematics
 from puu_pin.accuracy.budget import ACTUATOR_ERROR, TILT_TOLERANCE, TOLERANCE, ErrorBudget, error_budget
-from puu_pin.dynamics import DEFAULT_THRUST
+from puu_pin.dynamics import DEFAULT_THRUST, MAX_THRUST
 from puu_pin.exceptions import AccuracyError
 
 THRUST = DEFAULT_THRUST
@@ -22,8 +22,10 @@ THRUST = DEFAULT_THRUST
 
 def thrust_wrench(robot, d: np.ndarray, thrust: float = THRUST) -> np.ndarray:
     """(N, 6) tip wrench of a thrust [N] along -k at readings d (N, 3): (force, zero torque), world."""
-    if not (isinstance(thrust, (int, float)) and np.isfinite(thrust)):
-        raise AccuracyError("thrust", thrust, "a finite number [N]")
+    if not (isinstance(thrust, (int, float)) and np.isfinite(thrust) and 0 <= thrust <= MAX_THRUST):
+        raise AccuracyError(
+            "thrust", thrust, f"a number in [0, {MAX_THRUST:g}] N (the drilling-load model's range)"
+        )
     _, rot = kinematics.tool_pose_from_actuators(robot.design, np.atleast_2d(d))
     return np.concatenate([-float(thrust) * rot[:, :, 2], np.zeros((rot.shape[0], 3))], axis=1)
 

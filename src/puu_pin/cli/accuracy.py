@@ -36,10 +36,11 @@ def add_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, metavar="DIR", help="write the JSON and the figures here")
 
 
-def _check(name: str, value: float, positive: bool) -> None:
-    if not math.isfinite(value) or value < 0 or (positive and value == 0):
+def _check(name: str, value: float, positive: bool, most: float = math.inf) -> None:
+    if not math.isfinite(value) or value < 0 or (positive and value == 0) or value > most:
+        bound = f" up to {most:g}" if math.isfinite(most) else ""
         raise ValueError(
-            f"{name} {value!r}: expected a finite {'positive' if positive else 'non-negative'} number"
+            f"{name} {value!r}: expected a finite {'positive' if positive else 'non-negative'} number{bound}"
         )
 
 
@@ -48,8 +49,9 @@ def run(args: argparse.Namespace, design: Design) -> int:
     from puu_pin.accuracy import thrust_wrench, tip_error_map
     from puu_pin.analysis import plan_drilling
     from puu_pin.analysis.holes import STUDY_HOLE
+    from puu_pin.dynamics import MAX_THRUST
 
-    _check("--thrust-n", args.thrust_n, positive=False)
+    _check("--thrust-n", args.thrust_n, positive=False, most=MAX_THRUST)
     _check("--actuator-stiffness", args.actuator_stiffness, positive=True)
     for name in ("actuator_error_um", "tolerance_mm", "tilt_tolerance_mrad"):
         _check("--" + name.replace("_", "-"), getattr(args, name), positive=False)
