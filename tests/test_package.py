@@ -7,7 +7,7 @@ import puu_pin
 
 
 def test_import_stays_light():
-    heavy = ("trimesh", "casadi", "dask", "matplotlib", "meshcat")
+    heavy = ("trimesh", "casadi", "dask", "matplotlib", "meshcat", "numba")
     code = f"import sys, puu_pin; print(sorted(m for m in {heavy!r} if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

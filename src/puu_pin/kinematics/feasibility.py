@@ -8,7 +8,9 @@ each pose closes, so :func:`feasible` computes the same failure mask with the sa
 and the classification of the failures. The inputs are trusted float arrays: no keyword parsing,
 no finiteness check (a NaN pose is infeasible), which is what makes a call on 60 poses cheap.
 
-The tests compare it with ``solve(...).ok`` on random poses and on poses at the boundary.
+The work is done by the compiled loop of :mod:`puu_pin.kinematics.compiled_ik` (same arithmetic,
+same bits); :func:`feasible_reference` keeps the numpy route it replaced. The tests compare both
+with each other and with ``solve(...).ok`` on random poses and on poses at the boundary.
 """
 
 from __future__ import annotations
@@ -35,6 +37,18 @@ def feasible(
     Returns:
         (N,) bool, equal to ``solve(design, check_limits, ...).ok`` for the same poses.
     """
+    # lazy: numba (about 0.3 s to import) stays out of ``import puu_pin``
+    from puu_pin.kinematics import compiled_ik
+
+    arrays = np.broadcast_arrays(c0, c1, c2)
+    flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in arrays]
+    return compiled_ik.feasible_mask(design, *flat, check_limits).reshape(arrays[0].shape)
+
+
+def feasible_reference(
+    design: Design, c0: np.ndarray, c1: np.ndarray, c2: np.ndarray, check_limits: bool = True
+) -> np.ndarray:
+    """The numpy route of :func:`feasible` (the reference of the compiled one), same arguments."""
     L = design.leg_length
     g, tau, gap2, hv, d, branch, rot = _leg_geometry(design, c0, c1, c2)
     ok = gap2 < L * L  # False for NaN too

@@ -310,6 +310,31 @@ def solve(design: Design, check_limits: bool = True, with_angles: bool = False, 
 
 
 def _solve_flat(design: Design, c0, c1, c2, check_limits: bool, with_angles: bool) -> IKResult:
+    """The compiled mask and displacements, with the failures classified by the numpy route.
+
+    ``c0, c1, c2`` are flat contiguous float arrays. With ``with_angles`` the numpy route
+    (:func:`solve_flat_reference`) does it all.
+    """
+    if with_angles:
+        return solve_flat_reference(design, c0, c1, c2, check_limits, True)
+    # lazy: numba (about 0.3 s to import) stays out of ``import puu_pin``
+    from puu_pin.kinematics import compiled_ik
+
+    n = c0.size
+    d, ok = compiled_ik.solve_mask(design, c0, c1, c2, check_limits)
+    reason = np.zeros(n, dtype=np.int8)
+    leg = np.full(n, -1, dtype=np.int8)
+    margin = np.full(n, np.nan)
+    bad = np.flatnonzero(~ok)
+    if bad.size:
+        # Reasons, legs and margins are only needed where a pose fails: the reference there.
+        sub = solve_flat_reference(design, c0[bad], c1[bad], c2[bad], check_limits, False)
+        d[bad], reason[bad], leg[bad], margin[bad] = sub.d, sub.reason, sub.leg, sub.margin
+    return IKResult(d=d, reason=reason, leg=leg, margin=margin)
+
+
+def solve_flat_reference(design: Design, c0, c1, c2, check_limits: bool, with_angles: bool) -> IKResult:
+    """The numpy route of :func:`solve` on flat float arrays: the reference of the compiled one."""
     n = c0.size
     d = np.empty((n, 3))
     reason = np.empty(n, dtype=np.int8)

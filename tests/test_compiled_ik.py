@@ -1,0 +1,91 @@
+"""The compiled batch IK and feasibility against the numpy route they replace (kept as reference)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from puu_pin import Design
+from puu_pin.kinematics import feasible, solve
+from puu_pin.kinematics.feasibility import feasible_reference
+from puu_pin.kinematics.inverse import solve_flat_reference
+from puu_pin.paper.tilt_ranges import angle_range, unlimited
+
+
+def _random_poses(design: Design, n: int, seed: int):
+    rng = np.random.default_rng(seed)
+    if design.mobility == "2R1T":
+        return rng.uniform(-2.5, 2.5, n), rng.uniform(-2.5, 2.5, n), rng.uniform(0.0, 0.15, n)
+    return rng.uniform(-0.1, 0.1, n), rng.uniform(-0.1, 0.1, n), rng.uniform(0.0, 0.15, n)
+
+
+@pytest.mark.parametrize("mobility", ["2R1T", "3T"])
+@pytest.mark.parametrize("limited", [True, False])
+@pytest.mark.parametrize("check_limits", [True, False])
+def test_solve_is_the_numpy_route_bit_for_bit(mobility, limited, check_limits):
+    """d, reason, leg and margin equal to the last bit, failures of every kind included."""
+    base = Design(mobility=mobility)
+    design = base if limited else unlimited(base)
+    c = _random_poses(design, 60_000, 11)
+    fast = solve(design, check_limits=check_limits, **dict(zip(design.coordinates, c, strict=True)))
+    ref = solve_flat_reference(design, *c, check_limits, False)
+    np.testing.assert_array_equal(fast.d, ref.d)  # NaN rows at the same places
+    np.testing.assert_array_equal(fast.reason, ref.reason)
+    np.testing.assert_array_equal(fast.leg, ref.leg)
+    np.testing.assert_array_equal(fast.margin, ref.margin)
+    reasons = set(np.unique(ref.reason).tolist())
+    assert {0, 1} <= reasons and (not check_limits or {2, 3} & reasons)  # failures exercised
+    assert 0.005 < fast.ok.mean() < 0.995
+
+
+@pytest.mark.parametrize("mobility", ["2R1T", "3T"])
+@pytest.mark.parametrize("limited", [True, False])
+@pytest.mark.parametrize("check_limits", [True, False])
+def test_feasible_is_the_numpy_route(mobility, limited, check_limits):
+    base = Design(mobility=mobility, theta0=1.1, stroke=0.03)
+    design = base if limited else unlimited(base)
+    c = _random_poses(design, 60_000, 5)
+    fast = feasible(design, *c, check_limits=check_limits)
+    ref = feasible_reference(design, *c, check_limits=check_limits)
+    assert 0.005 < ref.mean() < 0.995
+    np.testing.assert_array_equal(fast, ref)
+
+
+def test_compiled_paths_near_home_and_in_short_calls():
+    """The bench's range (no failures) and calls of 0, 1 and 257 poses (the block edges)."""
+    design = Design()
+    rng = np.random.default_rng(2)
+    for n in (0, 1, 255, 256, 257, 5000):
+        c = (
+            rng.uniform(-0.35, 0.35, n),
+            rng.uniform(-0.35, 0.35, n),
+            design.home_height + rng.uniform(-0.02, 0.02, n),
+        )
+        ref = solve_flat_reference(design, *c, True, False)
+        fast = solve(design, alpha=c[0], beta=c[1], z=c[2])
+        np.testing.assert_array_equal(fast.d, ref.d)
+        np.testing.assert_array_equal(fast.reason, ref.reason)
+        np.testing.assert_array_equal(feasible(design, *c), feasible_reference(design, *c))
+
+
+@pytest.mark.parametrize("axis", ["alpha", "beta"])
+def test_compiled_feasible_at_the_tilt_boundary(axis):
+    """Within 1e-12 rad of a range end, where the last bit decides, the two routes agree."""
+    design = Design()
+    for d in (design, unlimited(design)):
+        rng = angle_range(d, axis, "home")
+        angles = np.concatenate([e + np.linspace(-1e-12, 1e-12, 401) for e in (rng.low, rng.high)])
+        zero = np.zeros_like(angles)
+        alpha, beta = (angles, zero) if axis == "alpha" else (zero, angles)
+        z = np.full_like(angles, design.home_height)
+        ref = feasible_reference(d, alpha, beta, z)
+        np.testing.assert_array_equal(feasible(d, alpha, beta, z), ref)
+        assert ref.any() and not ref.all()
+
+
+def test_bad_input_still_raises_before_the_kernel():
+    design = Design()
+    with pytest.raises(ValueError, match="'beta' must be finite"):
+        solve(design, alpha=np.zeros(3), beta=np.array([0.0, np.nan, 0.0]), z=np.full(3, 0.07))
+    with pytest.raises(ValueError, match="unknown"):
+        solve(design, alpha=0.0, beta=0.0, x=0.07)
