@@ -189,6 +189,10 @@ def fk(
     """
     if on_failure not in ("raise", "nan"):
         raise ValueError(f"on_failure must be 'raise' or 'nan'; got {on_failure!r}")
+    if seed is None and check_limits and type(d) is np.ndarray and d.shape == (3,) and d.dtype == FLOAT:
+        out = compiled_pose(design, d, NO_LEGS, NO_Q)
+        if out is not None:
+            return Pose(out[0], out[1], out[2], out[3], out[4], out[5], mask=np.True_)
     scalar = np.ndim(d) == 1
     dd = check_actuators(design, d)
     if scalar:
@@ -241,6 +245,29 @@ def fk(
             mask=mask[0],
         )
     return Pose(pose.x, pose.y, pose.z, pose.alpha, pose.beta, pose.gamma, mask=mask)
+
+
+FLOAT = np.dtype(float)
+NO_LEGS = np.zeros((3, 5), dtype=np.int64)
+NO_Q = np.empty(0)
+"""Arguments of :func:`compiled_pose` when no configuration is wanted."""
+
+
+def compiled_pose(design: Design, d: np.ndarray, leg_q: np.ndarray, q: np.ndarray) -> np.ndarray | None:
+    """The compiled one-pose route (:mod:`puu_pin.kinematics.compiled_fk`) for d (3,) float [m].
+
+    Returns the pose (6,) (x, y, z, alpha, beta, gamma) and fills q (nq,) at ``leg_q`` when q is
+    not empty; None when the pose needs the Python route (a failure, a limit, a hard case).
+    """
+    # lazy: numba (about 0.3 s to import) stays out of ``import puu_pin``
+    from puu_pin.kinematics import compiled_fk
+
+    p = design.__dict__.get("_compiled_fk_parameters")
+    if p is None:
+        p = compiled_fk.fk_parameters(design, _home_inverse_jacobian(design))
+    pose = np.empty(6)
+    status = compiled_fk.solve_pose(p, d, leg_q, pose, q, TOLERANCE, MAX_ITERATIONS, MAX_ANGLE_STEP)
+    return pose if status == compiled_fk.OK else None
 
 
 def _fk_single(design: Design, d: np.ndarray, seed, on_failure: str, check_limits: bool) -> Pose:

@@ -16,9 +16,9 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.description import Mechanism, closure_residual, constraint_jacobian
+from puu_pin.description import Mechanism, constraint_jacobian
 from puu_pin.exceptions import KinematicsError, SingularPoseError
-from puu_pin.kinematics.forward import check_actuators, fk, fk_single_with_angles
+from puu_pin.kinematics.forward import FLOAT, check_actuators, compiled_pose, fk, fk_single_with_angles
 from puu_pin.kinematics.inverse import solve
 from puu_pin.kinematics.pose import Pose
 
@@ -65,6 +65,15 @@ def configuration(
         UnreachablePoseError, KinematicsError: As :func:`puu_pin.kinematics.forward.fk`; KinematicsError also
             when a verified configuration does not close.
     """
+    if seed is None and type(d) is np.ndarray and d.shape == (3,) and d.dtype == FLOAT:
+        q = np.empty(mechanism.model.nq)
+        if (
+            on_failure in ("raise", "nan")
+            and compiled_pose(mechanism.design, d, mechanism.leg_q, q) is not None
+        ):
+            if verify:
+                _verify_closed(mechanism, q, d)
+            return q
     scalar = np.ndim(d) == 1
     dd = check_actuators(mechanism.design, d)
     if scalar:
@@ -82,13 +91,42 @@ def configuration(
 
 
 def _verify_closed(mechanism: Mechanism, q: np.ndarray, d: np.ndarray) -> None:
-    res = float(np.max(np.abs(closure_residual(mechanism, q))))
+    res = closure_error(mechanism, q)
     if not res < CLOSURE_TOLERANCE:
         raise KinematicsError(
             f"configuration for d = {d.tolist()} m does not close: residual {res:.3g}",
             residual=res,
             input=d.copy(),
         )
+
+
+def _closure_pairs(mechanism: Mechanism) -> tuple:
+    """((model, data) of each closure) as a Python tuple, cached on the mechanism.
+
+    Iterating Pinocchio's std::vector wrappers costs about 5 us a call; a tuple, nothing.
+    """
+    cached = mechanism.__dict__.get("_closure_pairs")
+    if cached is None or cached[0] is not mechanism.constraint_datas:
+        cms, cds = mechanism.constraint_models, mechanism.constraint_datas
+        cached = (cds, tuple((cms[k], cds[k]) for k in range(len(cms))))
+        mechanism.__dict__["_closure_pairs"] = cached
+    return cached[1]
+
+
+def closure_error(mechanism: Mechanism, q: np.ndarray) -> float:
+    """Max |closure_residual(mechanism, q)|: the largest log6 component of either weld.
+
+    The same number without stacking arrays (a few microseconds instead of twelve).
+    """
+    model, data = mechanism.model, mechanism.data
+    pin.forwardKinematics(model, data, q)
+    worst = 0.0
+    for cm, cd in _closure_pairs(mechanism):
+        cm.calc(model, data, cd)
+        err = abs(pin.log6(cd.c1Mc2).vector).max()
+        if not err <= worst:  # NaN propagates, as in np.max
+            worst = err
+    return float(worst)
 
 
 def _configuration_single(
