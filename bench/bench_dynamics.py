@@ -12,6 +12,10 @@ Every figure is the best of 5 runs, measured in this run on this machine:
 - one forward step: one pin.constraintDynamics call (2 x 6D, mu = 0), and a simulate() step
   (semi-implicit Euler and RK4, with Baumgarte).
 
+Robot.inverse_dynamics on one sample is printed as a ratio to pin.rnea (target <= 15x) and to
+MuJoCo's mj_inverse on the exported MJCF (same joint order, so qpos, qvel, qacc are q, q_dot,
+q_ddot), when MuJoCo is installed (the interop extra).
+
 Run: python bench/bench_dynamics.py   (one core: OMP/OPENBLAS threads are set to 1)
 """
 
@@ -74,7 +78,34 @@ def main() -> None:
         "us",
         f"ratio to rnea {t_state / t_rnea:.2f}",
     )
-    row("Robot.inverse_dynamics(d, d_dot, d_ddot)", t_robot * 1e6, "us", "(FK + closure + kinematics + ID)")
+    row(
+        "Robot.inverse_dynamics(d, d_dot, d_ddot)",
+        t_robot * 1e6,
+        "us",
+        f"ratio to rnea {t_robot / t_rnea:.2f} (target <= 15; FK + closure + kinematics + ID)",
+    )
+    t_batched = best(lambda: dynamics.inverse_dynamics(mech, d, d_dot, d_ddot).force[0], number=200)
+    row(
+        "the batched route on one sample (reference)",
+        t_batched * 1e6,
+        "us",
+        f"{t_batched / t_robot:.1f}x slower",
+    )
+    try:
+        import mujoco
+    except ImportError:
+        print("  (MuJoCo not installed: no mj_inverse ratio)")
+    else:
+        m = mujoco.MjModel.from_xml_string(robot.mjcf())
+        mdata = mujoco.MjData(m)
+        mdata.qpos[:], mdata.qvel[:], mdata.qacc[:] = q, q_dot, q_ddot
+        t_mj = best(lambda: mujoco.mj_inverse(m, mdata), number=20000)
+        row(
+            "mujoco.mj_inverse (exported MJCF)",
+            t_mj * 1e6,
+            "us",
+            f"Robot.inverse_dynamics / mj_inverse {t_robot / t_mj:.2f}",
+        )
 
     plan = Feed()
     traj = drilling_feed(robot.design, plan, t=np.linspace(0.0, plan.duration, 10_000))
@@ -105,12 +136,21 @@ def main() -> None:
     f = tau[mech.actuated_v]
     t_euler = best(lambda: stepper.step(q, q_dot, f, None, 1e-3, "euler"), number=5000)
     t_rk4 = best(lambda: stepper.step(q, q_dot, f, None, 1e-3, "rk4"), number=2000)
-    t_sim = best(lambda: simulation.simulate(mech, np.arange(2001) * 1e-3, d, d_dot, f), repeat=3)
+    # Held at rest by the static forces: the constant f above drives a slider out of its stroke
+    # within 0.4 s, which simulate() now refuses.
+    still = np.zeros(3)
+    hold = robot.inverse_dynamics(d, still, still)
+    t_sim = best(lambda: simulation.simulate(mech, np.arange(2001) * 1e-3, d, still, hold), repeat=3)
     print("one forward-dynamics step")
     row("pin.constraintDynamics (2 x 6D, mu = 0)", t_cd * 1e6, "us")
     row("semi-implicit Euler step (Baumgarte)", t_euler * 1e6, "us")
     row("RK4 step (4 constraintDynamics)", t_rk4 * 1e6, "us")
-    row("simulate(), 2000 RK4 steps + closure check", t_sim, "s", f"({t_sim / 2000 * 1e6:.1f} us a step)")
+    row(
+        "simulate(), 2000 RK4 steps at rest + closure check",
+        t_sim,
+        "s",
+        f"({t_sim / 2000 * 1e6:.1f} us a step)",
+    )
 
 
 if __name__ == "__main__":

@@ -241,8 +241,12 @@ class Robot:
         See :func:`puu_pin.dynamics.joint_space.inverse_dynamics`.
         """
         # lazy: the dynamics layer loads scipy.linalg (~0.15 s), kept out of ``import puu_pin``
-        from puu_pin.dynamics import inverse_dynamics
+        from puu_pin.dynamics import inverse_dynamics, sample_forces
 
+        if not (details or reactions):  # one (3,) sample: the compiled path, else None
+            force = sample_forces(self.mechanism, d, d_dot, d_ddot, tool_wrench)
+            if force is not None:
+                return force
         result = inverse_dynamics(self.mechanism, d, d_dot, d_ddot, tool_wrench, reactions=reactions)
         if details or reactions:
             return result

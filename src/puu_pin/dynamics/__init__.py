@@ -22,6 +22,7 @@ from puu_pin.dynamics.loads import (
     ToolLoad,
     along,
 )
+from puu_pin.dynamics.one_sample import sample_forces
 from puu_pin.dynamics.simulation import ComputedTorque, SimulationResult, simulate
 from puu_pin.dynamics.solver import MAX_CONDITION, SolverCache, solver_cache
 from puu_pin.dynamics.task_space import configurations_of_coordinates, inverse_dynamics_pose
@@ -76,6 +77,7 @@ __all__ = [
     "inverse_dynamics_state",
     "minimum_jerk",
     "quintic",
+    "sample_forces",
     "simulate",
     "solver_cache",
     "write_feed_csv",

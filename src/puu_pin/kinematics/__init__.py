@@ -7,7 +7,7 @@ description layer and below.
 
 from puu_pin.kinematics.coordinates import coordinate_arrays
 from puu_pin.kinematics.feasibility import feasible
-from puu_pin.kinematics.forward import check_actuators, fk, home_coordinates, solve_fk
+from puu_pin.kinematics.forward import check_actuators, compiled_pose, fk, home_coordinates, solve_fk
 from puu_pin.kinematics.inverse import IKResult, ik, parasitic_motion, solve
 from puu_pin.kinematics.jacobians import Jacobians, full_pose, velocity_maps
 from puu_pin.kinematics.legs import (
@@ -68,6 +68,7 @@ __all__ = [
     "angles_xyz",
     "axis_angles",
     "check_actuators",
+    "compiled_pose",
     "configuration",
     "configuration_from_pose",
     "coordinate_arrays",

@@ -1,0 +1,137 @@
+"""The one-sample inverse dynamics (compiled kernels) against the batched route it replaces."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import puu_pin
+from puu_pin import dynamics
+from puu_pin.dynamics import compiled_closure, sample_forces
+from puu_pin.exceptions import KinematicsError, SingularPoseError, UnreachablePoseError
+
+
+def _outcome(call):
+    try:
+        return call(), None
+    except (UnreachablePoseError, KinematicsError, SingularPoseError, ValueError) as error:
+        return None, (type(error), str(error))
+
+
+@pytest.fixture(scope="module", params=["2R1T", "3T"])
+def robot(request):
+    return puu_pin.load(mobility=request.param)
+
+
+@pytest.mark.parametrize("tool", [False, True])
+def test_one_sample_is_the_batched_route(robot, tool):
+    """Random states in and beyond the stroke: same forces to 1e-9 relative, same errors."""
+    rng = np.random.default_rng(9)
+    stroke = robot.design.stroke
+    done = failed = 0
+    for _ in range(120):
+        d = rng.uniform(-1.2 * stroke, 1.2 * stroke, 3)
+        d_dot, d_ddot = rng.normal(0.0, 0.05, 3), rng.normal(0.0, 2.0, 3)
+        w = np.r_[rng.normal(0.0, 20.0, 3), rng.normal(0.0, 0.5, 3)] if tool else None
+        fast, error = _outcome(lambda: robot.inverse_dynamics(d, d_dot, d_ddot, tool_wrench=w))  # noqa: B023
+        ref, ref_error = _outcome(
+            lambda: dynamics.inverse_dynamics(robot.mechanism, d, d_dot, d_ddot, w).force[0]  # noqa: B023
+        )
+        assert error == ref_error
+        if error is not None:
+            failed += 1
+            continue
+        done += 1
+        assert fast.shape == (3,)
+        np.testing.assert_allclose(fast, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
+    assert done > 15 and failed > 5
+
+
+def test_against_pinocchio_constraint_dynamics(robot):
+    """Independent route: the forces, applied in pin.constraintDynamics, give back d_ddot."""
+    import pinocchio as pin
+
+    mech = robot.mechanism
+    d, d_dot, d_ddot = (
+        np.array([0.004, -0.006, 0.002]),
+        np.array([0.02, -0.01, 0.03]),
+        np.array([0.5, -0.2, 0.1]),
+    )
+    f = robot.inverse_dynamics(d, d_dot, d_ddot)
+    q, q_dot = robot.configuration_velocity(d, d_dot)
+    model = mech.model
+    data, cds = mech.new_datas()
+    pin.initConstraintDynamics(model, data, mech.constraint_models, cds)
+    tau = np.zeros(model.nv)
+    tau[mech.actuated_v] = f
+    settings = pin.ProximalSettings(1e-14, 0.0, 1)
+    a = pin.constraintDynamics(model, data, q, q_dot, tau, mech.constraint_models, cds, settings)
+    np.testing.assert_allclose(a[mech.actuated_v], d_ddot, rtol=1e-6, atol=1e-8)
+
+
+def test_the_kernels_hand_back_what_they_cannot_answer():
+    robot = puu_pin.load()
+    mech = robot.mechanism
+    d, d_dot, d_ddot = (
+        np.array([0.01, -0.005, 0.003]),
+        np.array([0.02, -0.01, 0.03]),
+        np.array([0.5, -0.2, 0.1]),
+    )
+    assert sample_forces(mech, d, d_dot, d_ddot) is not None
+    assert sample_forces(mech, d, d_dot, d_ddot, max_condition=1.0) is None  # "Type II": batched route
+    with pytest.raises(SingularPoseError):
+        dynamics.inverse_dynamics(mech, d, d_dot, d_ddot, max_condition=1.0)
+    assert sample_forces(mech, d, np.array([0.0, np.nan, 0.0]), d_ddot) is None
+    assert sample_forces(mech, d.tolist(), d_dot, d_ddot) is None
+    assert sample_forces(mech, np.array([1.0, 0.0, 0.0]), d_dot, d_ddot) is None  # beyond the stroke
+    assert sample_forces(mech, d, d_dot, d_ddot, np.full(6, np.inf)) is None
+    # the weld check of the kernel: an open closure is refused
+    X = np.eye(4)
+    X[0, 3] = 1e-6
+    Jc = np.zeros((12, 15))
+    ws = dynamics.solver_cache(mech)
+    status = compiled_closure.velocity_kernel(
+        Jc,
+        X,
+        np.eye(4),
+        ws.row_scale,
+        ws.act,
+        ws.pas,
+        np.zeros((2, 3)),
+        1e-10,
+        1e8,
+        np.empty((12, 12)),
+        np.empty(15),
+    )
+    assert status == compiled_closure.NOT_CLOSED
+    flipped = np.diag([-1.0, -1.0, 1.0, 1.0])
+    assert compiled_closure._weld_residual(flipped) == np.inf
+
+
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        ((np.array([0.0, np.nan, 0.0]), np.zeros(3), np.zeros(3)), "d must be finite"),
+        ((np.zeros(3), np.array([0.0, np.inf, 0.0]), np.zeros(3)), "d_dot must be finite"),
+        ((np.zeros(3), np.zeros(3), np.zeros(4)), "d_ddot must have shape"),
+        ((np.zeros(3), np.zeros((2, 3)), np.zeros(3)), "d_dot has 2 samples"),
+    ],
+)
+def test_bad_input_keeps_its_typed_errors(args, match):
+    robot = puu_pin.load()
+    with pytest.raises(ValueError, match=match):
+        robot.inverse_dynamics(*args)
+
+
+def test_batches_and_details_keep_the_batched_route():
+    robot = puu_pin.load()
+    d, d_dot, d_ddot = (
+        np.array([0.01, -0.005, 0.003]),
+        np.array([0.02, -0.01, 0.03]),
+        np.array([0.5, -0.2, 0.1]),
+    )
+    one = robot.inverse_dynamics(d, d_dot, d_ddot)
+    detailed = robot.inverse_dynamics(d, d_dot, d_ddot, details=True)
+    np.testing.assert_allclose(detailed.force[0], one, rtol=1e-12, atol=1e-12)
+    batch = robot.inverse_dynamics(np.stack([d, d]), np.stack([d_dot, d_dot]), np.stack([d_ddot, d_ddot]))
+    np.testing.assert_allclose(batch, np.stack([one, one]), rtol=1e-12, atol=1e-12)
