@@ -89,3 +89,31 @@ def test_bad_input_still_raises_before_the_kernel():
         solve(design, alpha=np.zeros(3), beta=np.array([0.0, np.nan, 0.0]), z=np.full(3, 0.07))
     with pytest.raises(ValueError, match="unknown"):
         solve(design, alpha=0.0, beta=0.0, x=0.07)
+
+
+CACHE_PROBE = """
+import numpy as np, puu_pin
+from puu_pin.kinematics import compiled_ik, feasible
+feasible(puu_pin.Design(), np.zeros(3), np.zeros(3), np.full(3, 0.07))
+stats = compiled_ik.feasible_kernel.stats
+print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))
+"""
+
+
+def test_kernels_compile_once_then_load_from_the_disk_cache(tmp_path):
+    """cache=True: a fresh process compiles into the cache, the next one only loads it."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+
+    def run() -> list[int]:
+        out = subprocess.run(
+            [sys.executable, "-c", CACHE_PROBE], env=env, capture_output=True, text=True, check=True
+        )
+        return [int(v) for v in out.stdout.split()]
+
+    assert run() == [0, 1]  # compiled, and written
+    assert list(tmp_path.rglob("compiled_ik.feasible_kernel-*.nbi"))
+    assert run() == [1, 0]  # loaded
