@@ -101,7 +101,7 @@ def _verify_closed(mechanism: Mechanism, q: np.ndarray, d: np.ndarray) -> None:
 
 
 def _closure_pairs(mechanism: Mechanism) -> tuple:
-    """((model, data) of each closure) as a Python tuple, cached on the mechanism.
+    """The (constraint model, constraint data) of each closure as a Python tuple, cached on the mechanism.
 
     Iterating Pinocchio's std::vector wrappers costs about 5 us a call; a tuple, nothing.
     """
