@@ -1,5 +1,5 @@
 """As-built geometry: the closed-form/Newton kinematics against the full Pinocchio closure of the
-as-built model (joint placements moved in Python), to 1e-10."""
+as-built model (built from the URDF that the xacro renders with the deviations), to 1e-10."""
 
 import numpy as np
 import pinocchio as pin
@@ -7,9 +7,6 @@ import pytest
 
 import puu_pin
 from puu_pin.accuracy import (
-    PARAMETER_NAMES,
-    Deviations,
-    as_built_mechanism,
     as_built_platform,
     as_built_readings,
     as_built_tip,
@@ -18,6 +15,7 @@ from puu_pin.accuracy import (
 )
 from puu_pin.accuracy.as_built import as_built_geometry
 from puu_pin.description import closure_residual
+from puu_pin.design import PARAMETER_NAMES, Deviations
 from puu_pin.exceptions import AccuracyError
 
 
@@ -49,7 +47,7 @@ def pinocchio_closed(mechanism, q0):
 def test_as_built_tip_matches_the_pinocchio_closure(robot):
     rng = np.random.default_rng(11)
     dev = random_deviations(rng)
-    mech = as_built_mechanism(robot.design, dev)
+    mech = puu_pin.load(robot.design, deviations=dev).mechanism
     d = rng.uniform(-0.006, 0.006, (4, 3))
     tip, axis = as_built_tip(robot.design, dev, d)
     fid = mech.model.getFrameId("drill_tip")
@@ -128,7 +126,7 @@ def test_deviations_that_cannot_close_home_are_an_error():
         check_home_closes(design, Deviations.from_dict({"leg_1.base": (0.002, 0.0, 0.0)}))
     assert info.value.parameter == "deviations"
     with pytest.raises(AccuracyError, match="close the home pose"):
-        as_built_mechanism(design, Deviations.from_dict({"leg_1.base": (0.002, 0.0, 0.0)}))
+        puu_pin.load(design, deviations={"leg_1.base": (0.002, 0.0, 0.0)})
 
 
 def test_as_built_compliance_matches_spring_equilibrium_on_the_pinocchio_closure(robot):
@@ -136,7 +134,7 @@ def test_as_built_compliance_matches_spring_equilibrium_on_the_pinocchio_closure
     # wrench by virtual work, k (d - d0) = J(d)^T w, J by central differences of the closed tip
     rng = np.random.default_rng(17)
     dev = random_deviations(rng)
-    mech = as_built_mechanism(robot.design, dev)
+    mech = puu_pin.load(robot.design, deviations=dev).mechanism
     fid = mech.model.getFrameId("drill_tip")
     k = np.array([1e7, 2e7, 1.5e7])
     w = np.array([0.3, -0.2, 1.0, 0.01, 0.02, -0.015])

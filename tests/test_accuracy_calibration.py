@@ -7,8 +7,6 @@ import numpy as np
 import pytest
 
 from puu_pin.accuracy import (
-    PARAMETER_NAMES,
-    Deviations,
     analyse,
     as_built_tip,
     identify,
@@ -17,6 +15,7 @@ from puu_pin.accuracy import (
     tip_jacobian_fd,
 )
 from puu_pin.accuracy.identifiability import SCALE, stack_rows
+from puu_pin.design import PARAMETER_NAMES, Deviations
 from puu_pin.exceptions import AccuracyError
 
 NOISE = 10e-6

@@ -46,6 +46,34 @@
   <xacro:arg name="bit_radius" default="0.00175"/>
   <xacro:arg name="link_density" default="2700.0"/>
   <xacro:arg name="steel_density" default="7850.0"/>
+  <!--
+  As-built deviations (puu_pin.design.Deviations), per leg i = 1, 2, 3, SI, default 0; several
+  numbers are separated by spaces, e.g. leg_2_base:="0.0002 0 -0.0001":
+    leg_i_base     "dx dy dz"  offset of the proximal U-joint centre at d = 0, world frame
+    leg_i_rail     "tx ty"     the rail, slider and proximal axes turned by Rx(tx) Ry(ty) (world
+                               axes) about that centre
+    leg_i_platform "dx dy dz"  offset of the distal U-joint centre, platform frame
+    leg_i_length   "dl"        leg length error (the leg is L + dl between its joint centres)
+    leg_i_zero     "z0"        actuator zero: the actuator reads d = q + z0 (q the joint value);
+                               written as the joint's calibration (rising = -z0, where it reads 0)
+  Each number must be finite and within 0.01 m (lengths) or 5 deg (tilts). With deviations the
+  home pose q = 0 no longer closes; the rails, beams and platform are drawn at their CAD places.
+  -->
+  <xacro:arg name="leg_1_base" default="0 0 0"/>
+  <xacro:arg name="leg_1_rail" default="0 0"/>
+  <xacro:arg name="leg_1_platform" default="0 0 0"/>
+  <xacro:arg name="leg_1_length" default="0"/>
+  <xacro:arg name="leg_1_zero" default="0"/>
+  <xacro:arg name="leg_2_base" default="0 0 0"/>
+  <xacro:arg name="leg_2_rail" default="0 0"/>
+  <xacro:arg name="leg_2_platform" default="0 0 0"/>
+  <xacro:arg name="leg_2_length" default="0"/>
+  <xacro:arg name="leg_2_zero" default="0"/>
+  <xacro:arg name="leg_3_base" default="0 0 0"/>
+  <xacro:arg name="leg_3_rail" default="0 0"/>
+  <xacro:arg name="leg_3_platform" default="0 0 0"/>
+  <xacro:arg name="leg_3_length" default="0"/>
+  <xacro:arg name="leg_3_zero" default="0"/>
 
   <!-- Argument checks, in puu_pin.Design's order and with its messages. xacro has no error
        element: xacro.fatal() stops the rendering. -->
@@ -96,6 +124,39 @@
   <xacro:check_range name="bit_radius" low="0" high="0.1" unit="m"/>
   <xacro:check_range name="link_density" low="0" high="30000" unit="kg/m^3"/>
   <xacro:check_range name="steel_density" low="0" high="30000" unit="kg/m^3"/>
+
+  <!-- Deviation checks, with the messages of puu_pin.design.Deviations. A property reads its
+       text as a number when it can (a string otherwise), which tells numbers from the rest. -->
+  <xacro:macro name="check_deviation" params="i kind count limit unit what">
+    <xacro:property name="arg_name" value="leg_${i}_${kind}"/>
+    <xacro:property name="parts" value="${xacro.arg(arg_name).split()}"/>
+    <xacro:property name="v0" value="${parts[0] if python.len(parts) &gt; 0 else 0}"/>
+    <xacro:property name="v1" value="${parts[1] if python.len(parts) &gt; 1 else 0}"/>
+    <xacro:property name="v2" value="${parts[2] if python.len(parts) &gt; 2 else 0}"/>
+    <xacro:property name="ok0"
+                    value="${python.isinstance(v0, (int, float)) and not python.isinstance(v0, bool) and isfinite(v0) and python.abs(v0) &lt;= limit}"/>
+    <xacro:property name="ok1"
+                    value="${count &lt; 2 or (python.isinstance(v1, (int, float)) and not python.isinstance(v1, bool) and isfinite(v1) and python.abs(v1) &lt;= limit)}"/>
+    <xacro:property name="ok2"
+                    value="${count &lt; 3 or (python.isinstance(v2, (int, float)) and not python.isinstance(v2, bool) and isfinite(v2) and python.abs(v2) &lt;= limit)}"/>
+    <xacro:unless value="${python.len(parts) == count and ok0 and ok1 and ok2}">
+      <xacro:property name="message"
+                      value="${'deviation %r = %r is invalid: %s [%s], finite, each within +-%g' % ('leg_%s.%s' % (i, kind), xacro.arg(arg_name), what, unit, limit)}"/>
+      ${xacro.fatal(message)}
+    </xacro:unless>
+  </xacro:macro>
+  <xacro:macro name="check_deviations" params="i">
+    <xacro:check_deviation i="${i}" kind="base" count="3" limit="0.01" unit="m" what="3 numbers (x, y, z)"/>
+    <xacro:check_deviation i="${i}" kind="rail" count="2" limit="${radians(5.0)}" unit="rad"
+                           what="2 numbers (tilt_x, tilt_y)"/>
+    <xacro:check_deviation i="${i}" kind="platform" count="3" limit="0.01" unit="m"
+                           what="3 numbers (x, y, z)"/>
+    <xacro:check_deviation i="${i}" kind="length" count="1" limit="0.01" unit="m" what="a number"/>
+    <xacro:check_deviation i="${i}" kind="zero" count="1" limit="0.01" unit="m" what="a number"/>
+  </xacro:macro>
+  <xacro:check_deviations i="1"/>
+  <xacro:check_deviations i="2"/>
+  <xacro:check_deviations i="3"/>
 
   <xacro:property name="mobility" value="$(arg mobility)"/>
   <xacro:property name="r" value="${python.float(xacro.arg('platform_radius'))}"/>
@@ -234,14 +295,38 @@
     <xacro:rail_and_beam phi="${4 * pi / 3}"/>
   </link>
 
+  <!-- The numbers of a deviation argument (checked above). -->
+  <xacro:macro name="deviation_values" params="i kind">
+    <xacro:property name="values" value="${python.list(python.map(python.float, xacro.arg('leg_%s_%s' % (i, kind)).split()))}" scope="parent"/>
+  </xacro:macro>
+
   <xacro:macro name="leg" params="i phi">
+    <xacro:deviation_values i="${i}" kind="base"/>
+    <xacro:property name="base_dev" value="${values}" lazy_eval="false"/>
+    <xacro:deviation_values i="${i}" kind="rail"/>
+    <xacro:property name="tilt" value="${values}" lazy_eval="false"/>
+    <xacro:property name="Li" value="${L + python.float(xacro.arg('leg_%s_length' % i))}"/>
+    <xacro:property name="zero_dev" value="${python.float(xacro.arg('leg_%s_zero' % i))}"/>
+    <!-- The rail frame Rx(tx) Ry(ty) Rz(phi) as URDF roll, pitch, yaw (Rz(yaw) Ry(pitch) Rx(roll)). -->
+    <xacro:property name="ca" value="${cos(tilt[0])}"/>
+    <xacro:property name="sa" value="${sin(tilt[0])}"/>
+    <xacro:property name="cb" value="${cos(tilt[1])}"/>
+    <xacro:property name="sb" value="${sin(tilt[1])}"/>
+    <xacro:property name="m21" value="${sa * cos(phi) + ca * sb * sin(phi)}"/>
+    <xacro:property name="m22" value="${ca * cb}"/>
+    <xacro:property name="rail_rpy"
+                    value="${'%r %r %r' % (atan2(m21, m22), atan2(-(sa * sin(phi) - ca * sb * cos(phi)), sqrt(m21**2 + m22**2)), atan2(ca * sin(phi) + sa * sb * cos(phi), cb * cos(phi)))}"/>
     <joint name="actuator_${i}" type="prismatic">
       <parent link="base"/>
       <child link="slider_${i}"/>
-      <origin xyz="${R * cos(phi)} ${R * sin(phi)} 0" rpy="0 0 ${phi}"/>
+      <origin xyz="${R * cos(phi) + base_dev[0]} ${R * sin(phi) + base_dev[1]} ${0 if base_dev[2] == 0 else base_dev[2]}"
+              rpy="${'0 0 %s' % (phi,) if tilt[0] == 0 and tilt[1] == 0 else rail_rpy}"/>
       <axis xyz="0 0 1"/>
       <limit lower="${-stroke}" upper="${stroke}" effort="${actuator_force_limit}"
              velocity="${actuator_speed_limit}"/>
+      <xacro:if value="${zero_dev != 0}">
+        <calibration rising="${-zero_dev}"/>
+      </xacro:if>
     </joint>
     <link name="slider_${i}">
       <xacro:box_inertial mass="${rho * slider_width**2 * slider_height}"
@@ -270,22 +355,22 @@
       <limit lower="${-prox_limit}" upper="${prox_limit}" effort="0" velocity="${joint_speed_limit}"/>
     </joint>
     <link name="leg_${i}">
-      <xacro:cylinder_inertial mass="${rho * pi * leg_radius**2 * L}" radius="${leg_radius}"
-                               length="${L}" z="${L / 2}"/>
+      <xacro:cylinder_inertial mass="${rho * pi * leg_radius**2 * Li}" radius="${leg_radius}"
+                               length="${Li}" z="${Li / 2}"/>
       <visual>
-        <origin xyz="0 0 ${L / 2}" rpy="0 0 0"/>
-        <geometry><cylinder radius="${leg_radius}" length="${L}"/></geometry>
+        <origin xyz="0 0 ${Li / 2}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${leg_radius}" length="${Li}"/></geometry>
         <material name="leg_orange"/>
       </visual>
       <collision>
-        <origin xyz="0 0 ${L / 2}" rpy="0 0 0"/>
-        <geometry><cylinder radius="${leg_radius}" length="${L}"/></geometry>
+        <origin xyz="0 0 ${Li / 2}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${leg_radius}" length="${Li}"/></geometry>
       </collision>
     </link>
     <joint name="distal_${i}a" type="revolute">
       <parent link="leg_${i}"/>
       <child link="distal_cross_${i}"/>
-      <origin xyz="0 0 ${L}" rpy="0 0 0"/>
+      <origin xyz="0 0 ${Li}" rpy="0 0 0"/>
       <axis xyz="${dist_a_axis}"/>
       <limit lower="${-dist_limit}" upper="${dist_limit}" effort="0" velocity="${joint_speed_limit}"/>
     </joint>
@@ -304,11 +389,16 @@
   <xacro:leg i="2" phi="${2 * pi / 3}"/>
   <xacro:leg i="3" phi="${4 * pi / 3}"/>
 
+  <!-- Leg 1's distal U-joint centre sits at r (1, 0, 0) + p1 in the platform frame
+       (p1 = leg_1_platform): the platform origin is -p1 from there. -->
+  <xacro:deviation_values i="1" kind="platform"/>
+  <xacro:property name="p1" value="${values}" lazy_eval="false"/>
   <!-- The platform rides on leg 1's distal U-joint. -->
   <joint name="platform_mount" type="fixed">
     <parent link="yoke_1"/>
     <child link="platform"/>
-    <origin xyz="${-r * cos(psi)} 0 ${-r * sin(psi)}" rpy="0 ${-psi} 0"/>
+    <origin xyz="${-r * cos(psi) - cos(psi) * p1[0] + sin(psi) * p1[2]} ${0 if p1[1] == 0 else -p1[1]} ${-r * sin(psi) - sin(psi) * p1[0] - cos(psi) * p1[2]}"
+            rpy="0 ${-psi} 0"/>
   </joint>
   <link name="platform">
     <xacro:cylinder_inertial mass="${rho * pi * r**2 * platform_thickness}" radius="${r}"
@@ -324,10 +414,13 @@
 
   <!-- Loop-closure frames: platform_anchor_i (on the platform) = leg_i_tip (end of leg i). -->
   <xacro:macro name="closure_frames" params="i phi">
+    <xacro:deviation_values i="${i}" kind="platform"/>
+    <xacro:property name="pi_dev" value="${values}" lazy_eval="false"/>
     <joint name="platform_anchor_${i}_mount" type="fixed">
       <parent link="platform"/>
       <child link="platform_anchor_${i}"/>
-      <origin xyz="${r * cos(phi)} ${r * sin(phi)} 0" rpy="0 ${psi} ${phi}"/>
+      <origin xyz="${r * cos(phi) + pi_dev[0]} ${r * sin(phi) + pi_dev[1]} ${0 if pi_dev[2] == 0 else pi_dev[2]}"
+              rpy="0 ${psi} ${phi}"/>
     </joint>
     <xacro:frame_link name="platform_anchor_${i}"/>
     <joint name="leg_${i}_tip_mount" type="fixed">

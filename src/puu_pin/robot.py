@@ -66,6 +66,8 @@ class Robot:
     coordinates = _mechanism_attribute("design.coordinates")
 
     def __init__(self, design: Design) -> None:
+        if design.as_built:
+            accuracy.check_home_closes(design, design.deviations)
         self.mechanism: Mechanism = build_mechanism(design)
 
     def __repr__(self) -> str:
@@ -322,12 +324,16 @@ def load(design: Design | None = None, **params: Any) -> Robot:
     """Build a :class:`Robot` from a design or from keyword parameters.
 
     Args:
-        design: A ready :class:`Design`; then no keyword parameters may be given.
-        **params: Design parameters (SI; short names r, L, R accepted).
+        design: A ready :class:`Design`; keyword parameters given as well change it.
+        **params: Design parameters (SI; short names r, L, R accepted), and ``deviations``: the
+            as-built deviations, a dict such as ``{"leg_1.base": [dx, dy, dz]}`` (SI) or a
+            :class:`~puu_pin.design.Deviations` (see docs/accuracy.md).
 
     Raises:
         DesignError: For an unknown parameter or an invalid value, or a ``design`` that is not a
             :class:`Design` (a dict: pass ``load(**params)`` or ``Design.from_params(**params)``).
+        AccuracyError: For a bad deviation (naming its key), or deviations too large to close the
+            home pose.
     """
     if design is not None:
         if not isinstance(design, Design):

@@ -13,7 +13,6 @@ from puu_pin.accuracy.as_built import (
     as_built_tip,
     check_home_closes,
 )
-from puu_pin.accuracy.as_built_model import as_built_mechanism
 from puu_pin.accuracy.budget import (
     ACTUATOR_ERROR,
     SOURCES,
@@ -31,7 +30,6 @@ from puu_pin.accuracy.compliance import (
     tip_compliance,
     tip_deflection,
 )
-from puu_pin.accuracy.deviations import KINDS, PARAMETER_NAMES, Deviations
 from puu_pin.accuracy.elements import (
     ACTUATOR_STIFFNESS,
     POISSON_RATIO,
@@ -47,9 +45,7 @@ from puu_pin.accuracy.sensitivity import reading_jacobian, tip_jacobian, tip_jac
 __all__ = [
     "ACTUATOR_ERROR",
     "ACTUATOR_STIFFNESS",
-    "KINDS",
     "LEG_MODELS",
-    "PARAMETER_NAMES",
     "POISSON_RATIO",
     "SOURCES",
     "THRUST",
@@ -58,7 +54,6 @@ __all__ = [
     "YOUNGS_MODULUS",
     "AsBuiltLegs",
     "CalibrationResult",
-    "Deviations",
     "ErrorBudget",
     "Identifiability",
     "LegGeometry",
@@ -67,7 +62,6 @@ __all__ = [
     "actuator_stiffnesses",
     "analyse",
     "as_built_geometry",
-    "as_built_mechanism",
     "as_built_platform",
     "as_built_readings",
     "as_built_tip",

@@ -1,6 +1,6 @@
 """As-built kinematics: the drill tip for actuator readings, and the readings for a pose.
 
-The as-built legs (:class:`~puu_pin.accuracy.deviations.Deviations`): proximal centre
+The as-built legs (:class:`~puu_pin.design.Deviations`): proximal centre
 B_i(d) = B0_i + (d_i - zero_i) u_i on the tilted rail u_i, distal centre A_i = P + R a_i on the
 platform (a_i with its offset), leg length L_i. A closed pose satisfies per leg
 
@@ -22,9 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from puu_pin import kinematics
-from puu_pin.accuracy.deviations import Deviations
 from puu_pin.accuracy.geometry import LegGeometry
-from puu_pin.design import Design
+from puu_pin.design import Design, Deviations
 from puu_pin.exceptions import AccuracyError, KinematicsError
 from puu_pin.kinematics import COS, SIN
 

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from puu_pin.accuracy.compliance import tip_deflection
-from puu_pin.accuracy.deviations import ANGULAR, KINDS, PARAMETER_NAMES, Deviations
 from puu_pin.accuracy.sensitivity import reading_jacobian, tip_jacobian
+from puu_pin.design import ANGULAR, KINDS, PARAMETER_NAMES, Deviations
 from puu_pin.exceptions import AccuracyError
 
 ACTUATOR_ERROR = 10e-6

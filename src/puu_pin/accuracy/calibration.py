@@ -9,18 +9,17 @@ standard deviation from it and the Jacobian.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from puu_pin.accuracy.as_built import as_built_tip
-from puu_pin.accuracy.as_built_model import as_built_mechanism
-from puu_pin.accuracy.deviations import Deviations
+from puu_pin.accuracy.as_built import as_built_tip, check_home_closes
 from puu_pin.accuracy.identifiability import SCALE, Identifiability, analyse, generic_rank, stack_rows
 from puu_pin.accuracy.sensitivity import tip_jacobian
-from puu_pin.description import Mechanism
-from puu_pin.design import Design
+from puu_pin.description import Mechanism, build_mechanism
+from puu_pin.design import Design, Deviations
 from puu_pin.exceptions import AccuracyError, KinematicsError
 
 ITERATIONS = 25
@@ -67,8 +66,9 @@ class CalibrationResult:
         return as_built_tip(self.design, self.deviations, d)
 
     def mechanism(self) -> Mechanism:
-        """The calibrated Pinocchio model (:func:`~puu_pin.accuracy.as_built_mechanism`)."""
-        return as_built_mechanism(self.design, self.deviations)
+        """The calibrated Pinocchio model: the design's URDF rendered with the identified deviations."""
+        check_home_closes(self.design, self.deviations)
+        return build_mechanism(dataclasses.replace(self.design, deviations=self.deviations))
 
 
 def _measurements(d, tip, axis) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:

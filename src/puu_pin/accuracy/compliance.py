@@ -21,7 +21,6 @@ from __future__ import annotations
 import numpy as np
 
 from puu_pin.accuracy.as_built import as_built_geometry
-from puu_pin.accuracy.deviations import Deviations
 from puu_pin.accuracy.elements import (
     ACTUATOR_STIFFNESS,
     POISSON_RATIO,
@@ -31,6 +30,7 @@ from puu_pin.accuracy.elements import (
     joint_compliances,
 )
 from puu_pin.accuracy.geometry import LegGeometry, nominal_geometry
+from puu_pin.design import Deviations
 from puu_pin.exceptions import AccuracyError
 
 LEG_MODELS = ("rigid", "elastic")

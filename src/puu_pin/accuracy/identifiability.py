@@ -15,9 +15,8 @@ from functools import lru_cache
 import numpy as np
 
 from puu_pin import kinematics
-from puu_pin.accuracy.deviations import ANGULAR, PARAMETER_NAMES, Deviations
 from puu_pin.accuracy.sensitivity import tip_jacobian
-from puu_pin.design import Design
+from puu_pin.design import ANGULAR, PARAMETER_NAMES, Design, Deviations
 
 SCALE = np.array([1e-2 if n.split(".")[1] in ANGULAR else 1e-3 for n in PARAMETER_NAMES])
 """Scale of each parameter in the SVD [m or rad]."""

@@ -13,8 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from puu_pin.accuracy.as_built import AsBuiltLegs, as_built_platform, as_built_tip, closure_equations
-from puu_pin.accuracy.deviations import PARAMETER_NAMES, Deviations
-from puu_pin.design import Design
+from puu_pin.design import PARAMETER_NAMES, Design, Deviations
 from puu_pin.kinematics import COS, SIN
 
 STEP = 1e-6

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from puu_pin.cli.deviations import read_deviations
 from puu_pin.cli.limits import add_force_argument, check_faces
 from puu_pin.cli.values import parse_pose, parse_value
 from puu_pin.design import ALIASES, Design
@@ -75,10 +76,13 @@ def read_design_file(path: str | Path) -> dict[str, Any]:
 
     The file holds ``name = value`` pairs at the top level or under a ``[design]`` table.
     Numbers are SI; strings may carry the suffixes ``mm`` and ``deg``; ``mobility`` is a string.
+    A ``[deviations]`` table (top level, or ``[design.deviations]``) gives the as-built
+    deviations (:mod:`puu_pin.cli.deviations`), returned under the key ``deviations``.
 
     Raises:
         ValueError: For a missing or unreadable file or a TOML syntax error (file and reason).
         DesignError: For a value that is neither a number nor a string, or a bad unit suffix.
+        AccuracyError: For a bad value in ``[deviations]`` (naming its key).
     """
     if sys.version_info >= (3, 11):
         import tomllib
@@ -111,6 +115,10 @@ def read_design_file(path: str | Path) -> dict[str, Any]:
     if not isinstance(table, dict):
         raise ValueError(f"design file {str(path)!r}: [design] must be a table of name = value pairs")
     params: dict[str, Any] = {}
+    if "deviations" in document or "deviations" in table:
+        table = dict(table)
+        deviations = table.pop("deviations") if "deviations" in table else document["deviations"]
+        params["deviations"] = read_deviations(deviations, path)
     for name, value in table.items():
         if isinstance(value, str):
             params[name] = parse_value(name, value.strip())

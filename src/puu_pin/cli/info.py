@@ -68,9 +68,15 @@ def render_text(info: dict[str, Any]) -> str:
     lines = ["Design (value in SI unit; mm or deg in parentheses)"]
     lines.append(f"  {'parameter':<20} {'value':<28} {'unit':<8} meaning")
     for name, value in info["design"].items():
+        if name == "deviations":
+            continue
         unit = info["units"][name]
         meaning = PARAMETERS[name].doc if name in PARAMETERS else "joint layout: 2R1T (paper) or 3T"
         lines.append(f"  {name:<20} {_format_value(name, value, unit):<28} {unit:<8} {meaning}")
+    if "deviations" in info["design"]:
+        lines.append("  as-built deviations (m; rail tilts in rad), see docs/accuracy.md")
+        for key, values in info["design"]["deviations"].items():
+            lines.append(f"    {key:<18} {' '.join(f'{v:.6g}' for v in values)}")
     derived = info["derived"]
     lines += [
         "",

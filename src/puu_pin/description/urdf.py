@@ -26,12 +26,15 @@ def xacro_arguments(design: Design) -> dict[str, str]:
     """The xacro arguments for a design, as exact decimal strings (repr of the floats).
 
     ``base_radius`` is passed only when the design gives it; otherwise the xacro derives it.
+    The design's non-zero deviations are the arguments ``leg_<i>_<kind>``
+    (:meth:`~puu_pin.design.Deviations.xacro_arguments`); a nominal design passes none.
     """
     args = {"mobility": design.mobility}
     for name in PARAMETERS:
         value = getattr(design, name)
         if value is not None:
             args[name] = repr(float(value))
+    args.update(design.deviations.xacro_arguments())
     return args
 
 

@@ -5,9 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from puu_pin.accuracy import (
-    PARAMETER_NAMES,
     THRUST,
-    Deviations,
     as_built_tip,
     identify,
     plan_calibration_poses,
@@ -17,6 +15,7 @@ from puu_pin.accuracy import (
 )
 from puu_pin.analysis import plan_drilling
 from puu_pin.analysis.holes import STUDY_HOLE
+from puu_pin.design import PARAMETER_NAMES, Deviations
 from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section
 from puu_pin.report.plots.accuracy import budget_figure, calibration_figure, deflection_figure, largest_terms

@@ -14,6 +14,7 @@ import numbers
 from dataclasses import dataclass, field
 from typing import Any
 
+from puu_pin.design.deviations import Deviations
 from puu_pin.exceptions import DesignError
 
 MOBILITIES = ("2R1T", "3T")
@@ -132,6 +133,10 @@ class Design:
         bit_radius: Drill bit radius [m].
         link_density: Density of sliders, legs and platform [kg/m^3].
         steel_density: Density of crosses, yokes and bit [kg/m^3].
+        deviations: The as-built :class:`~puu_pin.design.Deviations` (give a dict such as
+            ``{"leg_1.base": [dx, dy, dz], "leg_2.length": 1e-4}``, SI; default none: the
+            nominal robot). A bad key or value raises :class:`~puu_pin.exceptions.AccuracyError`
+            naming it.
     """
 
     mobility: str = "2R1T"
@@ -154,6 +159,7 @@ class Design:
     bit_radius: float = 0.00175
     link_density: float = 2700.0
     steel_density: float = 7850.0
+    deviations: Deviations = field(default_factory=Deviations)
     _derived_base_radius: float = field(init=False, repr=False, compare=False, default=0.0)
 
     def __post_init__(self) -> None:
@@ -179,6 +185,7 @@ class Design:
                 "Design.from_base_radius() to derive theta0 from R",
             )
         object.__setattr__(self, "_derived_base_radius", derived)
+        object.__setattr__(self, "deviations", Deviations.of(self.deviations))
         self._check_consistency()
 
     def _check_consistency(self) -> None:
@@ -243,8 +250,26 @@ class Design:
         return Design.from_params(**merged)
 
     def to_dict(self) -> dict[str, Any]:
-        """The parameters as given (base_radius None when derived)."""
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.init}
+        """The parameters as given (base_radius None when derived).
+
+        ``deviations`` is present only when some are non-zero, as ``{"leg_i.kind": [..]}``: a
+        nominal design's dictionary is the same as before designs carried deviations.
+        """
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.init}
+        deviations = out.pop("deviations")
+        if not deviations.is_zero:
+            out["deviations"] = deviations.to_dict()
+        return out
+
+    @property
+    def as_built(self) -> bool:
+        """Whether the design carries non-zero deviations."""
+        return not self.deviations.is_zero
+
+    @property
+    def nominal(self) -> Design:
+        """The same design without deviations (the CAD robot)."""
+        return self if self.deviations.is_zero else dataclasses.replace(self, deviations=Deviations())
 
     # -- derived quantities ---------------------------------------------------------------
     @property
@@ -294,8 +319,8 @@ def canonical_name(name: str, value: Any = "?") -> str:
         DesignError: For an unknown name (with the list of valid ones).
     """
     canonical = ALIASES.get(name, name)
-    if canonical != "mobility" and canonical not in PARAMETERS:
-        valid = ("mobility", *PARAMETERS)
+    if canonical not in ("mobility", "deviations") and canonical not in PARAMETERS:
+        valid = ("mobility", *PARAMETERS, "deviations")
         raise DesignError(
             name, value, f"a known parameter name: {', '.join(valid)} (aliases {', '.join(ALIASES)})"
         )
@@ -310,6 +335,8 @@ def check_value(name: str, value: Any) -> Any:
             outside the parameter's range (e.g. 50 rad for an angle: the hint says ``50deg``).
     """
     canonical = canonical_name(name)
+    if canonical == "deviations":
+        return Deviations.of(value)
     if canonical == "mobility":
         if value not in MOBILITIES:
             raise DesignError(name, value, f"one of {', '.join(MOBILITIES)}")

@@ -8,6 +8,9 @@ Per leg i (1, 2, 3), keys ``leg_i.<kind>``:
 - ``platform`` (dx, dy, dz) [m]: offset of the distal U-joint centre, platform frame.
 - ``length`` [m]: leg length error (U-joint centre to centre).
 - ``zero`` [m]: actuator zero offset; the actuator reads d = d_true + zero.
+
+A :class:`~puu_pin.design.Design` carries its deviations (``Design(deviations={...})``); the
+xacro takes them as the arguments of :func:`Deviations.xacro_arguments`.
 """
 
 from __future__ import annotations
@@ -48,9 +51,12 @@ PARAMETER_NAMES: tuple[str, ...] = tuple(
 PER_LEG = sum(len(c) for c in KINDS.values())
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Deviations:
     """Validated as-built deviations (SI). Build with :meth:`from_dict` or :meth:`from_vector`.
+
+    Immutable (the arrays are read-only), compared and hashed by value, so that a
+    :class:`~puu_pin.design.Design` holding them stays a hashable, comparable value.
 
     Attributes:
         base: (3 leg, 3) proximal-centre offsets at d = 0, world [m].
@@ -65,6 +71,43 @@ class Deviations:
     platform: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
     length: np.ndarray = field(default_factory=lambda: np.zeros(3))
     zero: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+    def __post_init__(self) -> None:
+        for kind in KINDS:
+            array = np.array(getattr(self, kind), dtype=float)
+            array.setflags(write=False)
+            object.__setattr__(self, kind, array)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Deviations):
+            return NotImplemented
+        return bool(np.array_equal(self.vector(), other.vector()))
+
+    def __hash__(self) -> int:
+        return hash(tuple(self.vector().tolist()))
+
+    def __repr__(self) -> str:
+        return f"Deviations({self.to_dict()!r})"
+
+    @property
+    def is_zero(self) -> bool:
+        """Whether every deviation is zero (the nominal robot)."""
+        return not np.any(self.vector())
+
+    @classmethod
+    def of(cls, value: Deviations | dict[str, object] | None) -> Deviations:
+        """Deviations from a :class:`Deviations`, a dict as :meth:`from_dict`, or None (zero).
+
+        Raises:
+            AccuracyError: A bad dict (as :meth:`from_dict`) or another type.
+        """
+        if isinstance(value, Deviations):
+            return value
+        if value is None or isinstance(value, dict):
+            return cls.from_dict(value)
+        raise AccuracyError(
+            "deviations", value, "a Deviations, or a dict such as {'leg_1.base': [dx, dy, dz]} (SI)"
+        )
 
     @classmethod
     def from_dict(cls, values: dict[str, object] | None) -> Deviations:
@@ -135,6 +178,17 @@ class Deviations:
                 if np.any(v != 0):
                     out[f"leg_{leg + 1}.{kind}"] = v.tolist()
         return out
+
+    def xacro_arguments(self) -> dict[str, str]:
+        """The xacro arguments ``leg_<i>_<kind>`` of the non-zero deviations (space-separated, SI).
+
+        Zero deviations are left out: the xacro's defaults are zero, and a nominal design renders
+        the same URDF as before deviations existed.
+        """
+        return {
+            key.replace(".", "_"): " ".join(repr(float(v)) for v in values)
+            for key, values in self.to_dict().items()
+        }
 
     def rail_rotations(self) -> np.ndarray:
         """(3, 3, 3) rotation Rx(tilt_x) Ry(tilt_y) of each rail."""
