@@ -175,3 +175,16 @@ def test_parameter_names_are_the_xacro_arguments():
     for i in (1, 2, 3):
         for kind in KINDS:
             assert f'<xacro:arg name="leg_{i}_{kind}"' in text
+
+
+@pytest.mark.parametrize("command", ["study", "accuracy", "dynamics"])
+def test_commands_of_the_cad_design_refuse_deviations(tmp_path, command):
+    path = tmp_path / "asbuilt.toml"
+    path.write_text("[deviations]\nleg_1.length = 1e-4\n")
+    result = subprocess.run(
+        [str(Path(sys.executable).parent / "puu-pin"), command, "--design", str(path)],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1, result.stderr
+    assert f"puu-pin {command} does not handle as-built deviations" in result.stderr

@@ -152,3 +152,18 @@ class OutputPathError(PuuPinError, ValueError):
         self.path = path
         self.reason = reason
         super().__init__(f"{option} {str(path)!r}: {reason}")
+
+
+class AsBuiltUnsupportedError(PuuPinError, NotImplementedError):
+    """A method without an as-built form was called on a robot whose design carries deviations.
+
+    Raised instead of answering for the nominal robot. ``method`` names the method; the message
+    says what to use instead (docs/accuracy.md lists what handles deviations).
+    """
+
+    def __init__(self, method: str, instead: str) -> None:
+        self.method = method
+        who = f"Robot.{method}" if method.isidentifier() else method
+        super().__init__(
+            f"{who} does not handle as-built deviations (it would answer for the nominal robot); {instead}"
+        )

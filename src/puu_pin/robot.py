@@ -2,7 +2,9 @@
 
 A thin layer over the description, kinematics, dynamics and collision layers: every method
 delegates to the function that owns the computation, and every model attribute is the
-mechanism's own (:class:`~puu_pin.description.Mechanism`).
+mechanism's own (:class:`~puu_pin.description.Mechanism`). For a design with deviations (an
+as-built robot) each method that handles them delegates to :mod:`puu_pin.accuracy` instead, and
+the others raise :class:`~puu_pin.exceptions.AsBuiltUnsupportedError` (docs/accuracy.md).
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import pinocchio as pin
 from puu_pin import accuracy, kinematics
 from puu_pin.description import Mechanism, build_mechanism, urdf_to_mjcf
 from puu_pin.design import Design
-from puu_pin.exceptions import DesignError, UnreachablePoseError
+from puu_pin.exceptions import AsBuiltUnsupportedError, DesignError, UnreachablePoseError
 from puu_pin.kinematics import Jacobians, Pose, Singularity
 
 REACH_TOLERANCE = 1e-9
@@ -84,7 +86,9 @@ class Robot:
         return urdf_to_mjcf(self.mechanism.urdf, self.design)
 
     def neutral(self) -> np.ndarray:
-        """The home configuration q = 0 (closed by construction)."""
+        """The home configuration: q = 0 (closed by construction), as-built the readings d = 0."""
+        if self.design.as_built:
+            return accuracy.as_built_configuration(self.mechanism, np.zeros(3))
         return pin.neutral(self.model)
 
     # -- kinematics -----------------------------------------------------------------------
@@ -100,10 +104,14 @@ class Robot:
             UnreachablePoseError: Naming the leg, the reason and the margin.
             ValueError: Unknown/missing coordinates, NaN or infinite input.
         """
+        if self.design.as_built:
+            return accuracy.as_built_ik(self.mechanism, on_unreachable, check_limits, **coords)
         return kinematics.ik(self.design, on_unreachable=on_unreachable, check_limits=check_limits, **coords)
 
     def platform_pose(self, **coords: Any) -> tuple[Pose, pin.SE3 | list[pin.SE3]]:
         """Full pose (x, y, z, alpha, beta, gamma) and SE3 of ``platform`` for the coordinates."""
+        if self.design.as_built:
+            raise AsBuiltUnsupportedError("platform_pose", "use fk(ik(**coords))")
         pose = kinematics.full_pose(
             self.design, np.stack(kinematics.coordinate_arrays(self.design, coords), -1)
         )
@@ -112,8 +120,11 @@ class Robot:
     def fk(self, d: np.ndarray, seed: Pose | np.ndarray | None = None, on_failure: str = "raise") -> Pose:
         """Platform pose for actuator displacements d (3,) or (N, 3) [m].
 
-        See :func:`puu_pin.kinematics.forward.fk`.
+        See :func:`puu_pin.kinematics.forward.fk`; as-built (readings d, no seed needed), see
+        :func:`puu_pin.accuracy.as_built_fk`.
         """
+        if self.design.as_built:
+            return accuracy.as_built_fk(self.design, d, on_failure)
         return kinematics.fk(self.design, d, seed=seed, on_failure=on_failure)
 
     def configuration(
@@ -124,16 +135,22 @@ class Robot:
         on_failure: str = "raise",
     ) -> np.ndarray:
         """Closed Pinocchio configuration q (nq,) or (N, nq) for actuator displacements d [m]."""
+        if self.design.as_built:
+            return accuracy.as_built_configuration(self.mechanism, d, verify, on_failure)
         return kinematics.configuration(self.mechanism, d, seed=seed, verify=verify, on_failure=on_failure)
 
     def configuration_velocity(self, d: np.ndarray, d_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q_dot) on the constraint manifold for d [m] and d_dot [m/s], (3,) or (N, 3)."""
+        if self.design.as_built:
+            return accuracy.as_built_states(self.mechanism, d, d_dot)
         return kinematics.manifold_states(self.mechanism, d, d_dot)
 
     def configuration_acceleration(
         self, d: np.ndarray, d_dot: np.ndarray, d_ddot: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, q_dot, q_ddot) on the constraint manifold for d, d_dot, d_ddot, (3,) or (N, 3), SI."""
+        if self.design.as_built:
+            return accuracy.as_built_states(self.mechanism, d, d_dot, d_ddot)
         return kinematics.manifold_states(self.mechanism, d, d_dot, d_ddot)
 
     def jacobians(
@@ -150,6 +167,8 @@ class Robot:
         Raises:
             UnreachablePoseError: Naming the leg, the pose and its index in a batch.
         """
+        if self.design.as_built:
+            raise AsBuiltUnsupportedError("jacobians", "differentiate fk or use accuracy.tip_jacobian")
         c = self._coords_array(pose, coords)
         self._check_reachable(c, on_unreachable, scalar=pose is None and not _batched(coords))
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -171,6 +190,8 @@ class Robot:
         Raises:
             UnreachablePoseError: Naming the leg, the pose and its index in a batch.
         """
+        if self.design.as_built:
+            raise AsBuiltUnsupportedError("singularity", "use the nominal robot (load(design.nominal))")
         c = self._coords_array(pose, coords)
         self._check_reachable(c, on_unreachable, scalar=pose is None and not _batched(coords))
         return kinematics.singularity(self.design, c, threshold)
@@ -204,6 +225,9 @@ class Robot:
 
     def drill_tip(self, d: np.ndarray, **fk_options: Any) -> tuple[np.ndarray, np.ndarray]:
         """Position [m] and rotation of the ``drill_tip`` frame (world) for actuator displacements d."""
+        if self.design.as_built:
+            fk_options.pop("seed", None)  # the as-built FK is seeded by the nominal closed form
+            return kinematics.tool_pose(self.design, accuracy.as_built_fk(self.design, d, **fk_options))
         return kinematics.tool_pose_from_actuators(self.design, d, **fk_options)
 
     def tool_ik(self, tip_z: Any, on_unreachable: str = "raise", **direction: Any):
@@ -211,6 +235,8 @@ class Robot:
 
         The direction is ``alpha=, beta=`` or ``axis=`` (2R1T), ``x=, y=`` (3T).
         """
+        if self.design.as_built:
+            return accuracy.as_built_tool_ik(self.mechanism, tip_z, on_unreachable, **direction)
         return kinematics.tool_ik(self.design, tip_z, on_unreachable=on_unreachable, **direction)
 
     def _coords_array(self, pose: Pose | np.ndarray | None, coords: dict[str, Any]) -> np.ndarray:
@@ -245,7 +271,11 @@ class Robot:
         # lazy: the dynamics layer loads scipy.linalg (~0.15 s), kept out of ``import puu_pin``
         from puu_pin.dynamics import inverse_dynamics
 
-        result = inverse_dynamics(self.mechanism, d, d_dot, d_ddot, tool_wrench, reactions=reactions)
+        if self.design.as_built:
+            args = (self.mechanism, d, d_dot, d_ddot, tool_wrench, reactions)
+            result = accuracy.as_built_inverse_dynamics(*args)
+        else:
+            result = inverse_dynamics(self.mechanism, d, d_dot, d_ddot, tool_wrench, reactions=reactions)
         if details or reactions:
             return result
         return result.force[0] if np.ndim(d) == 1 else result.force
@@ -266,6 +296,8 @@ class Robot:
         accelerations, or a :class:`~puu_pin.dynamics.trajectory.Trajectory` (then leave them None).
         See :func:`puu_pin.dynamics.task_space.inverse_dynamics_pose`.
         """
+        if self.design.as_built:
+            raise AsBuiltUnsupportedError("inverse_dynamics_pose", "use inverse_dynamics on the readings")
         # lazy: the dynamics layer loads scipy.linalg (~0.15 s), kept out of ``import puu_pin``
         from puu_pin.dynamics import Trajectory, inverse_dynamics_pose
 
@@ -303,6 +335,8 @@ class Robot:
         Default scene: the procedural bone at its default pose.
         See :func:`puu_pin.collision.queries.collisions`.
         """
+        if self.design.as_built:
+            raise AsBuiltUnsupportedError("collisions", "check the nominal robot (load(design.nominal))")
         # lazy: the collision layer loads trimesh and builds the bone grid, kept out of ``import puu_pin``
         from puu_pin.collision import collisions
 
@@ -314,6 +348,8 @@ class Robot:
         A displacement outside the stroke raises like :meth:`fk` (``on_unreachable="nan"``: NaN
         distances there). See :func:`puu_pin.collision.queries.distances`.
         """
+        if self.design.as_built:
+            raise AsBuiltUnsupportedError("distances", "check the nominal robot (load(design.nominal))")
         # lazy: the collision layer loads trimesh and builds the bone grid, kept out of ``import puu_pin``
         from puu_pin.collision import distances
 

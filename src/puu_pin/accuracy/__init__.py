@@ -13,6 +13,13 @@ from puu_pin.accuracy.as_built import (
     as_built_tip,
     check_home_closes,
 )
+from puu_pin.accuracy.as_built_dynamics import inverse_dynamics as as_built_inverse_dynamics
+from puu_pin.accuracy.as_built_kinematics import close as close_as_built
+from puu_pin.accuracy.as_built_kinematics import configuration as as_built_configuration
+from puu_pin.accuracy.as_built_kinematics import fk as as_built_fk
+from puu_pin.accuracy.as_built_kinematics import ik as as_built_ik
+from puu_pin.accuracy.as_built_kinematics import states as as_built_states
+from puu_pin.accuracy.as_built_kinematics import tool_ik as as_built_tool_ik
 from puu_pin.accuracy.budget import (
     ACTUATOR_ERROR,
     SOURCES,
@@ -61,11 +68,18 @@ __all__ = [
     "TipErrorMap",
     "actuator_stiffnesses",
     "analyse",
+    "as_built_configuration",
+    "as_built_fk",
     "as_built_geometry",
+    "as_built_ik",
+    "as_built_inverse_dynamics",
     "as_built_platform",
     "as_built_readings",
+    "as_built_states",
     "as_built_tip",
+    "as_built_tool_ik",
     "check_home_closes",
+    "close_as_built",
     "compliance_from_geometry",
     "error_budget",
     "identify",

@@ -113,12 +113,13 @@ def error_budget(
         tilt_tolerance: +- of every rail tilt [rad].
         wrench: Optional tip wrench (force N, torque N m; world), (6,) or (N, 6), for the
             deflection term.
-        deviations: The as-built point the budget is linearised about (default nominal).
+        deviations: The as-built point the budget is linearised about (default the robot's
+            design's own deviations, none for a nominal design).
         **compliance: Options of :func:`~puu_pin.accuracy.tip_compliance` for the deflection.
     """
     dd = np.atleast_2d(np.asarray(d, dtype=float))
     a = amplitudes(actuator_error, tolerance, tilt_tolerance)
-    J = tip_jacobian(robot.design, deviations or Deviations(), dd)
+    J = tip_jacobian(robot.design, robot.design.deviations if deviations is None else deviations, dd)
     J = np.concatenate([J, reading_jacobian(J)], axis=-1)  # (N, 6, 33)
     sigma = a / math.sqrt(3.0)
     position = np.linalg.norm(J[:, :3, :], axis=1) * sigma

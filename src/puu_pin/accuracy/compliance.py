@@ -171,8 +171,8 @@ def tip_compliance(
             centre in the directions it does not move freely.
         youngs_modulus: Of the legs [Pa] (ASSUMPTION by default: aluminium, 70 GPa).
         poisson_ratio: Of the legs (ASSUMPTION by default: 0.33).
-        deviations: As-built :class:`~puu_pin.accuracy.Deviations`; d are then the readings of
-            that robot (default: the nominal robot).
+        deviations: As-built :class:`~puu_pin.design.Deviations`; d are then the readings of
+            that robot (default: the robot's design's own, none for a nominal design).
 
     Returns:
         (6, 6) for a single pose, (N, 6, 6) for a batch.
@@ -182,6 +182,8 @@ def tip_compliance(
             ``legs``.
         UnreachablePoseError, KinematicsError: d cannot be assembled.
     """
+    if deviations is None and robot.design.as_built:
+        deviations = robot.design.deviations  # an as-built robot's compliance is its own
     if deviations is None:
         geometry = nominal_geometry(robot.design, d)
     else:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from puu_pin import kinematics
+from puu_pin.accuracy.as_built_kinematics import fk as as_built_fk
 from puu_pin.accuracy.budget import ACTUATOR_ERROR, TILT_TOLERANCE, TOLERANCE, ErrorBudget, error_budget
 from puu_pin.dynamics import DEFAULT_THRUST, MAX_THRUST
 from puu_pin.exceptions import AccuracyError
@@ -26,7 +27,11 @@ def thrust_wrench(robot, d: np.ndarray, thrust: float = THRUST) -> np.ndarray:
         raise AccuracyError(
             "thrust", thrust, f"a number in [0, {MAX_THRUST:g}] N (the drilling-load model's range)"
         )
-    _, rot = kinematics.tool_pose_from_actuators(robot.design, np.atleast_2d(d))
+    design = robot.design
+    if design.as_built:  # the drill axis of the as-built robot at these readings
+        _, rot = kinematics.tool_pose(design, as_built_fk(design, np.atleast_2d(d)))
+    else:
+        _, rot = kinematics.tool_pose_from_actuators(design, np.atleast_2d(d))
     return np.concatenate([-float(thrust) * rot[:, :, 2], np.zeros((rot.shape[0], 3))], axis=1)
 
 
@@ -88,6 +93,10 @@ def tilt_grid(robot, n: int = 15, span: float = 0.5) -> tuple[np.ndarray, np.nda
     """
     if robot.design.mobility != "2R1T":
         raise AccuracyError("mobility", robot.design.mobility, "'2R1T' (a 3T robot does not tilt)")
+    if robot.design.as_built:
+        raise AccuracyError(
+            "robot", "as-built", "a nominal robot: the tilt grid is the CAD design's (load(design.nominal))"
+        )
     tip, _ = kinematics.tool_pose_from_actuators(robot.design, np.zeros(3))
     a = np.linspace(-span, span, n)
     A, B = np.meshgrid(a, a, indexing="ij")

@@ -39,7 +39,7 @@ import trimesh
 from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION, condition_number
 from puu_pin.collision import BoneError, DrillLine, Scene, default_scene, evaluate_minima, place_bone
 from puu_pin.design import Design
-from puu_pin.exceptions import PuuPinError
+from puu_pin.exceptions import AsBuiltUnsupportedError, PuuPinError
 from puu_pin.kinematics import inverse as ik
 from puu_pin.kinematics import velocity_maps
 
@@ -202,6 +202,8 @@ def plan_drilling(
             too oblique, a bad mode or sampling.
     """
     design: Design = robot.design
+    if design.as_built:
+        raise AsBuiltUnsupportedError("puu_pin.plan_drilling", "use the nominal robot (load(design.nominal))")
     scene = default_scene(robot.design) if scene is None else scene
     if scene.bone is None:
         raise DrillingError("plan_drilling needs a scene with a bone")

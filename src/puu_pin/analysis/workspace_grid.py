@@ -20,7 +20,7 @@ from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION, condition_numbe
 from puu_pin.analysis.workspace_result import COLLISION, NOT_EVALUATED, SINGULAR, WorkspaceResult
 from puu_pin.collision import Scene, default_scene, evaluate
 from puu_pin.design import Design
-from puu_pin.exceptions import PuuPinError
+from puu_pin.exceptions import AsBuiltUnsupportedError, PuuPinError
 from puu_pin.kinematics import full_pose, velocity_maps
 from puu_pin.kinematics import inverse as ik
 
@@ -103,6 +103,8 @@ def workspace(
         WorkspaceError: When a block fails; ``error.partial`` holds the finished blocks.
     """
     design: Design = robot.design
+    if design.as_built:
+        raise AsBuiltUnsupportedError("puu_pin.workspace", "use the nominal robot (load(design.nominal))")
     if (grid is None) == (samples is None):
         raise ValueError("give exactly one of grid=(n0, n1, n2) and samples=N")
     r = _check_ranges(default_ranges(design) if ranges is None else ranges)

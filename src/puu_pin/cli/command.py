@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from puu_pin.cli.args import add_design_arguments, design_from_args
 from puu_pin.cli.outputs import check_outputs
 from puu_pin.design import Design
+from puu_pin.exceptions import AsBuiltUnsupportedError
 
 
 def _no_options(parser: argparse.ArgumentParser) -> None:
@@ -51,6 +52,8 @@ class Command:
         run: ``run(args, design) -> exit status``, with the design of ``--design`` and ``--set``.
         options: Adds the command's own arguments to its parser (the design's come after them).
         aliases: Other spellings of ``name`` that are accepted.
+        as_built: Whether the command handles a design with deviations (a ``[deviations]``
+            table); the others refuse one rather than answer for the nominal robot.
     """
 
     name: str
@@ -59,6 +62,7 @@ class Command:
     run: Callable[[argparse.Namespace, Design], int]
     options: Callable[[argparse.ArgumentParser], None] = _no_options
     aliases: tuple[str, ...] = ()
+    as_built: bool = False
 
     def register(self, subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
         """Add the subcommand's parser to ``subparsers``, with ``args.run`` set to :meth:`execute`."""
@@ -90,4 +94,11 @@ class Command:
         or anything else is built (:func:`~puu_pin.cli.outputs.check_outputs`).
         """
         check_outputs(args)
-        return self.run(args, design_from_args(args))
+        design = design_from_args(args)
+        if design.as_built and not self.as_built:
+            raise AsBuiltUnsupportedError(
+                f"puu-pin {self.name}",
+                "its analyses are of the CAD design: drop the [deviations] table "
+                "(puu-pin info and puu-pin urdf take one)",
+            )
+        return self.run(args, design)

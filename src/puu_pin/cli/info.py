@@ -120,4 +120,5 @@ COMMAND = Command(
     "of freedom measured on the Pinocchio model at home, and the body masses.",
     options=add_options,
     run=run,
+    as_built=True,
 )

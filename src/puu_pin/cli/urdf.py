@@ -40,4 +40,5 @@ COMMAND = Command(
     "YAML convention, see docs/closures.md); with --mjcf also the MuJoCo model.",
     options=add_options,
     run=run,
+    as_built=True,
 )
