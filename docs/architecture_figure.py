@@ -21,15 +21,15 @@ LAYERS = [
     ("cli", ["cli"], "puu-pin: main, args, one module per command"),
     ("report", ["report"], "study runner, one module per section, plots (every figure), html"),
     ("studies | viz", ["studies", "viz"], "sweeps, optimization on Dask | meshcat views"),
-    ("analysis | paper | interop", ["analysis", "paper", "interop"],
-     "workspace, drilling plans | the paper's equations | crocoddyl glue"),
+    ("analysis | paper | interop | calibration", ["analysis", "paper", "interop", "calibration"],
+     "workspace, drilling plans | the paper's equations | crocoddyl glue | calibration"),
     ("robot", ["robot"], "the Robot facade: puu_pin.load(...)"),
-    ("accuracy", ["accuracy"], "tip compliance, as-built geometry, error budget, calibration"),
+    ("accuracy", ["accuracy"], "tip compliance, as-built kinematics and dynamics, error budget"),
     ("collision | dynamics", ["collision", "dynamics"],
      "bone, scene, distances | inverse dynamics, feed, simulation"),
     ("kinematics", ["kinematics"], "legs, IK, FK, closed configurations, Jacobians, singularities, tool"),
     ("description", ["description"], "xacro -> tree URDF, closures, Pinocchio mechanism, MJCF"),
-    ("design", ["design"], "validated parameters (SI)"),
+    ("design", ["design"], "validated parameters (SI), as-built deviations"),
     ("exceptions | version", ["exceptions", "version"], "typed errors"),
 ]
 
@@ -49,7 +49,7 @@ FLOW = [
 
 COLOURS = {
     "cli": "#9ecae1", "report": "#a1d99b", "studies": "#fdd0a2", "viz": "#fdd0a2", "analysis": "#fcbba1",
-    "paper": "#fcbba1", "interop": "#fcbba1", "robot": "#dadaeb", "accuracy": "#e5d8bd",
+    "paper": "#fcbba1", "interop": "#fcbba1", "calibration": "#fcbba1", "robot": "#dadaeb", "accuracy": "#e5d8bd",
     "collision": "#c7e9c0", "dynamics": "#c7e9c0",
     "kinematics": "#fee391", "description": "#d9d9d9", "design": "#f0f0f0", "exceptions": "#f7f7f7",
     "version": "#f7f7f7",

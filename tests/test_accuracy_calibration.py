@@ -6,17 +6,17 @@ import time
 import numpy as np
 import pytest
 
+import puu_pin
 from puu_pin.accuracy import (
-    analyse,
     as_built_tip,
-    identify,
-    plan_calibration_poses,
     tip_jacobian,
     tip_jacobian_fd,
 )
-from puu_pin.accuracy.identifiability import SCALE, stack_rows
+from puu_pin.calibration import analyse, identify, plan_calibration_poses
+from puu_pin.calibration.identifiability import SCALE, stack_rows
 from puu_pin.design import PARAMETER_NAMES, Deviations
 from puu_pin.exceptions import AccuracyError
+from puu_pin.kinematics import tool_pose
 
 NOISE = 10e-6
 
@@ -69,6 +69,27 @@ def test_calibration_recovers_the_as_built_robot(robot):
     assert np.linalg.norm(ident.basis.T @ pair) < 1e-6 * np.linalg.norm(pair)
     assert "leg_1.base.z" not in ident.identifiable and "leg_1.zero" not in ident.identifiable
     assert {"leg_1.base.z": 1.0, "leg_1.zero": 1.0} in ident.combinations  # reported as such
+
+
+def test_the_calibrated_robot_reproduces_the_as_built_robot(robot):
+    # the calibrated model is a Robot: its fk / drill_tip, against the simulated as-built Robot
+    truth, rng = _truth(7)
+    d = plan_calibration_poses(robot, 60)
+    truth_robot = puu_pin.load(robot.design, deviations=truth)
+    tip, _ = truth_robot.drill_tip(d)
+    result = identify(robot, d, tip + rng.normal(0.0, NOISE, tip.shape))
+    assert isinstance(result.robot, puu_pin.Robot)
+    assert result.robot.design == robot.design.replace(deviations=result.deviations)
+    validation = rng.uniform(-0.3, 0.3, (100, 3)) * robot.design.stroke
+    true_tip, _ = truth_robot.drill_tip(validation)
+    tip_after, _ = result.robot.drill_tip(validation)  # tips only: the axis is not all seen
+    tip_before, _ = robot.drill_tip(validation)
+    assert np.sqrt(np.mean((tip_before - true_tip) ** 2)) > 20 * NOISE
+    assert np.sqrt(np.mean((tip_after - true_tip) ** 2)) < 2 * NOISE
+    np.testing.assert_allclose(tip_after, result.tip(validation)[0], atol=1e-12)
+    # fk gives the same platform as the tool pose it carries
+    pose = result.robot.fk(validation)
+    np.testing.assert_allclose(tool_pose(result.robot.design, pose)[0], tip_after, atol=1e-15)
 
 
 def test_calibration_with_axes(robot_2r1t):

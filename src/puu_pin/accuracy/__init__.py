@@ -1,4 +1,4 @@
-"""The accuracy layer: tip compliance, as-built geometry, error budget, calibration.
+"""The accuracy layer: tip compliance, as-built kinematics and dynamics, the error budget.
 
 Sits between the robot (whose ``tip_compliance`` and ``tip_deflection`` delegate here) and the
 collision and dynamics layers: imports dynamics (the drilling-load defaults) and below; a ``robot``
@@ -28,8 +28,6 @@ from puu_pin.accuracy.budget import (
     ErrorBudget,
     error_budget,
 )
-from puu_pin.accuracy.calibration import CalibrationResult, identify
-from puu_pin.accuracy.calibration_poses import plan_calibration_poses
 from puu_pin.accuracy.compliance import (
     LEG_MODELS,
     compliance_from_geometry,
@@ -45,7 +43,6 @@ from puu_pin.accuracy.elements import (
     actuator_stiffnesses,
 )
 from puu_pin.accuracy.geometry import LegGeometry, nominal_geometry
-from puu_pin.accuracy.identifiability import Identifiability, analyse
 from puu_pin.accuracy.maps import THRUST, TipErrorMap, thrust_wrench, tilt_grid, tip_error_map
 from puu_pin.accuracy.sensitivity import reading_jacobian, tip_jacobian, tip_jacobian_fd
 
@@ -60,14 +57,11 @@ __all__ = [
     "TOLERANCE",
     "YOUNGS_MODULUS",
     "AsBuiltLegs",
-    "CalibrationResult",
     "ErrorBudget",
-    "Identifiability",
     "LegGeometry",
     "LegSection",
     "TipErrorMap",
     "actuator_stiffnesses",
-    "analyse",
     "as_built_configuration",
     "as_built_fk",
     "as_built_geometry",
@@ -82,10 +76,8 @@ __all__ = [
     "close_as_built",
     "compliance_from_geometry",
     "error_budget",
-    "identify",
     "nominal_geometry",
     "passive_screws",
-    "plan_calibration_poses",
     "reading_jacobian",
     "thrust_wrench",
     "tilt_grid",

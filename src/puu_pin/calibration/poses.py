@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from puu_pin import kinematics
-from puu_pin.accuracy.identifiability import analyse, stack_rows
-from puu_pin.accuracy.sensitivity import tip_jacobian
+from puu_pin.accuracy import tip_jacobian
+from puu_pin.calibration.identifiability import analyse, stack_rows
 from puu_pin.design import Deviations
 from puu_pin.exceptions import AccuracyError
 

@@ -15,7 +15,7 @@ from functools import lru_cache
 import numpy as np
 
 from puu_pin import kinematics
-from puu_pin.accuracy.sensitivity import tip_jacobian
+from puu_pin.accuracy import tip_jacobian
 from puu_pin.design import ANGULAR, PARAMETER_NAMES, Design, Deviations
 
 SCALE = np.array([1e-2 if n.split(".")[1] in ANGULAR else 1e-3 for n in PARAMETER_NAMES])

@@ -2,7 +2,7 @@
 
 Levenberg-Marquardt on the 30 deviations (the weakest identifiable directions make plain
 Gauss-Newton overshoot from the nominal start), restricted at every step to the directions the measurements
-can see (:mod:`puu_pin.accuracy.identifiability`); the unseen combinations stay at zero and are
+can see (:mod:`puu_pin.calibration.identifiability`); the unseen combinations stay at zero and are
 reported. The noise is estimated from the final residual, and each identifiable parameter's
 standard deviation from it and the Jacobian.
 """
@@ -15,12 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from puu_pin.accuracy.as_built import as_built_tip, check_home_closes
-from puu_pin.accuracy.identifiability import SCALE, Identifiability, analyse, generic_rank, stack_rows
-from puu_pin.accuracy.sensitivity import tip_jacobian
-from puu_pin.description import Mechanism, build_mechanism
+from puu_pin.accuracy import as_built_tip, tip_jacobian
+from puu_pin.calibration.identifiability import SCALE, Identifiability, analyse, generic_rank, stack_rows
 from puu_pin.design import Design, Deviations
 from puu_pin.exceptions import AccuracyError, KinematicsError
+from puu_pin.robot import Robot
 
 ITERATIONS = 25
 STEP_TOLERANCE = 1e-9
@@ -32,8 +31,9 @@ class CalibrationResult:
     """The outcome of :func:`identify`.
 
     Attributes:
-        deviations: The identified :class:`~puu_pin.accuracy.Deviations` (unseen combinations 0).
-        design: The nominal design.
+        deviations: The identified :class:`~puu_pin.design.Deviations` (unseen combinations 0),
+            from the CAD values (absolute, also when the robot given already had deviations).
+        design: The nominal (CAD) design.
         residual_before: (N, 3) measured minus nominal tip [m] (and (N, 3) axes, when measured,
             in ``axis_residual_before``).
         residual_after: (N, 3) measured minus calibrated tip [m].
@@ -46,6 +46,9 @@ class CalibrationResult:
         identifiability: The SVD at the nominal robot and these poses (singular values, the
             unseen combinations, which the fit leaves at zero).
         iterations: Gauss-Newton steps taken.
+        robot: The calibrated model: a :class:`~puu_pin.Robot` of the design with the identified
+            deviations, so ``robot.fk(d)``, ``robot.drill_tip(d)``, ``robot.ik(...)`` and the
+            dynamics are those of the identified robot.
     """
 
     deviations: Deviations
@@ -60,15 +63,11 @@ class CalibrationResult:
     sigma: np.ndarray
     identifiability: Identifiability
     iterations: int
+    robot: Robot
 
     def tip(self, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Calibrated tip position (N, 3) [m] and axis (N, 3) for readings d (N, 3)."""
         return as_built_tip(self.design, self.deviations, d)
-
-    def mechanism(self) -> Mechanism:
-        """The calibrated Pinocchio model: the design's URDF rendered with the identified deviations."""
-        check_home_closes(self.design, self.deviations)
-        return build_mechanism(dataclasses.replace(self.design, deviations=self.deviations))
 
 
 def _measurements(d, tip, axis) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
@@ -111,7 +110,8 @@ def identify(
     """Identify the as-built deviations from measurements.
 
     Args:
-        robot: A :class:`~puu_pin.Robot` (its nominal design).
+        robot: A :class:`~puu_pin.Robot`; its design's CAD values (``design.nominal``) are the
+            reference the deviations are identified from.
         d_measured: (N, 3) actuator readings [m].
         tip_measured: (N, 3) measured tip positions, world frame [m].
         axis_measured: Optional (N, 3) measured unit drill axes, world frame.
@@ -122,7 +122,7 @@ def identify(
         AccuracyError: NaN, wrong shapes or mismatched rows; fewer poses than the identifiable
             parameters need (the message gives the minimum number of poses).
     """
-    design = robot.design
+    design = robot.design.nominal
     d, tip, axis = _measurements(d_measured, tip_measured, axis_measured)
     with_axis = axis is not None
     weight = design.drill_offset if axis_weight is None else float(axis_weight)
@@ -189,4 +189,5 @@ def identify(
         sigma,
         seen,
         it,
+        Robot(dataclasses.replace(design, deviations=deviations)),
     )
