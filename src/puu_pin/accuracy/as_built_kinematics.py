@@ -38,7 +38,10 @@ FD_STEP = 1e-7
 """Central-difference step of the Newton Jacobians of :func:`ik` and :func:`tool_ik` [m, rad]."""
 
 CLOSURE_TOLERANCE = 1e-13
-"""Newton on the Pinocchio closure stops when every log6 component is below this."""
+"""Newton on the Pinocchio closure stops when every log6 component is below this..."""
+
+CLOSURE_FLOOR = 1e-12
+"""...or, once below this, when a step no longer halves the residual (the rounding floor)."""
 
 
 # -- forward --------------------------------------------------------------------------------------
@@ -92,13 +95,13 @@ def configuration(
     """Closed configuration q (nq,) or (N, nq) of the as-built model for readings d [m].
 
     ``verify`` is kept for the Robot's signature: Newton stops only once the closure holds to
-    :data:`CLOSURE_TOLERANCE`, so every returned configuration is verified.
+    :data:`CLOSURE_FLOOR` (1e-12) or better, so every returned configuration is verified.
 
     Raises:
         UnreachablePoseError: A true displacement outside the stroke.
         KinematicsError: The closure did not converge (the residual and the input are attached).
     """
-    del verify  # every configuration is closed to CLOSURE_TOLERANCE by construction
+    del verify  # every configuration is closed to CLOSURE_FLOOR by construction
     if on_failure not in ("raise", "nan"):
         raise ValueError(f"on_failure must be 'raise' or 'nan'; got {on_failure!r}")
     design = mechanism.design
@@ -135,19 +138,22 @@ def close(mechanism: Mechanism, q0: np.ndarray) -> np.ndarray:
     Jacobian, the identity at a closed configuration.
 
     Raises:
-        KinematicsError: Not closed to :data:`CLOSURE_TOLERANCE` after :data:`ITERATIONS` steps.
+        KinematicsError: Not closed to :data:`CLOSURE_FLOOR` after :data:`ITERATIONS` steps.
     """
     passive = np.setdiff1d(np.arange(mechanism.model.nv), mechanism.actuated_v)
     q = np.array(q0, dtype=float)
+    previous = np.inf
     for _ in range(ITERATIONS):
         r = closure_residual(mechanism, q)
-        if np.abs(r).max() < CLOSURE_TOLERANCE:
+        size = float(np.abs(r).max())
+        if size < CLOSURE_TOLERANCE or (size < CLOSURE_FLOOR and size > 0.5 * previous):
             return q
+        previous = size
         Jc = constraint_jacobian(mechanism, q)
         q[passive] += np.linalg.solve(Jc[:, passive], r)
-    r = float(np.abs(closure_residual(mechanism, q)).max())
-    if not r < CLOSURE_TOLERANCE:
-        raise KinematicsError(f"the closure did not converge: residual {r:.3g}", residual=r, input=q0)
+    size = float(np.abs(closure_residual(mechanism, q)).max())
+    if not size < CLOSURE_FLOOR:
+        raise KinematicsError(f"the closure did not converge: residual {size:.3g}", residual=size, input=q0)
     return q
 
 
