@@ -49,7 +49,8 @@ FLOW = [
 
 COLOURS = {
     "cli": "#9ecae1", "report": "#a1d99b", "studies": "#fdd0a2", "viz": "#fdd0a2", "analysis": "#fcbba1",
-    "paper": "#fcbba1", "interop": "#fcbba1", "calibration": "#fcbba1", "robot": "#dadaeb", "accuracy": "#e5d8bd",
+    "paper": "#fcbba1", "interop": "#fcbba1", "calibration": "#fcbba1", "robot": "#dadaeb",
+    "accuracy": "#e5d8bd",
     "collision": "#c7e9c0", "dynamics": "#c7e9c0",
     "kinematics": "#fee391", "description": "#d9d9d9", "design": "#f0f0f0", "exceptions": "#f7f7f7",
     "version": "#f7f7f7",
