@@ -184,6 +184,33 @@ def test_inverse_dynamics_satisfies_the_power_balance(as_built):
     assert np.abs(robot.inverse_dynamics(d0, v0, a) - nominal.inverse_dynamics(d0, v0, a)).max() > 1e-6
 
 
+def test_task_space_inverse_dynamics_equals_the_actuator_space_one(as_built):
+    # along c(t) = c0 + c1 t + c2 t^2 / 2: the readings d(t) = ik(c(t)) by central differences
+    # (h = 1e-4 s), then the actuator-space forces; against the task-space solve at t = 0
+    robot, _, _ = as_built
+    if robot.design.mobility == "2R1T":
+        c0, c1, c2 = np.array([0.1, -0.05, 0.065]), np.array([0.2, 0.1, 0.01]), np.array([-0.5, 0.3, 0.05])
+    else:
+        c0, c1, c2 = (
+            np.array([0.004, -0.003, 0.065]),
+            np.array([0.01, 0.02, 0.01]),
+            np.array([0.1, -0.2, 0.05]),
+        )
+    wrench = np.array([0.5, -0.3, 20.0, 0.01, -0.02, 0.005])
+    f = robot.inverse_dynamics_pose(c0, c1, c2, tool_wrench=wrench)
+    h = 1e-4
+    d = [
+        robot.ik(**dict(zip(robot.coordinates, c0 + c1 * t + 0.5 * c2 * t * t, strict=True)))
+        for t in (-h, 0, h)
+    ]
+    d_dot, d_ddot = (d[2] - d[0]) / (2 * h), (d[2] - 2 * d[1] + d[0]) / h**2
+    expected = robot.inverse_dynamics(d[1], d_dot, d_ddot, tool_wrench=wrench)
+    np.testing.assert_allclose(f, expected, rtol=0, atol=1e-6 * np.abs(expected).max())
+    # a batch and a Trajectory give the same
+    batch = robot.inverse_dynamics_pose(np.stack([c0, c0]), np.stack([c1, c1]), np.stack([c2, c2]))
+    np.testing.assert_allclose(batch[0], robot.inverse_dynamics_pose(c0, c1, c2), atol=1e-12)
+
+
 def test_tip_compliance_is_the_as_built_one(as_built):
     robot, nominal, _ = as_built
     d = np.array([0.004, -0.002, 0.001])
@@ -201,7 +228,6 @@ def test_methods_without_an_as_built_form_raise(as_built):
         "jacobians": lambda: robot.jacobians(**coords),
         "singularity": lambda: robot.singularity(**coords),
         "platform_pose": lambda: robot.platform_pose(**coords),
-        "inverse_dynamics_pose": lambda: robot.inverse_dynamics_pose(np.array([0.0, 0.0, 0.065])),
         "collisions": lambda: robot.collisions(d),
         "distances": lambda: robot.distances(d),
     }

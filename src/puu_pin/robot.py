@@ -296,12 +296,11 @@ class Robot:
         accelerations, or a :class:`~puu_pin.dynamics.trajectory.Trajectory` (then leave them None).
         See :func:`puu_pin.dynamics.task_space.inverse_dynamics_pose`.
         """
-        if self.design.as_built:
-            raise AsBuiltUnsupportedError("inverse_dynamics_pose", "use inverse_dynamics on the readings")
         # lazy: the dynamics layer loads scipy.linalg (~0.15 s), kept out of ``import puu_pin``
         from puu_pin.dynamics import Trajectory, inverse_dynamics_pose
 
-        result = inverse_dynamics_pose(
+        solve = accuracy.as_built_inverse_dynamics_pose if self.design.as_built else inverse_dynamics_pose
+        result = solve(
             self.mechanism,
             coords,
             coords_dot,

@@ -14,6 +14,7 @@ from puu_pin.accuracy.as_built import (
     check_home_closes,
 )
 from puu_pin.accuracy.as_built_dynamics import inverse_dynamics as as_built_inverse_dynamics
+from puu_pin.accuracy.as_built_dynamics import inverse_dynamics_pose as as_built_inverse_dynamics_pose
 from puu_pin.accuracy.as_built_kinematics import close as close_as_built
 from puu_pin.accuracy.as_built_kinematics import configuration as as_built_configuration
 from puu_pin.accuracy.as_built_kinematics import fk as as_built_fk
@@ -67,6 +68,7 @@ __all__ = [
     "as_built_geometry",
     "as_built_ik",
     "as_built_inverse_dynamics",
+    "as_built_inverse_dynamics_pose",
     "as_built_platform",
     "as_built_readings",
     "as_built_states",

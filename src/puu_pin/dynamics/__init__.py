@@ -7,6 +7,7 @@ the kinematics layer and below.
 
 from puu_pin.dynamics.energy import Envelope, energies, envelope
 from puu_pin.dynamics.feed import FeedDynamics, feed_dynamics, write_feed_csv
+from puu_pin.dynamics.inputs import motion_samples
 from puu_pin.dynamics.joint_space import (
     InverseDynamicsResult,
     inverse_dynamics,
@@ -24,7 +25,11 @@ from puu_pin.dynamics.loads import (
 )
 from puu_pin.dynamics.simulation import ComputedTorque, SimulationResult, simulate
 from puu_pin.dynamics.solver import MAX_CONDITION, SolverCache, solver_cache
-from puu_pin.dynamics.task_space import configurations_of_coordinates, inverse_dynamics_pose
+from puu_pin.dynamics.task_space import (
+    configurations_of_coordinates,
+    inverse_dynamics_pose,
+    task_space_forces,
+)
 from puu_pin.dynamics.trajectory import (
     DEFAULT_RATE,
     PHASES,
@@ -75,8 +80,10 @@ __all__ = [
     "inverse_dynamics_sample",
     "inverse_dynamics_state",
     "minimum_jerk",
+    "motion_samples",
     "quintic",
     "simulate",
     "solver_cache",
+    "task_space_forces",
     "write_feed_csv",
 ]

@@ -140,10 +140,35 @@ def inverse_dynamics_pose(
     """
     if isinstance(coords, Trajectory):
         coords, coords_dot, coords_ddot = coords.coords, coords.coords_dot, coords.coords_ddot
-    ws = solver_cache(mechanism)
     C, Cd, Cdd = motion_samples(("coords", "coords_dot", "coords_ddot"), (coords, coords_dot, coords_ddot), 3)
-    W = wrench_samples(tool_wrench, C.shape[0])
     Q = configurations_of_coordinates(mechanism, C, check_limits=check_limits)
+    rotations = full_pose(mechanism.design, C).rotation()
+    return task_space_forces(mechanism, (C, Cd, Cdd), Q, rotations, tool_wrench, reactions, max_condition)
+
+
+def task_space_forces(
+    mechanism: Mechanism,
+    motion: tuple[np.ndarray, np.ndarray, np.ndarray],
+    Q: np.ndarray,
+    rotations: np.ndarray,
+    tool_wrench: ArrayLike | None = None,
+    reactions: bool = False,
+    max_condition: float = MAX_CONDITION,
+) -> InverseDynamicsResult:
+    """The forces of :func:`inverse_dynamics_pose` for given closed configurations.
+
+    Args:
+        mechanism: The Pinocchio model.
+        motion: (c, c_dot, c_ddot), each (N, 3), checked.
+        Q: (N, nq) closed configurations at c (checked to 1e-10 here).
+        rotations: (N, 3, 3) the platform rotations at c, world frame.
+        tool_wrench: As :func:`inverse_dynamics_pose`.
+        reactions: Also compute every joint's reaction wrench.
+        max_condition: Type II threshold.
+    """
+    C, Cd, Cdd = motion
+    ws = solver_cache(mechanism)
+    W = wrench_samples(tool_wrench, C.shape[0])
     kin, Jp_inv, cond = closed_pass(ws, Q, True, W is not None, True, max_condition)
     G, einv = _task_rows(ws, kin, C)
     # [Jc; G] x = [b; r] by blocks: x_p = -Jc_p^-1 (b + Jc_a x_a) and S x_a = r + G_p Jc_p^-1 b,
@@ -157,7 +182,7 @@ def inverse_dynamics_pose(
     V[:, ws.pas] = -mv(P, V[:, ws.act])
     bias = bias_pass(ws, Q, V)
     drift = closure_drift(ws, kin, bias)
-    omega, omega_dot, lin_acc = platform_motion(ws, full_pose(mechanism.design, C).rotation(), bias)
+    omega, omega_dot, lin_acc = platform_motion(ws, rotations, bias)
     jd = mv(Jp_inv, drift)
     A = np.empty_like(Q)
     A[:, ws.act] = _solve_task(S, Cdd - _task_bias(ws, C, einv, omega, omega_dot, lin_acc) + mv(G_p, jd))
