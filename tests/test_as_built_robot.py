@@ -11,11 +11,11 @@ import pinocchio as pin
 import pytest
 
 import puu_pin
-from puu_pin.accuracy import as_built_tip, tip_compliance
+from puu_pin.accuracy import as_built_tip, as_built_velocity_maps, tip_compliance
 from puu_pin.description import closure_residual, constraint_jacobian
 from puu_pin.design import PARAMETER_NAMES, Deviations
 from puu_pin.exceptions import AsBuiltUnsupportedError, UnreachablePoseError
-from puu_pin.kinematics import angles_xyz, drill_axis
+from puu_pin.kinematics import angles_xyz, drill_axis, velocity_maps
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -211,6 +211,43 @@ def test_task_space_inverse_dynamics_equals_the_actuator_space_one(as_built):
     np.testing.assert_allclose(batch[0], robot.inverse_dynamics_pose(c0, c1, c2), atol=1e-12)
 
 
+def _coords(robot, rng, n):
+    if robot.design.mobility == "2R1T":
+        return np.column_stack([rng.uniform(-0.15, 0.15, (n, 2)), rng.uniform(0.06, 0.07, n)])
+    return np.column_stack([rng.uniform(-0.01, 0.01, (n, 2)), rng.uniform(0.06, 0.07, n)])
+
+
+def test_zero_deviation_velocity_maps_are_the_nominal_ones(as_built):
+    # the closure-equation form at zero deviations against the closed-form nominal maps
+    _, nominal, rng = as_built
+    c = _coords(nominal, rng, 5)
+    got, expected = as_built_velocity_maps(nominal.mechanism, c), velocity_maps(nominal.design, c)
+    for name in ("A", "B", "J", "twist", "legs", "joints"):
+        np.testing.assert_allclose(getattr(got, name), getattr(expected, name), atol=1e-12, err_msg=name)
+
+
+def test_as_built_velocity_maps_are_the_derivatives_of_ik_and_fk(as_built):
+    robot, nominal, rng = as_built
+    c = _coords(robot, rng, 3)
+    maps = robot.jacobians(c)
+    np.testing.assert_allclose(maps.A @ maps.J, maps.B, atol=1e-12)
+    h = 1e-6
+    for k in range(len(c)):
+        for j in range(3):
+            e = np.zeros(3)
+            e[j] = h
+            ends = [dict(zip(robot.coordinates, c[k] + s * e, strict=True)) for s in (1, -1)]
+            d_plus, d_minus = robot.ik(**ends[0]), robot.ik(**ends[1])
+            np.testing.assert_allclose(maps.J[k, :, j], (d_plus - d_minus) / (2 * h), atol=1e-7)
+            p_plus, p_minus = robot.fk(d_plus), robot.fk(d_minus)
+            dp = (p_plus.as_array()[:3] - p_minus.as_array()[:3]) / (2 * h)
+            np.testing.assert_allclose(maps.twist[k, :3, j], dp, atol=1e-7)
+            w = pin.log3(p_plus.rotation() @ p_minus.rotation().T) / (2 * h)
+            np.testing.assert_allclose(maps.twist[k, 3:, j], w, atol=1e-7)
+    # and they differ from the nominal robot's
+    assert np.abs(maps.J - nominal.jacobians(c).J).max() > 1e-4
+
+
 def test_tip_compliance_is_the_as_built_one(as_built):
     robot, nominal, _ = as_built
     d = np.array([0.004, -0.002, 0.001])
@@ -225,7 +262,6 @@ def test_methods_without_an_as_built_form_raise(as_built):
     coords = dict(zip(robot.coordinates, (0.0, 0.0, 0.065), strict=True))
     d = np.zeros(3)
     calls = {
-        "jacobians": lambda: robot.jacobians(**coords),
         "singularity": lambda: robot.singularity(**coords),
         "platform_pose": lambda: robot.platform_pose(**coords),
         "collisions": lambda: robot.collisions(d),

@@ -158,6 +158,8 @@ class Robot:
     ) -> Jacobians:
         """A, B, J = A^-1 B and the 6 x 3 platform twist map (:mod:`puu_pin.kinematics.jacobians`).
 
+        As-built: :func:`puu_pin.accuracy.as_built_velocity_maps` (from the closure equations).
+
         Args:
             pose: A :class:`Pose`, or independent coordinates (..., 3); or give them as keywords.
             on_unreachable: ``"raise"`` (default): :class:`UnreachablePoseError` for the first
@@ -167,9 +169,9 @@ class Robot:
         Raises:
             UnreachablePoseError: Naming the leg, the pose and its index in a batch.
         """
-        if self.design.as_built:
-            raise AsBuiltUnsupportedError("jacobians", "differentiate fk or use accuracy.tip_jacobian")
         c = self._coords_array(pose, coords)
+        if self.design.as_built:
+            return accuracy.as_built_velocity_maps(self.mechanism, c, on_unreachable)
         self._check_reachable(c, on_unreachable, scalar=pose is None and not _batched(coords))
         with np.errstate(divide="ignore", invalid="ignore"):
             return kinematics.velocity_maps(self.design, c)

@@ -15,6 +15,7 @@ from puu_pin.accuracy.as_built import (
 )
 from puu_pin.accuracy.as_built_dynamics import inverse_dynamics as as_built_inverse_dynamics
 from puu_pin.accuracy.as_built_dynamics import inverse_dynamics_pose as as_built_inverse_dynamics_pose
+from puu_pin.accuracy.as_built_jacobians import velocity_maps as as_built_velocity_maps
 from puu_pin.accuracy.as_built_kinematics import close as close_as_built
 from puu_pin.accuracy.as_built_kinematics import configuration as as_built_configuration
 from puu_pin.accuracy.as_built_kinematics import fk as as_built_fk
@@ -74,6 +75,7 @@ __all__ = [
     "as_built_states",
     "as_built_tip",
     "as_built_tool_ik",
+    "as_built_velocity_maps",
     "check_home_closes",
     "close_as_built",
     "compliance_from_geometry",
