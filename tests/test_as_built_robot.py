@@ -248,6 +248,17 @@ def test_as_built_velocity_maps_are_the_derivatives_of_ik_and_fk(as_built):
     assert np.abs(maps.J - nominal.jacobians(c).J).max() > 1e-4
 
 
+def test_platform_pose_is_the_closed_pose_of_the_coordinates(as_built):
+    robot, nominal, rng = as_built
+    c = _coords(robot, rng, 2)
+    pose, se3 = robot.platform_pose(**dict(zip(robot.coordinates, c.T, strict=True)))
+    np.testing.assert_allclose(pose.coordinates(robot.coordinates), c, atol=1e-12)
+    d = robot.ik(**dict(zip(robot.coordinates, c.T, strict=True)))
+    for k in range(len(c)):
+        platform = frame(robot, closed(robot, d[k] - robot.design.deviations.zero, nominal), "platform")
+        np.testing.assert_allclose(se3[k].homogeneous, platform.homogeneous, atol=1e-10)
+
+
 def test_tip_compliance_is_the_as_built_one(as_built):
     robot, nominal, _ = as_built
     d = np.array([0.004, -0.002, 0.001])
@@ -263,7 +274,6 @@ def test_methods_without_an_as_built_form_raise(as_built):
     d = np.zeros(3)
     calls = {
         "singularity": lambda: robot.singularity(**coords),
-        "platform_pose": lambda: robot.platform_pose(**coords),
         "collisions": lambda: robot.collisions(d),
         "distances": lambda: robot.distances(d),
     }

@@ -110,8 +110,9 @@ class Robot:
 
     def platform_pose(self, **coords: Any) -> tuple[Pose, pin.SE3 | list[pin.SE3]]:
         """Full pose (x, y, z, alpha, beta, gamma) and SE3 of ``platform`` for the coordinates."""
-        if self.design.as_built:
-            raise AsBuiltUnsupportedError("platform_pose", "use fk(ik(**coords))")
+        if self.design.as_built:  # the pose the as-built closure gives these coordinates
+            pose = accuracy.as_built_fk(self.design, self.ik(check_limits=False, **coords))
+            return pose, pose.se3()
         pose = kinematics.full_pose(
             self.design, np.stack(kinematics.coordinate_arrays(self.design, coords), -1)
         )
