@@ -2,7 +2,9 @@
 
 A thin layer over the description, kinematics, dynamics and collision layers: every method
 delegates to the function that owns the computation, and every model attribute is the
-mechanism's own (:class:`~puu_pin.description.Mechanism`).
+mechanism's own (:class:`~puu_pin.description.Mechanism`). For a design with deviations (an
+as-built robot) each method that handles them delegates to :mod:`puu_pin.accuracy` instead, and
+the others raise :class:`~puu_pin.exceptions.AsBuiltUnsupportedError` (docs/accuracy.md).
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import pinocchio as pin
 from puu_pin import accuracy, kinematics
 from puu_pin.description import Mechanism, build_mechanism, urdf_to_mjcf
 from puu_pin.design import Design
-from puu_pin.exceptions import DesignError, UnreachablePoseError
+from puu_pin.exceptions import AsBuiltUnsupportedError, DesignError, UnreachablePoseError
 from puu_pin.kinematics import Jacobians, Pose, Singularity
 
 REACH_TOLERANCE = 1e-9
@@ -66,6 +68,8 @@ class Robot:
     coordinates = _mechanism_attribute("design.coordinates")
 
     def __init__(self, design: Design) -> None:
+        if design.as_built:
+            accuracy.check_home_closes(design, design.deviations)
         self.mechanism: Mechanism = build_mechanism(design)
 
     def __repr__(self) -> str:
@@ -82,7 +86,9 @@ class Robot:
         return urdf_to_mjcf(self.mechanism.urdf, self.design)
 
     def neutral(self) -> np.ndarray:
-        """The home configuration q = 0 (closed by construction)."""
+        """The home configuration: q = 0 (closed by construction), as-built the readings d = 0."""
+        if self.design.as_built:
+            return accuracy.as_built_configuration(self.mechanism, np.zeros(3))
         return pin.neutral(self.model)
 
     # -- kinematics -----------------------------------------------------------------------
@@ -98,10 +104,15 @@ class Robot:
             UnreachablePoseError: Naming the leg, the reason and the margin.
             ValueError: Unknown/missing coordinates, NaN or infinite input.
         """
+        if self.design.as_built:
+            return accuracy.as_built_ik(self.mechanism, on_unreachable, check_limits, **coords)
         return kinematics.ik(self.design, on_unreachable=on_unreachable, check_limits=check_limits, **coords)
 
     def platform_pose(self, **coords: Any) -> tuple[Pose, pin.SE3 | list[pin.SE3]]:
         """Full pose (x, y, z, alpha, beta, gamma) and SE3 of ``platform`` for the coordinates."""
+        if self.design.as_built:  # the pose the as-built closure gives these coordinates
+            pose = accuracy.as_built_fk(self.design, self.ik(check_limits=False, **coords))
+            return pose, pose.se3()
         pose = kinematics.full_pose(
             self.design, np.stack(kinematics.coordinate_arrays(self.design, coords), -1)
         )
@@ -110,8 +121,11 @@ class Robot:
     def fk(self, d: np.ndarray, seed: Pose | np.ndarray | None = None, on_failure: str = "raise") -> Pose:
         """Platform pose for actuator displacements d (3,) or (N, 3) [m].
 
-        See :func:`puu_pin.kinematics.forward.fk`.
+        See :func:`puu_pin.kinematics.forward.fk`; as-built (readings d, no seed needed), see
+        :func:`puu_pin.accuracy.as_built_fk`.
         """
+        if self.design.as_built:
+            return accuracy.as_built_fk(self.design, d, on_failure)
         return kinematics.fk(self.design, d, seed=seed, on_failure=on_failure)
 
     def configuration(
@@ -122,22 +136,30 @@ class Robot:
         on_failure: str = "raise",
     ) -> np.ndarray:
         """Closed Pinocchio configuration q (nq,) or (N, nq) for actuator displacements d [m]."""
+        if self.design.as_built:
+            return accuracy.as_built_configuration(self.mechanism, d, verify, on_failure)
         return kinematics.configuration(self.mechanism, d, seed=seed, verify=verify, on_failure=on_failure)
 
     def configuration_velocity(self, d: np.ndarray, d_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q, q_dot) on the constraint manifold for d [m] and d_dot [m/s], (3,) or (N, 3)."""
+        if self.design.as_built:
+            return accuracy.as_built_states(self.mechanism, d, d_dot)
         return kinematics.manifold_states(self.mechanism, d, d_dot)
 
     def configuration_acceleration(
         self, d: np.ndarray, d_dot: np.ndarray, d_ddot: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, q_dot, q_ddot) on the constraint manifold for d, d_dot, d_ddot, (3,) or (N, 3), SI."""
+        if self.design.as_built:
+            return accuracy.as_built_states(self.mechanism, d, d_dot, d_ddot)
         return kinematics.manifold_states(self.mechanism, d, d_dot, d_ddot)
 
     def jacobians(
         self, pose: Pose | np.ndarray | None = None, on_unreachable: str = "raise", **coords: Any
     ) -> Jacobians:
         """A, B, J = A^-1 B and the 6 x 3 platform twist map (:mod:`puu_pin.kinematics.jacobians`).
+
+        As-built: :func:`puu_pin.accuracy.as_built_velocity_maps` (from the closure equations).
 
         Args:
             pose: A :class:`Pose`, or independent coordinates (..., 3); or give them as keywords.
@@ -149,6 +171,8 @@ class Robot:
             UnreachablePoseError: Naming the leg, the pose and its index in a batch.
         """
         c = self._coords_array(pose, coords)
+        if self.design.as_built:
+            return accuracy.as_built_velocity_maps(self.mechanism, c, on_unreachable)
         self._check_reachable(c, on_unreachable, scalar=pose is None and not _batched(coords))
         with np.errstate(divide="ignore", invalid="ignore"):
             return kinematics.velocity_maps(self.design, c)
@@ -169,6 +193,8 @@ class Robot:
         Raises:
             UnreachablePoseError: Naming the leg, the pose and its index in a batch.
         """
+        if self.design.as_built:
+            raise AsBuiltUnsupportedError("singularity", "use the nominal robot (load(design.nominal))")
         c = self._coords_array(pose, coords)
         self._check_reachable(c, on_unreachable, scalar=pose is None and not _batched(coords))
         return kinematics.singularity(self.design, c, threshold)
@@ -202,6 +228,9 @@ class Robot:
 
     def drill_tip(self, d: np.ndarray, **fk_options: Any) -> tuple[np.ndarray, np.ndarray]:
         """Position [m] and rotation of the ``drill_tip`` frame (world) for actuator displacements d."""
+        if self.design.as_built:
+            fk_options.pop("seed", None)  # the as-built FK is seeded by the nominal closed form
+            return kinematics.tool_pose(self.design, accuracy.as_built_fk(self.design, d, **fk_options))
         return kinematics.tool_pose_from_actuators(self.design, d, **fk_options)
 
     def tool_ik(self, tip_z: Any, on_unreachable: str = "raise", **direction: Any):
@@ -209,6 +238,8 @@ class Robot:
 
         The direction is ``alpha=, beta=`` or ``axis=`` (2R1T), ``x=, y=`` (3T).
         """
+        if self.design.as_built:
+            return accuracy.as_built_tool_ik(self.mechanism, tip_z, on_unreachable, **direction)
         return kinematics.tool_ik(self.design, tip_z, on_unreachable=on_unreachable, **direction)
 
     def _coords_array(self, pose: Pose | np.ndarray | None, coords: dict[str, Any]) -> np.ndarray:
@@ -243,11 +274,15 @@ class Robot:
         # lazy: the dynamics layer loads scipy.linalg (~0.15 s), kept out of ``import puu_pin``
         from puu_pin.dynamics import inverse_dynamics, sample_forces
 
-        if not (details or reactions):  # one (3,) sample: the compiled path, else None
-            force = sample_forces(self.mechanism, d, d_dot, d_ddot, tool_wrench)
-            if force is not None:
-                return force
-        result = inverse_dynamics(self.mechanism, d, d_dot, d_ddot, tool_wrench, reactions=reactions)
+        if self.design.as_built:
+            args = (self.mechanism, d, d_dot, d_ddot, tool_wrench, reactions)
+            result = accuracy.as_built_inverse_dynamics(*args)
+        else:
+            if not (details or reactions):  # one (3,) sample: the compiled path, else None
+                force = sample_forces(self.mechanism, d, d_dot, d_ddot, tool_wrench)
+                if force is not None:
+                    return force
+            result = inverse_dynamics(self.mechanism, d, d_dot, d_ddot, tool_wrench, reactions=reactions)
         if details or reactions:
             return result
         return result.force[0] if np.ndim(d) == 1 else result.force
@@ -271,7 +306,8 @@ class Robot:
         # lazy: the dynamics layer loads scipy.linalg (~0.15 s), kept out of ``import puu_pin``
         from puu_pin.dynamics import Trajectory, inverse_dynamics_pose
 
-        result = inverse_dynamics_pose(
+        solve = accuracy.as_built_inverse_dynamics_pose if self.design.as_built else inverse_dynamics_pose
+        result = solve(
             self.mechanism,
             coords,
             coords_dot,
@@ -305,6 +341,8 @@ class Robot:
         Default scene: the procedural bone at its default pose.
         See :func:`puu_pin.collision.queries.collisions`.
         """
+        if self.design.as_built:
+            raise AsBuiltUnsupportedError("collisions", "check the nominal robot (load(design.nominal))")
         # lazy: the collision layer loads trimesh and builds the bone grid, kept out of ``import puu_pin``
         from puu_pin.collision import collisions
 
@@ -316,6 +354,8 @@ class Robot:
         A displacement outside the stroke raises like :meth:`fk` (``on_unreachable="nan"``: NaN
         distances there). See :func:`puu_pin.collision.queries.distances`.
         """
+        if self.design.as_built:
+            raise AsBuiltUnsupportedError("distances", "check the nominal robot (load(design.nominal))")
         # lazy: the collision layer loads trimesh and builds the bone grid, kept out of ``import puu_pin``
         from puu_pin.collision import distances
 
@@ -326,12 +366,16 @@ def load(design: Design | None = None, **params: Any) -> Robot:
     """Build a :class:`Robot` from a design or from keyword parameters.
 
     Args:
-        design: A ready :class:`Design`; then no keyword parameters may be given.
-        **params: Design parameters (SI; short names r, L, R accepted).
+        design: A ready :class:`Design`; keyword parameters given as well change it.
+        **params: Design parameters (SI; short names r, L, R accepted), and ``deviations``: the
+            as-built deviations, a dict such as ``{"leg_1.base": [dx, dy, dz]}`` (SI) or a
+            :class:`~puu_pin.design.Deviations` (see docs/accuracy.md).
 
     Raises:
         DesignError: For an unknown parameter or an invalid value, or a ``design`` that is not a
             :class:`Design` (a dict: pass ``load(**params)`` or ``Design.from_params(**params)``).
+        AccuracyError: For a bad deviation (naming its key), or deviations too large to close the
+            home pose.
     """
     if design is not None:
         if not isinstance(design, Design):

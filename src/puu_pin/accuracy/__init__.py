@@ -1,4 +1,4 @@
-"""The accuracy layer: tip compliance, as-built geometry, error budget, calibration.
+"""The accuracy layer: tip compliance, as-built kinematics and dynamics, the error budget.
 
 Sits between the robot (whose ``tip_compliance`` and ``tip_deflection`` delegate here) and the
 collision and dynamics layers: imports dynamics (the drilling-load defaults) and below; a ``robot``
@@ -13,7 +13,15 @@ from puu_pin.accuracy.as_built import (
     as_built_tip,
     check_home_closes,
 )
-from puu_pin.accuracy.as_built_model import as_built_mechanism
+from puu_pin.accuracy.as_built_dynamics import inverse_dynamics as as_built_inverse_dynamics
+from puu_pin.accuracy.as_built_dynamics import inverse_dynamics_pose as as_built_inverse_dynamics_pose
+from puu_pin.accuracy.as_built_jacobians import velocity_maps as as_built_velocity_maps
+from puu_pin.accuracy.as_built_kinematics import close as close_as_built
+from puu_pin.accuracy.as_built_kinematics import configuration as as_built_configuration
+from puu_pin.accuracy.as_built_kinematics import fk as as_built_fk
+from puu_pin.accuracy.as_built_kinematics import ik as as_built_ik
+from puu_pin.accuracy.as_built_kinematics import states as as_built_states
+from puu_pin.accuracy.as_built_kinematics import tool_ik as as_built_tool_ik
 from puu_pin.accuracy.budget import (
     ACTUATOR_ERROR,
     SOURCES,
@@ -22,8 +30,6 @@ from puu_pin.accuracy.budget import (
     ErrorBudget,
     error_budget,
 )
-from puu_pin.accuracy.calibration import CalibrationResult, identify
-from puu_pin.accuracy.calibration_poses import plan_calibration_poses
 from puu_pin.accuracy.compliance import (
     LEG_MODELS,
     compliance_from_geometry,
@@ -31,7 +37,6 @@ from puu_pin.accuracy.compliance import (
     tip_compliance,
     tip_deflection,
 )
-from puu_pin.accuracy.deviations import KINDS, PARAMETER_NAMES, Deviations
 from puu_pin.accuracy.elements import (
     ACTUATOR_STIFFNESS,
     POISSON_RATIO,
@@ -40,16 +45,13 @@ from puu_pin.accuracy.elements import (
     actuator_stiffnesses,
 )
 from puu_pin.accuracy.geometry import LegGeometry, nominal_geometry
-from puu_pin.accuracy.identifiability import Identifiability, analyse
 from puu_pin.accuracy.maps import THRUST, TipErrorMap, thrust_wrench, tilt_grid, tip_error_map
 from puu_pin.accuracy.sensitivity import reading_jacobian, tip_jacobian, tip_jacobian_fd
 
 __all__ = [
     "ACTUATOR_ERROR",
     "ACTUATOR_STIFFNESS",
-    "KINDS",
     "LEG_MODELS",
-    "PARAMETER_NAMES",
     "POISSON_RATIO",
     "SOURCES",
     "THRUST",
@@ -57,27 +59,29 @@ __all__ = [
     "TOLERANCE",
     "YOUNGS_MODULUS",
     "AsBuiltLegs",
-    "CalibrationResult",
-    "Deviations",
     "ErrorBudget",
-    "Identifiability",
     "LegGeometry",
     "LegSection",
     "TipErrorMap",
     "actuator_stiffnesses",
-    "analyse",
+    "as_built_configuration",
+    "as_built_fk",
     "as_built_geometry",
-    "as_built_mechanism",
+    "as_built_ik",
+    "as_built_inverse_dynamics",
+    "as_built_inverse_dynamics_pose",
     "as_built_platform",
     "as_built_readings",
+    "as_built_states",
     "as_built_tip",
+    "as_built_tool_ik",
+    "as_built_velocity_maps",
     "check_home_closes",
+    "close_as_built",
     "compliance_from_geometry",
     "error_budget",
-    "identify",
     "nominal_geometry",
     "passive_screws",
-    "plan_calibration_poses",
     "reading_jacobian",
     "thrust_wrench",
     "tilt_grid",
