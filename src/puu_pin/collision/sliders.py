@@ -1,8 +1,13 @@
-"""The slider-bone distance table: exact distances over the stroke, bounds for the broad phase."""
+"""The slider-bone distance table: exact distances over the stroke, bounds for the broad phase.
+
+The entries are computed when first needed: a sweep's workspace and drilling plans ask for a
+few dozen of the ~600 (each a coal query of about 100 us against the bone's BVH), and most
+designs for none. Every entry is the value the full table would hold, bit for bit (tested).
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import coal
 import numpy as np
@@ -22,26 +27,81 @@ class SliderTable:
 
     A slider only translates along its rail, so its distance to the bone is a 1-Lipschitz
     function of its displacement d: between two table points the true value is within
-    ``|d - d_j|`` of the table value at the nearest point d_j.
+    ``|d - d_j|`` of the table value at the nearest point d_j. Entries are computed on first
+    use (:meth:`bounds` computes those it reads; :attr:`distance` all of them).
 
     Attributes:
         d0: First displacement [m].
         step: Spacing [m].
-        distance: (3, M) signed distances [m] of slider_1..3 (negative inside or overlapping).
+        dims: Shape sizes of the design (the slider box and the rails' radius).
+        geometry: The bone geometry the distances are to.
+        grid: (M,) the table's displacements [m], ``d0 + step * j`` as ``np.arange`` rounds them.
     """
 
     d0: float
     step: float
-    distance: np.ndarray
+    dims: Dimensions
+    geometry: BoneGeometry
+    grid: np.ndarray
+    _values: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self._values = np.full((3, self.grid.size), np.nan)  # NaN: not computed yet
+
+    @property
+    def size(self) -> int:
+        """Entries per slider (M)."""
+        return int(self.grid.size)
+
+    @property
+    def distance(self) -> np.ndarray:
+        """(3, M) signed distances [m] of slider_1..3 (negative inside or overlapping); all computed."""
+        for leg in range(3):
+            self._fill(leg, np.arange(self.size))
+        return self._values
+
+    @property
+    def computed(self) -> int:
+        """How many entries have been computed so far (of 3 M)."""
+        return int(np.count_nonzero(~np.isnan(self._values)))
 
     def bounds(self, leg: int, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper bounds (N,) of slider ``leg``'s distance at displacements d (N,)."""
         pos = (d - self.d0) / self.step
         j = np.rint(pos).astype(np.int64)
-        inside = (j >= 0) & (j < self.distance.shape[1])
-        value = self.distance[leg, np.clip(j, 0, self.distance.shape[1] - 1)]
+        inside = (j >= 0) & (j < self.size)
+        self._fill(leg, np.unique(j[inside]))
+        value = self._values[leg, np.clip(j, 0, self.size - 1)]
         slack = np.abs(pos - j) * self.step + 1e-12
         return np.where(inside, value - slack, -np.inf), np.where(inside, value + slack, np.inf)
+
+    def _fill(self, leg: int, columns: np.ndarray) -> None:
+        """Compute the entries ``columns`` of ``leg`` not computed yet."""
+        todo = columns[np.isnan(self._values[leg, columns])]
+        if todo.size == 0:
+            return
+        box = coal.Box(*(2 * self.dims.slider_half_extents))
+        geometry = self.geometry
+        Rb, tb = geometry.bone.rotation, geometry.bone.translation
+        d = self.grid
+        values = np.empty(todo.size)
+        centres = np.empty((todo.size, 3))
+        for k, j in enumerate(todo):
+            rot, pos = slider_pose(self.dims, leg, float(d[j]))
+            centres[k] = pos
+            # A fresh request and result per query, as signed_bone_distance: a reused one warm
+            # starts GJK and moves the last digit.
+            values[k] = coal_distance(
+                box, Rb.T @ rot, (pos - tb) @ Rb, geometry.bvh, distance_request(), coal.DistanceResult()
+            )
+        # One inside-the-volume test for the entries at positive distance (a BVH is a surface).
+        outside = values > 0.0
+        if outside.any():
+            inside = geometry.bone.contains(centres[outside])
+            flipped = values[outside]
+            flipped[inside] = -flipped[inside]
+            values[outside] = flipped
+        self._values[leg, todo] = values
 
 
 def slider_pose(dims: Dimensions, leg: int, d: float) -> tuple[np.ndarray, np.ndarray]:
@@ -52,30 +112,10 @@ def slider_pose(dims: Dimensions, leg: int, d: float) -> tuple[np.ndarray, np.nd
 def slider_table(
     design: Design, dims: Dimensions, geometry: BoneGeometry, step: float = SLIDER_TABLE_STEP
 ) -> SliderTable:
-    """Tabulate the three slider-bone distances over the stroke (plus one step each side).
+    """The table of the three slider-bone distances over the stroke (plus one step each side).
 
     Each entry is :func:`~puu_pin.collision.bone_model.signed_bone_distance` of the slider box
-    at that displacement (the tests compare them); the inside-the-volume test of the entries at
-    positive distance is made once for the whole table instead of once per entry.
+    at that displacement (the tests compare them), computed when first read.
     """
     d = np.arange(-design.stroke - step, design.stroke + 1.5 * step, step)
-    box = coal.Box(*(2 * dims.slider_half_extents))
-    table = np.empty((3, d.size))
-    centres = np.empty((3, d.size, 3))
-    Rb, tb = geometry.bone.rotation, geometry.bone.translation
-    for leg in range(3):
-        for j, dj in enumerate(d):
-            rot, pos = slider_pose(dims, leg, float(dj))
-            centres[leg, j] = pos
-            # A fresh request and result per query, as signed_bone_distance: a reused one warm
-            # starts GJK and moves the last digit.
-            table[leg, j] = coal_distance(
-                box, Rb.T @ rot, (pos - tb) @ Rb, geometry.bvh, distance_request(), coal.DistanceResult()
-            )
-    outside = table > 0.0
-    if outside.any():
-        inside = geometry.bone.contains(centres[outside])
-        values = table[outside]
-        values[inside] = -values[inside]
-        table[outside] = values
-    return SliderTable(d0=float(d[0]), step=step, distance=table)
+    return SliderTable(d0=float(d[0]), step=step, dims=dims, geometry=geometry, grid=d)
