@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -65,3 +67,87 @@ def test_lazy_slider_table_equals_the_full_table(scene):
     assert np.all(outside[0] == -np.inf) and np.all(outside[1] == np.inf)
     np.testing.assert_array_equal(lazy.distance, reference)  # the rest on demand, the same values
     assert lazy.computed == reference.size
+
+
+# ---------------------------------------------------------------------------------------------
+# The bone's distance grid: built once per bone, shared by the processes through the disk
+# ---------------------------------------------------------------------------------------------
+def _grids_equal(a, b) -> None:
+    assert a.pitch == b.pitch and a.slack == b.slack
+    for name in ("origin", "sdf", "box_lo", "box_hi"):
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.dtype == y.dtype and x.shape == y.shape, name
+        np.testing.assert_array_equal(x, y, err_msg=name)
+
+
+def test_cached_grid_is_the_built_grid_and_is_read_not_rebuilt(tmp_path, monkeypatch):
+    from puu_pin.collision import bone_grid, grid_cache, load_bone
+
+    monkeypatch.setenv(grid_cache.CACHE_ENV, str(tmp_path))
+    mesh = load_bone().mesh
+    reference = bone_grid.distance_grid(mesh)  # the slow route: built from the mesh
+    built = grid_cache.cached_distance_grid(mesh)
+    _grids_equal(built, reference)
+    files = list(tmp_path.glob("grid-*.npz"))
+    assert [f.name for f in files] == [f"grid-{grid_cache.grid_key(mesh)}.npz"]
+
+    def no_build(*args, **kwargs):
+        raise AssertionError("the grid was rebuilt instead of read")
+
+    monkeypatch.setattr(grid_cache, "distance_grid", no_build)
+    _grids_equal(grid_cache.cached_distance_grid(mesh), reference)  # read back, bit for bit
+
+    # Another mesh (one vertex moved by 1 um) has another key: never the first mesh's grid.
+    other = mesh.copy()
+    other.vertices[0] += 1e-6
+    assert grid_cache.grid_key(other) != grid_cache.grid_key(mesh)
+    with pytest.raises(AssertionError, match="rebuilt"):
+        grid_cache.cached_distance_grid(other)
+
+
+def test_a_damaged_cache_file_is_rebuilt_and_an_unwritable_one_only_costs_the_build(tmp_path, monkeypatch):
+    from puu_pin.collision import bone_grid, grid_cache, load_bone
+
+    monkeypatch.setenv(grid_cache.CACHE_ENV, str(tmp_path))
+    mesh = load_bone().mesh
+    reference = grid_cache.cached_distance_grid(mesh)
+    path = tmp_path / f"grid-{grid_cache.grid_key(mesh)}.npz"
+    path.write_bytes(path.read_bytes()[:1000])  # a file cut short
+    _grids_equal(grid_cache.cached_distance_grid(mesh), reference)
+    assert path.stat().st_size > 100_000  # rewritten whole
+    # A folder that cannot be created (a file is in its place): built, nothing raised.
+    blocked = tmp_path / "blocked"
+    blocked.write_text("a file")
+    monkeypatch.setenv(grid_cache.CACHE_ENV, str(blocked / "sub"))
+    _grids_equal(grid_cache.cached_distance_grid(mesh), reference)
+    # Off: built every time, nothing written.
+    monkeypatch.setenv(grid_cache.CACHE_ENV, "off")
+    assert grid_cache.cache_dir() is None
+    calls = []
+    monkeypatch.setattr(grid_cache, "distance_grid", lambda m: calls.append(1) or bone_grid.distance_grid(m))
+    grid_cache.cached_distance_grid(mesh)
+    assert calls == [1]
+
+
+def test_sweep_workers_read_the_grid_the_client_built(tmp_path, monkeypatch):
+    """A 2-worker LocalCluster: the grid file written once (by the client), never rewritten."""
+    from puu_pin.collision import grid_cache
+    from puu_pin.studies import CRITERIA, Options, needs_bone, prepare_bone, run_sweep
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv(grid_cache.CACHE_ENV, str(cache))  # the workers inherit it
+    assert needs_bone(["drilling_coverage"], Options()) and not needs_bone(["gci"], Options(collisions=False))
+    prepare_bone(Options())  # what run_sweep does on the client while the cluster starts
+    (path,) = cache.glob("grid-*.npz")
+    before = path.stat()
+    designs = [{}, {"leg_length": 0.07}, {"theta0": 1.3}, {"stroke": 0.04}]
+    criteria = ("drilling_coverage", "workspace_volume")
+    cluster = run_sweep(designs, criteria, chunk_size=1, workers=2, progress=False)
+    serial = run_sweep(designs, criteria, chunk_size=1, scheduler="serial", progress=False)
+    assert os.getpid() not in set(cluster.chunk_pids.values())  # the workers built the scenes
+    for name in criteria:
+        assert name in CRITERIA
+        np.testing.assert_array_equal(cluster.column(name), serial.column(name))
+    after = path.stat()
+    assert (after.st_ino, after.st_mtime_ns) == (before.st_ino, before.st_mtime_ns)  # never rewritten
+    assert list(cache.glob("grid-*.npz")) == [path] and not list(cache.glob(".grid-*"))

@@ -19,6 +19,7 @@ from puu_pin.collision.bone import (
 )
 from puu_pin.collision.bone_model import BoneGeometry, bone_geometry, distance_request
 from puu_pin.collision.drill_line import DrillLine
+from puu_pin.collision.grid_cache import cached_distance_grid
 from puu_pin.collision.minima import evaluate_minima
 from puu_pin.collision.moving_parts import Placements, placements
 from puu_pin.collision.parts import BONE_PARTS, EXCLUDED, PAIR_NAMES, PAIRS, pair_name
@@ -49,6 +50,7 @@ __all__ = [
     "base_shapes",
     "bone_geometry",
     "build_scene",
+    "cached_distance_grid",
     "check_bone_size",
     "collisions",
     "default_scene",

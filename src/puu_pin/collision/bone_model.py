@@ -13,7 +13,8 @@ import numpy as np
 import pinocchio as pin
 
 from puu_pin.collision.bone import Bone
-from puu_pin.collision.bone_grid import DistanceGrid, distance_grid
+from puu_pin.collision.bone_grid import DistanceGrid
+from puu_pin.collision.grid_cache import cached_distance_grid
 
 
 @dataclass
@@ -47,7 +48,7 @@ def _bvh(vertices: np.ndarray, faces: np.ndarray) -> coal.BVHModelOBBRSS:
 
 
 def bone_geometry(bone: Bone) -> BoneGeometry:
-    """The BVH, bounding box and distance grid of a bone (frame B), built once."""
+    """The BVH, bounding box and distance grid of a bone (frame B), built once (the grid also on disk)."""
     if "geometry" not in bone.cache:
         bone.cache["geometry"] = _bone_geometry(bone)
     return bone.cache["geometry"]
@@ -62,7 +63,7 @@ def _bone_geometry(bone: Bone) -> BoneGeometry:
         box_centre=(lo + hi) / 2,
         box_half=(hi - lo) / 2,
         placement=pin.SE3(bone.rotation, bone.translation),
-        grid=distance_grid(mesh),
+        grid=cached_distance_grid(mesh),  # built once per bone, shared by processes through the disk
     )
 
 

@@ -4,7 +4,15 @@ Sweeps and optimization over the design parameters, on Dask. Imports analysis, p
 figures of a sweep are drawn in :mod:`puu_pin.report.plots`.
 """
 
-from puu_pin.studies.criteria import CRITERIA, WORKSPACE_CRITERIA, Case, Criterion, check_criteria
+from puu_pin.studies.criteria import (
+    CRITERIA,
+    WORKSPACE_CRITERIA,
+    Case,
+    Criterion,
+    check_criteria,
+    needs_bone,
+    prepare_bone,
+)
 from puu_pin.studies.design_sets import axis_values, check_bounds, grid, latin_hypercube, random_designs
 from puu_pin.studies.execution import check_execution, connect, machine_workers, probe_scheduler
 from puu_pin.studies.optimizer import PENALTY, Objective, OptimizeResult, optimize, pareto_front
@@ -47,10 +55,12 @@ __all__ = [
     "latin_hypercube",
     "load_table",
     "machine_workers",
+    "needs_bone",
     "optimize",
     "paper_leg_lengths",
     "paper_study_designs",
     "pareto_front",
+    "prepare_bone",
     "probe_scheduler",
     "random_designs",
     "run_paper_studies",

@@ -62,6 +62,26 @@ def _bone(pose: tuple[float, ...] | None = None) -> Bone:
     return load_bone(pose=None if pose is None else list(pose))
 
 
+def prepare_bone(options: Options) -> None:
+    """Build the procedural bone of ``options`` with its BVH and distance grid, in this process.
+
+    The grid goes to the disk cache (:mod:`puu_pin.collision.grid_cache`), so the workers of a
+    local cluster read it instead of each building its own; the sweep's client calls this while
+    the cluster starts. Errors are left to the designs: each worker meets them again and records
+    them in its rows (a bone pose the mesh cannot take, ...).
+    """
+    try:
+        bone_geometry(_bone(options.bone_pose))
+    except Exception:  # only a warm-up: the workers report what goes wrong
+        return
+
+
+def needs_bone(criteria: Iterable[str], options: Options) -> bool:
+    """Whether any of ``criteria`` builds the scene with the bone (coverage, or collisions on)."""
+    names = set(criteria)
+    return "drilling_coverage" in names or (options.collisions and bool(names & set(WORKSPACE_CRITERIA)))
+
+
 class Case:
     """One design under evaluation: the robot, scene, workspace and tilts, each built once.
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -35,7 +36,7 @@ from tqdm.auto import tqdm
 
 from puu_pin.design import Design
 from puu_pin.exceptions import PuuPinError, SweepError
-from puu_pin.studies.criteria import CRITERIA, Case, check_criteria
+from puu_pin.studies.criteria import CRITERIA, Case, check_criteria, needs_bone, prepare_bone
 from puu_pin.studies.design_sets import base_design, check_designs
 from puu_pin.studies.execution import CONNECT_TIMEOUT, check_execution, connect, probe_scheduler, run_tasks
 from puu_pin.studies.options import Options
@@ -300,7 +301,17 @@ def run_sweep(
             for args in tasks.values():
                 keep(_run_chunk(*args))
         elif missing:
+            # The bone's distance grid is built once, here, while the local cluster starts (the
+            # client mostly waits for the worker processes then); the workers read it from the
+            # disk cache instead of each building it (about 0.5 s each). Remote workers build
+            # their own, once per machine.
+            warm = None
+            if mode is None and needs_bone(names, options):
+                warm = threading.Thread(target=prepare_bone, args=(options,), daemon=True)
+                warm.start()
             with connect(mode, workers, timeout) as client:
+                if warm is not None:
+                    warm.join()
                 # Only now, with a scheduler that answers, does anything go to disk.
                 start_folder(out_dir, folder, designs_c)
                 run_tasks(client, _run_chunk, tasks, f"puu-sweep-{spec['hash'][:16]}", keep)
