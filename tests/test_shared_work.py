@@ -151,3 +151,94 @@ def test_sweep_workers_read_the_grid_the_client_built(tmp_path, monkeypatch):
     after = path.stat()
     assert (after.st_ino, after.st_mtime_ns) == (before.st_ino, before.st_mtime_ns)  # never rewritten
     assert list(cache.glob("grid-*.npz")) == [path] and not list(cache.glob(".grid-*"))
+
+
+# ---------------------------------------------------------------------------------------------
+# Golden-section searches gathered into fewer calls: the values of one search per shape
+# ---------------------------------------------------------------------------------------------
+def _random_placements(design, n, seed):
+    from puu_pin.collision.moving_parts import placements
+    from puu_pin.kinematics import solve
+
+    rng = np.random.default_rng(seed)
+    coords = np.column_stack(
+        [
+            rng.uniform(-0.5, 0.5, n),
+            rng.uniform(-0.5, 0.5, n),
+            design.home_height + rng.uniform(-0.03, 0.03, n),
+        ]
+    )
+    sol = solve(design, alpha=coords[:, 0], beta=coords[:, 1], z=coords[:, 2])
+    return placements(design, coords[sol.ok], sol.d[sol.ok])
+
+
+@pytest.mark.parametrize("exact", [True, False])
+def test_one_search_for_the_cylinders_equals_one_search_per_cylinder(scene, exact):
+    from puu_pin.collision.robot_pairs import (
+        _ROBOT_PAIRS,
+        _cylinders,
+        _segment_shape,
+        _to_frame,
+        robot_distances,
+    )
+    from puu_pin.collision.segments import cylinder_sdf
+
+    pl = _random_placements(scene.design, 400, 2)
+    n = pl.p.shape[0]
+    fast = robot_distances(scene, pl, exact=exact)
+    capsules = pl.segments(scene)
+    from puu_pin.collision.parts import BEAM_NAMES, RAIL_NAMES
+    from puu_pin.kinematics import rail_point
+
+    dims = scene.dims
+    for k, name in enumerate(RAIL_NAMES):
+        bottom = rail_point(dims.base_radius, k, -dims.rail_half_length)
+        top = bottom + np.array([0.0, 0.0, 2 * dims.rail_half_length])
+        capsules[name] = (np.broadcast_to(bottom, (n, 3)), np.broadcast_to(top, (n, 3)), dims.rail_radius)
+    checked = 0
+    for name, (centre, rot, shape) in _cylinders(scene, pl).items():  # the reference: one search each
+        group = [(a, b) for a, b in _ROBOT_PAIRS if name in (a, b) and b not in BEAM_NAMES]
+        others = [b if a == name else a for a, b in group]
+        starts = np.concatenate([_to_frame(capsules[o][0], centre, rot) for o in others])
+        ends = np.concatenate([_to_frame(capsules[o][1], centre, rot) for o in others])
+        radius = max(capsules[o][2] for o in others)
+        sdf = _segment_shape(starts, ends, cylinder_sdf, shape, exact, scene.clearance + radius).reshape(
+            len(group), n
+        )
+        for k, (pair, other) in enumerate(zip(group, others, strict=True)):
+            np.testing.assert_array_equal(fast[pair], sdf[k] - capsules[other][2], err_msg=str(pair))
+            checked += 1
+    assert checked == 18
+
+
+def test_one_search_for_the_bone_parts_equals_one_search_per_part(scene):
+    from puu_pin.collision.bone_pairs import _bone_parts
+    from puu_pin.collision.segments import box_sdf, segment_convex_sdf
+
+    pl = _random_placements(scene.design, 400, 3)
+    names = tuple(a for a, b in scene.pairs if b == "bone")
+    parts = _bone_parts(scene, pl, names)
+    geom = scene.bone
+    Rb, tb, centre, half = geom.bone.rotation, geom.bone.translation, geom.box_centre, geom.box_half
+    L, dims = scene.design.leg_length, scene.dims
+    lengths = {
+        **{f"leg_{k}": L for k in (1, 2, 3)},
+        **{f"leg_{k}_shaft": L - dims.shaft_cut for k in (1, 2, 3)},
+        "drill_body": dims.body_length,
+        "drill_bit": dims.drill_offset - dims.body_length,
+    }
+    searched = 0
+    for name, (start, end, radius) in pl.segments(scene).items():
+        if name not in parts:
+            continue
+        s_b, e_b = (start - tb) @ Rb, (end - tb) @ Rb
+        # The reference: this part's own search where its sphere bound is near.
+        reference = box_sdf(*(0.5 * (s_b + e_b) - centre).T, half) - 0.5 * lengths[name] - radius
+        near = reference <= scene.clearance
+        if near.any():
+            reference[near] = (
+                segment_convex_sdf(s_b[near] - centre, e_b[near] - centre, box_sdf, half) - radius
+            )
+            searched += int(near.sum())
+        np.testing.assert_array_equal(parts[name].lower, reference, err_msg=name)
+    assert searched > 100  # the search did run, on several parts

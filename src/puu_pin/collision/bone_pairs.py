@@ -70,6 +70,9 @@ def _bone_parts(scene: Scene, pl: Placements, names: tuple[str, ...]) -> dict[st
         "drill_bit": dims.drill_offset - dims.body_length,
     }
     parts: dict[str, _BonePart] = {}
+    # The golden searches of every capsule part against the bone's box, gathered into one (the
+    # search is elementwise, so each value is its own part's).
+    searches: list[tuple[np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]] = []
     for name in names:
         if name in seg:
             start, end, radius = seg[name]
@@ -81,8 +84,7 @@ def _bone_parts(scene: Scene, pl: Placements, names: tuple[str, ...]) -> dict[st
             lower = box_sdf(*(mid - centre).T, half) - 0.5 * length - radius
             near = lower <= scene.clearance
             if near.any():
-                box = segment_convex_sdf(s_b[near] - centre, e_b[near] - centre, box_sdf, half)
-                lower[near] = box - radius
+                searches.append((lower, near, radius, s_b[near] - centre, e_b[near] - centre))
             k = max(1, math.ceil(length / pitch))
             t = (np.arange(k) + 0.5) / k
 
@@ -134,6 +136,14 @@ def _bone_parts(scene: Scene, pl: Placements, names: tuple[str, ...]) -> dict[st
             parts[name] = _BonePart(
                 shape, rot, pos, pos, lower, box_samples, cover, 0.0, np.ones(len(cells), dtype=bool)
             )
+    if searches:
+        box = segment_convex_sdf(
+            np.concatenate([s[3] for s in searches]), np.concatenate([s[4] for s in searches]), box_sdf, half
+        )
+        at = 0
+        for lower, near, radius, starts, _ in searches:
+            lower[near] = box[at : at + len(starts)] - radius  # the parts hold these arrays
+            at += len(starts)
     return parts
 
 

@@ -35,13 +35,19 @@ def _to_frame(points: np.ndarray, centre: np.ndarray, rot: np.ndarray) -> np.nda
 
 
 def _segment_shape(
-    p0: np.ndarray, p1: np.ndarray, sdf: Callable[..., np.ndarray], shape: Any, exact: bool, clearance: float
+    p0: np.ndarray,
+    p1: np.ndarray,
+    sdf: Callable[..., np.ndarray],
+    shape: Any,
+    exact: bool,
+    clearance: float | np.ndarray,
 ) -> np.ndarray:
     """Minimum of a convex SDF along segments; with ``exact`` False, far segments keep a bound.
 
     The SDF is 1-Lipschitz, so its value at the segment's midpoint minus half the segment's
     length bounds it from below along the whole segment; only segments whose bound is within
-    ``clearance`` get the golden-section search.
+    ``clearance`` get the golden-section search. ``shape`` and ``clearance`` may hold one value
+    per segment (arrays), so that several shapes share one search.
     """
     if exact:
         return segment_convex_sdf(p0, p1, sdf, shape)
@@ -49,8 +55,15 @@ def _segment_shape(
     out = sdf(mid[:, 0], mid[:, 1], mid[:, 2], shape) - 0.5 * np.linalg.norm(p1 - p0, axis=1)
     near = np.flatnonzero(out <= clearance)
     if near.size:
-        out[near] = segment_convex_sdf(p0[near], p1[near], sdf, shape)
+        out[near] = segment_convex_sdf(p0[near], p1[near], sdf, _rows(shape, near))
     return out
+
+
+def _rows(shape: Any, rows: np.ndarray) -> Any:
+    """The shape parameters of some segments: per-segment arrays are indexed, scalars kept."""
+    if isinstance(shape, tuple):
+        return tuple(v[rows] if isinstance(v, np.ndarray) else v for v in shape)
+    return shape
 
 
 def _cylinders(scene: Scene, pl: Placements) -> dict[str, tuple[np.ndarray, np.ndarray, tuple[float, float]]]:
@@ -125,20 +138,37 @@ def robot_distances(scene: Scene, pl: Placements, exact: bool = True) -> dict[tu
         for k, (a, b) in enumerate(cb):
             out[(a, b)] = sdf[k] - capsules[a][2]
 
-    # Capsules (legs, leg shafts, rails) against the cylinders (platform, drill body, bit), one
-    # golden search per cylinder over all its pairs.
+    # Capsules (legs, leg shafts, rails) against the cylinders (platform, drill body, bit): one
+    # golden search for all of them, each segment with its cylinder's radius and half height and
+    # its group's threshold (the search is elementwise: the values of one search per cylinder).
+    pairs, starts, ends, radii, halves, thresholds, capsule_radii = [], [], [], [], [], [], []
     for name, (centre, rot, shape) in cylinders.items():
         group = [(a, b) for a, b in _ROBOT_PAIRS if name in (a, b) and b not in BEAM_NAMES]
         if not group:
             continue
         others = [b if a == name else a for a, b in group]
-        starts = np.concatenate([_to_frame(capsules[o][0], centre, rot) for o in others])
-        ends = np.concatenate([_to_frame(capsules[o][1], centre, rot) for o in others])
-        radius = max(capsules[o][2] for o in others)
-        sdf = _segment_shape(starts, ends, cylinder_sdf, shape, exact, scene.clearance + radius)
-        sdf = sdf.reshape(len(group), n)
-        for k, (pair, other) in enumerate(zip(group, others, strict=True)):
-            out[pair] = sdf[k] - capsules[other][2]
+        starts += [_to_frame(capsules[o][0], centre, rot) for o in others]
+        ends += [_to_frame(capsules[o][1], centre, rot) for o in others]
+        threshold = scene.clearance + max(capsules[o][2] for o in others)
+        m = len(group) * n
+        radii.append(np.full(m, shape[0]))
+        halves.append(np.full(m, shape[1]))
+        thresholds.append(np.full(m, threshold))
+        pairs += group
+        capsule_radii += [capsules[o][2] for o in others]
+    if pairs:
+        shape = (np.concatenate(radii), np.concatenate(halves))
+        sdf = _segment_shape(
+            np.concatenate(starts),
+            np.concatenate(ends),
+            cylinder_sdf,
+            shape,
+            exact,
+            np.concatenate(thresholds),
+        )
+        sdf = sdf.reshape(len(pairs), n)
+        for k, pair in enumerate(pairs):
+            out[pair] = sdf[k] - capsule_radii[k]
     missing = [p for p in _ROBOT_PAIRS if p not in out]
     assert not missing, f"no kernel for {missing}"
     return out
