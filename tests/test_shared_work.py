@@ -242,3 +242,33 @@ def test_one_search_for_the_bone_parts_equals_one_search_per_part(scene):
             searched += int(near.sum())
         np.testing.assert_array_equal(parts[name].lower, reference, err_msg=name)
     assert searched > 100  # the search did run, on several parts
+
+
+def test_cross3_is_np_cross_bit_for_bit():
+    from puu_pin.collision.segments import cross3
+
+    rng = np.random.default_rng(4)
+    a, b = rng.normal(size=(500, 3)) * 10.0 ** rng.uniform(-6, 3, (500, 1)), rng.normal(size=(500, 3))
+    np.testing.assert_array_equal(cross3(a, b), np.cross(a, b))
+    np.testing.assert_array_equal(
+        cross3(a[:1], b), np.cross(a[:1], b)
+    )  # broadcast, as frame_z_along's helper
+
+
+def test_bone_surface_is_kept_per_bone_and_point(scene):
+    import trimesh
+
+    from puu_pin.analysis import STUDY_HOLE
+    from puu_pin.analysis.drilling_plan import bone_surface
+
+    entry = np.asarray(STUDY_HOLE[0], dtype=float)
+    mesh = scene.bone.bone.mesh
+    _, distance, face = trimesh.proximity.closest_point(mesh, entry[None, :])  # the reference
+    sign = -1.0 if mesh.contains(entry[None, :])[0] else 1.0
+    first = bone_surface(scene, entry)
+    assert first[0] == sign * float(distance[0])
+    np.testing.assert_array_equal(first[1], mesh.face_normals[face[0]])
+    again = bone_surface(scene, entry.copy())
+    assert again[1] is first[1] and not again[1].flags.writeable  # from the bone's cache
+    other = bone_surface(scene, entry + np.array([0.0, 0.0, 0.004]))
+    assert other[0] != first[0]

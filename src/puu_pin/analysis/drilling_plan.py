@@ -143,11 +143,21 @@ def bone_point(name: str, value: Any) -> np.ndarray:
 
 
 def bone_surface(scene: Scene, point_b: np.ndarray) -> tuple[float, np.ndarray]:
-    """Signed distance [m] of a bone-frame point to the bone surface and the outward normal there."""
-    mesh = scene.bone.bone.mesh  # type: ignore[union-attr]
-    _, distance, face = trimesh.proximity.closest_point(mesh, point_b[None, :])
-    inside = bool(mesh.contains(point_b[None, :])[0])
-    return (-1.0 if inside else 1.0) * float(distance[0]), np.asarray(mesh.face_normals[face[0]])
+    """Signed distance [m] of a bone-frame point to the bone surface and the outward normal there.
+
+    Kept in the bone's cache by point (it depends only on the mesh, in the bone frame): a sweep
+    plans the same holes on the same bone for every design (about 4 ms a query).
+    """
+    bone = scene.bone.bone  # type: ignore[union-attr]
+    key = ("surface", np.asarray(point_b, dtype=float).tobytes())
+    if key not in bone.cache:
+        mesh = bone.mesh
+        _, distance, face = trimesh.proximity.closest_point(mesh, point_b[None, :])
+        inside = bool(mesh.contains(point_b[None, :])[0])
+        normal = np.asarray(mesh.face_normals[face[0]], dtype=float).copy()
+        normal.flags.writeable = False  # shared by every caller
+        bone.cache[key] = ((-1.0 if inside else 1.0) * float(distance[0]), normal)
+    return bone.cache[key]
 
 
 def line_frame(direction_w: np.ndarray, yaw: float) -> np.ndarray:
