@@ -8,7 +8,9 @@ Run: ``.venv/bin/python bench/bench_study.py [--designs 5] [--study]``
   ``solve(...).ok`` (failure reasons and all) for every scan and bisection call. The
   results are checked equal, bit for bit.
 - with ``--study``: ``puu-pin study --quick`` and ``puu-pin study`` in a subprocess (wall and
-  CPU seconds; imports included).
+  CPU seconds; imports included), each twice: first with an empty grid cache (the bone's
+  distance grid built, as on a machine's first run), then with the grid that run left on disk
+  (``PUU_PIN_CACHE_DIR``; see ``puu_pin.collision.grid_cache``).
 
 One core per process (BLAS threads set to 1).
 """
@@ -68,14 +70,18 @@ def timed_tilts(designs, reference: bool):
         tilt_ranges._ok, tilt_ranges._first_failures = saved
 
 
-def run_study(args: list[str]) -> tuple[float, float]:
-    """Wall and CPU seconds of ``puu-pin study`` with ``args`` in a child process."""
+def run_study(args: list[str], cache: str) -> tuple[float, float]:
+    """Wall and CPU seconds of ``puu-pin study`` with ``args`` in a child process, grid cache ``cache``."""
     exe = Path(sys.executable).with_name("puu-pin")
+    env = {**os.environ, "PUU_PIN_CACHE_DIR": cache}
     with tempfile.TemporaryDirectory() as out:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
         subprocess.run(
-            [str(exe), "study", "--no-progress", "--out", out, *args], check=True, stdout=subprocess.DEVNULL
+            [str(exe), "study", "--no-progress", "--out", out, *args],
+            check=True,
+            stdout=subprocess.DEVNULL,
+            env=env,
         )
         wall = time.perf_counter() - start
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -105,9 +111,14 @@ def main() -> None:
     )
     if args.study:
         for flags in (["--quick"], []):
-            wall, cpu = run_study(flags)
-            label = " ".join(["puu-pin study", *flags])
-            print(f"{label:<24} {wall:6.2f} s wall, {cpu:6.2f} s CPU (target {6 if flags else 12} s)")
+            with tempfile.TemporaryDirectory() as cache:
+                for state in ("cold", "warm"):
+                    wall, cpu = run_study(flags, cache)
+                    label = " ".join(["puu-pin study", *flags])
+                    print(
+                        f"{label:<24} {state} grid cache: {wall:6.2f} s wall, {cpu:6.2f} s CPU "
+                        f"(target {6 if flags else 12} s)"
+                    )
 
 
 if __name__ == "__main__":

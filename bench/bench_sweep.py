@@ -12,6 +12,9 @@ criterion with the default :class:`puu_pin.studies.Options`:
 - both ``--repeats`` times, alternating, keeping the best time of each;
 - the per-task cost (serial seconds per chunk) and the scheduler's per-task overhead (wall time
   per no-op task for 2000 tasks submitted like the sweep's chunks, on the same cluster size);
+- each cluster run gets an empty grid cache (``PUU_PIN_CACHE_DIR``, a new temporary folder): its
+  client builds the bone's distance grid once while the cluster starts and the workers read it,
+  as a first sweep on a machine does (the serial runs share this process's bone after the first);
 
 then prints the throughput ratio and the model of how it scales with the number of workers.
 """
@@ -27,10 +30,13 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import math  # noqa: E402
+import tempfile  # noqa: E402
 import time  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from puu_pin.collision.grid_cache import CACHE_ENV  # noqa: E402
 from puu_pin.studies import (  # noqa: E402
     CRITERIA,
     DEFAULT_CHUNK_SIZE,
@@ -77,7 +83,11 @@ def main() -> None:
     serials, clusters = [], []
     for r in range(args.repeats):
         serials.append(run_sweep(designs, chunk_size=k, scheduler="serial", progress=False))
-        clusters.append(run_sweep(designs, chunk_size=k, workers=w, progress=False))
+        with tempfile.TemporaryDirectory() as cache:
+            os.environ[CACHE_ENV] = cache  # the workers inherit it: a cold grid cache each run
+            clusters.append(run_sweep(designs, chunk_size=k, workers=w, progress=False))
+            grids = len(list(Path(cache).glob("grid-*.npz")))
+        print(f"  grid files written in the cluster run: {grids} (built once, by the client)")
         print(f"repeat {r + 1}: serial {serials[-1].seconds:.2f} s, {w} workers {clusters[-1].seconds:.2f} s")
     serial = min(serials, key=lambda t: t.seconds)
     cluster = min(clusters, key=lambda t: t.seconds)
@@ -88,7 +98,7 @@ def main() -> None:
     print(f"{w} workers       {cluster.seconds:8.2f} s   {n / cluster.seconds:7.2f} designs/s   "
           f"(results identical to serial: {same})")
     ratio = serial.seconds / cluster.seconds
-    print(f"throughput ratio {ratio:.2f} (target >= 1.7), best of {args.repeats}; cluster start and worker "
+    print(f"throughput ratio {ratio:.2f} (target >= 1.8), best of {args.repeats}; cluster start and worker "
           "warm-up included")
     busy_serial, busy = sum(serial.chunk_seconds.values()), sum(cluster.chunk_seconds.values())
     print(f"compute          {busy_serial:.2f} s serial, {busy:.2f} s summed over the workers "
