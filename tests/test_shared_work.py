@@ -244,17 +244,6 @@ def test_one_search_for_the_bone_parts_equals_one_search_per_part(scene):
     assert searched > 100  # the search did run, on several parts
 
 
-def test_cross3_is_np_cross_bit_for_bit():
-    from puu_pin.collision.segments import cross3
-
-    rng = np.random.default_rng(4)
-    a, b = rng.normal(size=(500, 3)) * 10.0 ** rng.uniform(-6, 3, (500, 1)), rng.normal(size=(500, 3))
-    np.testing.assert_array_equal(cross3(a, b), np.cross(a, b))
-    np.testing.assert_array_equal(
-        cross3(a[:1], b), np.cross(a[:1], b)
-    )  # broadcast, as frame_z_along's helper
-
-
 def test_bone_surface_is_kept_per_bone_and_point(scene):
     import trimesh
 

@@ -93,24 +93,13 @@ def segment_convex_sdf(
     return np.minimum(np.minimum(fc, fe), np.minimum(f(np.zeros(n)), f(np.ones(n))))
 
 
-def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross products (..., 3) of 3-vectors: ``np.cross``'s products and differences, bit for bit.
-
-    ``np.cross`` spends most of its time on axis handling for small batches (about 20 us a call);
-    this is the same arithmetic, component by component.
-    """
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
-
-
 def frame_z_along(direction: np.ndarray) -> np.ndarray:
     """Rotations (N, 3, 3) whose z axis is the unit direction (N, 3) (for capsule transforms)."""
     z = direction / np.linalg.norm(direction, axis=1, keepdims=True)
     helper = np.where(np.abs(z[:, 0:1]) < 0.9, np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]))
-    x = cross3(helper, z)
+    x = np.cross(helper, z)
     x /= np.linalg.norm(x, axis=1, keepdims=True)
-    y = cross3(z, x)
+    y = np.cross(z, x)
     return np.stack([x, y, z], axis=2)
 
 
