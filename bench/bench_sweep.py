@@ -17,6 +17,10 @@ criterion with the default :class:`puu_pin.studies.Options`:
   as a first sweep on a machine does (the serial runs share this process's bone after the first);
 
 then prints the throughput ratio and the model of how it scales with the number of workers.
+
+With ``--breakdown``, instead: milliseconds a design of each part of the serial evaluation (the
+robot, the scene, each criterion), CPU time in this process over the sample after 4 warm-up
+designs.
 """
 
 from __future__ import annotations
@@ -63,6 +67,38 @@ def scheduler_overhead(workers: int, tasks: int = 2000) -> tuple[float, float]:
         return started, (time.perf_counter() - t) / tasks
 
 
+def breakdown(designs: list[dict]) -> None:
+    """Print the CPU milliseconds a design of the robot, the scene and each criterion (serial)."""
+    from puu_pin.exceptions import PuuPinError
+    from puu_pin.studies.criteria import Case
+    from puu_pin.studies.design_sets import base_design
+
+    built = [base_design(None).replace(**p) for p in designs]
+    spent: dict[str, float] = {}
+
+    def run(sample: list, into: dict[str, float]) -> None:
+        for design in sample:
+            case = Case(design)
+            parts = [("robot", lambda c: c.robot), ("scene", lambda c: c.scene)]
+            for name, part in [*parts, *((n, c.function) for n, c in CRITERIA.items())]:
+                start = time.process_time()
+                try:
+                    part(case)
+                except PuuPinError:
+                    pass  # a failed criterion is a failed row in a sweep; its time counts
+                into[name] = into.get(name, 0.0) + time.process_time() - start
+
+    run(built[:4], {})  # warm up: imports, the bone and its grid
+    start = time.process_time()
+    run(built[4:], spent)
+    total = time.process_time() - start
+    n = len(built) - 4
+    print(f"per design, CPU ms, mean over {n} designs (after 4 warm-up designs), one process:")
+    for name, seconds in spent.items():
+        print(f"  {name:<20} {seconds / n * 1e3:7.1f} ms")
+    print(f"  {'total':<20} {total / n * 1e3:7.1f} ms -> {n / total:.2f} designs/s (target >= 8)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--designs", type=int, default=200)
@@ -70,9 +106,13 @@ def main() -> None:
     parser.add_argument("--chunk-size", type=int, default=DEFAULT_CHUNK_SIZE)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--breakdown", action="store_true", help="time each criterion, serially, instead")
     args = parser.parse_args()
     bounds = {"stroke": (0.03, 0.06), "L": (0.055, 0.10), "theta0": (1.0, 1.4), "r": (0.04, 0.06)}
     designs = latin_hypercube(bounds, args.designs, seed=args.seed)
+    if args.breakdown:
+        breakdown(designs)
+        return
     n, k, w = len(designs), args.chunk_size, args.workers
     chunks = math.ceil(n / k)
     print(f"{n} designs (LHS seed {args.seed} over {', '.join(bounds)}), all {len(CRITERIA)} criteria, "

@@ -40,9 +40,9 @@ class SliderTable:
 
     d0: float
     step: float
-    dims: Dimensions
-    geometry: BoneGeometry
-    grid: np.ndarray
+    dims: Dimensions = field(repr=False)
+    geometry: BoneGeometry = field(repr=False)
+    grid: np.ndarray = field(repr=False)
     _values: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
