@@ -137,6 +137,9 @@ def test_sweep_workers_read_the_grid_the_client_built(tmp_path, monkeypatch):
     cache = tmp_path / "cache"
     monkeypatch.setenv(grid_cache.CACHE_ENV, str(cache))  # the workers inherit it
     assert needs_bone(["drilling_coverage"], Options()) and not needs_bone(["gci"], Options(collisions=False))
+    from puu_pin.studies import criteria
+
+    criteria._bone.cache_clear()  # this process may hold the bone, with its grid, from other tests
     prepare_bone(Options())  # what run_sweep does on the client while the cluster starts
     (path,) = cache.glob("grid-*.npz")
     before = path.stat()
