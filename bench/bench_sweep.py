@@ -12,8 +12,15 @@ criterion with the default :class:`puu_pin.studies.Options`:
 - both ``--repeats`` times, alternating, keeping the best time of each;
 - the per-task cost (serial seconds per chunk) and the scheduler's per-task overhead (wall time
   per no-op task for 2000 tasks submitted like the sweep's chunks, on the same cluster size);
+- each cluster run gets an empty grid cache (``PUU_PIN_CACHE_DIR``, a new temporary folder): its
+  client builds the bone's distance grid once while the cluster starts and the workers read it,
+  as a first sweep on a machine does (the serial runs share this process's bone after the first);
 
 then prints the throughput ratio and the model of how it scales with the number of workers.
+
+With ``--breakdown``, instead: milliseconds a design of each part of the serial evaluation (the
+robot, the scene, each criterion), CPU time in this process over the sample after 4 warm-up
+designs.
 """
 
 from __future__ import annotations
@@ -27,10 +34,13 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import math  # noqa: E402
+import tempfile  # noqa: E402
 import time  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from puu_pin.collision.grid_cache import CACHE_ENV  # noqa: E402
 from puu_pin.studies import (  # noqa: E402
     CRITERIA,
     DEFAULT_CHUNK_SIZE,
@@ -57,6 +67,38 @@ def scheduler_overhead(workers: int, tasks: int = 2000) -> tuple[float, float]:
         return started, (time.perf_counter() - t) / tasks
 
 
+def breakdown(designs: list[dict]) -> None:
+    """Print the CPU milliseconds a design of the robot, the scene and each criterion (serial)."""
+    from puu_pin.exceptions import PuuPinError
+    from puu_pin.studies.criteria import Case
+    from puu_pin.studies.design_sets import base_design
+
+    built = [base_design(None).replace(**p) for p in designs]
+    spent: dict[str, float] = {}
+
+    def run(sample: list, into: dict[str, float]) -> None:
+        for design in sample:
+            case = Case(design)
+            parts = [("robot", lambda c: c.robot), ("scene", lambda c: c.scene)]
+            for name, part in [*parts, *((n, c.function) for n, c in CRITERIA.items())]:
+                start = time.process_time()
+                try:
+                    part(case)
+                except PuuPinError:
+                    pass  # a failed criterion is a failed row in a sweep; its time counts
+                into[name] = into.get(name, 0.0) + time.process_time() - start
+
+    run(built[:4], {})  # warm up: imports, the bone and its grid
+    start = time.process_time()
+    run(built[4:], spent)
+    total = time.process_time() - start
+    n = len(built) - 4
+    print(f"per design, CPU ms, mean over {n} designs (after 4 warm-up designs), one process:")
+    for name, seconds in spent.items():
+        print(f"  {name:<20} {seconds / n * 1e3:7.1f} ms")
+    print(f"  {'total':<20} {total / n * 1e3:7.1f} ms -> {n / total:.2f} designs/s (target >= 8)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--designs", type=int, default=200)
@@ -64,9 +106,13 @@ def main() -> None:
     parser.add_argument("--chunk-size", type=int, default=DEFAULT_CHUNK_SIZE)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--breakdown", action="store_true", help="time each criterion, serially, instead")
     args = parser.parse_args()
     bounds = {"stroke": (0.03, 0.06), "L": (0.055, 0.10), "theta0": (1.0, 1.4), "r": (0.04, 0.06)}
     designs = latin_hypercube(bounds, args.designs, seed=args.seed)
+    if args.breakdown:
+        breakdown(designs)
+        return
     n, k, w = len(designs), args.chunk_size, args.workers
     chunks = math.ceil(n / k)
     print(f"{n} designs (LHS seed {args.seed} over {', '.join(bounds)}), all {len(CRITERIA)} criteria, "
@@ -77,7 +123,11 @@ def main() -> None:
     serials, clusters = [], []
     for r in range(args.repeats):
         serials.append(run_sweep(designs, chunk_size=k, scheduler="serial", progress=False))
-        clusters.append(run_sweep(designs, chunk_size=k, workers=w, progress=False))
+        with tempfile.TemporaryDirectory() as cache:
+            os.environ[CACHE_ENV] = cache  # the workers inherit it: a cold grid cache each run
+            clusters.append(run_sweep(designs, chunk_size=k, workers=w, progress=False))
+            grids = len(list(Path(cache).glob("grid-*.npz")))
+        print(f"  grid files written in the cluster run: {grids} (built once, by the client)")
         print(f"repeat {r + 1}: serial {serials[-1].seconds:.2f} s, {w} workers {clusters[-1].seconds:.2f} s")
     serial = min(serials, key=lambda t: t.seconds)
     cluster = min(clusters, key=lambda t: t.seconds)
@@ -88,7 +138,7 @@ def main() -> None:
     print(f"{w} workers       {cluster.seconds:8.2f} s   {n / cluster.seconds:7.2f} designs/s   "
           f"(results identical to serial: {same})")
     ratio = serial.seconds / cluster.seconds
-    print(f"throughput ratio {ratio:.2f} (target >= 1.7), best of {args.repeats}; cluster start and worker "
+    print(f"throughput ratio {ratio:.2f} (target >= 1.8), best of {args.repeats}; cluster start and worker "
           "warm-up included")
     busy_serial, busy = sum(serial.chunk_seconds.values()), sum(cluster.chunk_seconds.values())
     print(f"compute          {busy_serial:.2f} s serial, {busy:.2f} s summed over the workers "
