@@ -271,11 +271,8 @@ def test_tip_compliance_is_the_as_built_one(as_built):
 def test_methods_without_an_as_built_form_raise(as_built):
     robot, _, _ = as_built
     coords = dict(zip(robot.coordinates, (0.0, 0.0, 0.065), strict=True))
-    d = np.zeros(3)
-    calls = {
+    calls = {  # collisions and distances handle deviations now (tests/test_as_built_collisions.py)
         "singularity": lambda: robot.singularity(**coords),
-        "collisions": lambda: robot.collisions(d),
-        "distances": lambda: robot.distances(d),
     }
     for name, call in calls.items():
         with pytest.raises(AsBuiltUnsupportedError, match=f"Robot.{name} does not handle") as info:

@@ -341,8 +341,8 @@ class Robot:
         Default scene: the procedural bone at its default pose.
         See :func:`puu_pin.collision.queries.collisions`.
         """
-        if self.design.as_built:
-            raise AsBuiltUnsupportedError("collisions", "check the nominal robot (load(design.nominal))")
+        if self.design.as_built:  # the queries on the as-built placements
+            return accuracy.as_built_collisions(self.design, d, scene=scene, drill=drill)
         # lazy: the collision layer loads trimesh and builds the bone grid, kept out of ``import puu_pin``
         from puu_pin.collision import collisions
 
@@ -354,8 +354,8 @@ class Robot:
         A displacement outside the stroke raises like :meth:`fk` (``on_unreachable="nan"``: NaN
         distances there). See :func:`puu_pin.collision.queries.distances`.
         """
-        if self.design.as_built:
-            raise AsBuiltUnsupportedError("distances", "check the nominal robot (load(design.nominal))")
+        if self.design.as_built:  # the queries on the as-built placements
+            return accuracy.as_built_distances(self.design, d, scene=scene, on_unreachable=on_unreachable)
         # lazy: the collision layer loads trimesh and builds the bone grid, kept out of ``import puu_pin``
         from puu_pin.collision import distances
 

@@ -13,6 +13,10 @@ from puu_pin.accuracy.as_built import (
     as_built_tip,
     check_home_closes,
 )
+from puu_pin.accuracy.as_built_collisions import as_built_scene
+from puu_pin.accuracy.as_built_collisions import collisions as as_built_collisions
+from puu_pin.accuracy.as_built_collisions import distances as as_built_distances
+from puu_pin.accuracy.as_built_collisions import placements as as_built_placements
 from puu_pin.accuracy.as_built_dynamics import inverse_dynamics as as_built_inverse_dynamics
 from puu_pin.accuracy.as_built_dynamics import inverse_dynamics_pose as as_built_inverse_dynamics_pose
 from puu_pin.accuracy.as_built_jacobians import velocity_maps as as_built_velocity_maps
@@ -64,14 +68,18 @@ __all__ = [
     "LegSection",
     "TipErrorMap",
     "actuator_stiffnesses",
+    "as_built_collisions",
     "as_built_configuration",
+    "as_built_distances",
     "as_built_fk",
     "as_built_geometry",
     "as_built_ik",
     "as_built_inverse_dynamics",
     "as_built_inverse_dynamics_pose",
+    "as_built_placements",
     "as_built_platform",
     "as_built_readings",
+    "as_built_scene",
     "as_built_states",
     "as_built_tip",
     "as_built_tool_ik",

@@ -22,7 +22,7 @@ from puu_pin.collision.drill_line import DrillLine
 from puu_pin.collision.minima import evaluate_minima
 from puu_pin.collision.moving_parts import Placements, placements
 from puu_pin.collision.parts import BONE_PARTS, EXCLUDED, PAIR_NAMES, PAIRS, pair_name
-from puu_pin.collision.queries import collisions, default_scene, distances, evaluate
+from puu_pin.collision.queries import assemble, collisions, default_scene, distances, evaluate
 from puu_pin.collision.reference import geometry_model
 from puu_pin.collision.results import Collisions, Distances
 from puu_pin.collision.scene import Scene, base_shapes, build_scene, place_bone
@@ -46,6 +46,7 @@ __all__ = [
     "FemurShape",
     "Placements",
     "Scene",
+    "assemble",
     "base_shapes",
     "bone_geometry",
     "build_scene",

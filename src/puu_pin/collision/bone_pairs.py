@@ -64,8 +64,8 @@ def _bone_parts(scene: Scene, pl: Placements, names: tuple[str, ...]) -> dict[st
     seg = pl.segments(scene)
     L = scene.design.leg_length
     lengths = {
-        **{leg: L for leg in LEG_NAMES},
-        **{shaft: L - dims.shaft_cut for shaft in SHAFT_NAMES},
+        **{leg: pl.leg_length(i, L) for i, leg in enumerate(LEG_NAMES)},
+        **{shaft: pl.leg_length(i, L) - dims.shaft_cut for i, shaft in enumerate(SHAFT_NAMES)},
         "drill_body": dims.body_length,
         "drill_bit": dims.drill_offset - dims.body_length,
     }
@@ -118,7 +118,7 @@ def _bone_parts(scene: Scene, pl: Placements, names: tuple[str, ...]) -> dict[st
             )
         else:
             k = SLIDER_NAMES.index(name)
-            yaw = yaw_matrix(LEG_ANGLES[k])
+            yaw = yaw_matrix(LEG_ANGLES[k]) if pl.slider_rot is None else pl.slider_rot[k]
             pos = (pl.b[:, k] - tb) @ Rb
             rot_b = Rb.T @ yaw
             rot = np.broadcast_to(rot_b, (pos.shape[0], 3, 3))

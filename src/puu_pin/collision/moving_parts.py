@@ -2,6 +2,10 @@
 
 Slider joint b_i = (R cos phi_i, R sin phi_i, d_i), platform joint a_i = p + r R u_i, drill axis
 -R e_z from O'; the capsule axes of the legs and the drill follow from them.
+
+A :class:`Placements` can also come from elsewhere (an as-built robot's closure,
+:mod:`puu_pin.accuracy.as_built_collisions`): then its optional fields give the leg lengths,
+slider orientations and rail axes that differ from the design's, and the queries use them.
 """
 
 from __future__ import annotations
@@ -26,6 +30,11 @@ class Placements:
         p: (N, 3) platform centre O' [m].
         rot: (N, 3, 3) platform rotation (columns = platform axes in the world frame).
         d: (N, 3) actuator displacements [m].
+        leg_lengths: (3,) leg lengths [m] where they are not the design's (as-built), else None.
+        slider_rot: (3, 3, 3) slider orientations in the world (as-built: turned with their
+            rails), else None (turned about z by the leg angle).
+        rails: (3, 2, 3) rail capsule axes (bottom, top) in the world [m] (as-built), else None
+            (vertical, on the circle of radius R).
     """
 
     a: np.ndarray
@@ -33,6 +42,13 @@ class Placements:
     p: np.ndarray
     rot: np.ndarray
     d: np.ndarray
+    leg_lengths: np.ndarray | None = None
+    slider_rot: np.ndarray | None = None
+    rails: np.ndarray | None = None
+
+    def leg_length(self, leg: int, design_length: float) -> float:
+        """Length [m] of leg ``leg`` (0-based): ``design_length`` unless :attr:`leg_lengths` is set."""
+        return design_length if self.leg_lengths is None else float(self.leg_lengths[leg])
 
     @property
     def drill_axis(self) -> np.ndarray:
@@ -44,8 +60,8 @@ class Placements:
         dims = scene.dims
         k = self.drill_axis
         out: dict[str, tuple[np.ndarray, np.ndarray, float]] = {}
-        L = scene.design.leg_length
         for i in range(3):
+            L = self.leg_length(i, scene.design.leg_length)
             a, b = self.a[:, i], self.b[:, i]
             out[LEG_NAMES[i]] = (b, a, dims.leg_radius)
             out[SHAFT_NAMES[i]] = (b, a - (dims.shaft_cut / L) * (a - b), dims.leg_radius)

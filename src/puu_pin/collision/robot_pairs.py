@@ -85,8 +85,11 @@ def robot_distances(scene: Scene, pl: Placements, exact: bool = True) -> dict[tu
     R = dims.base_radius
     rails = {}
     for k, name in enumerate(RAIL_NAMES):
-        bottom = rail_point(R, k, -dims.rail_half_length)
-        top = bottom + np.array([0.0, 0.0, 2 * dims.rail_half_length])
+        if pl.rails is None:
+            bottom = rail_point(R, k, -dims.rail_half_length)
+            top = bottom + np.array([0.0, 0.0, 2 * dims.rail_half_length])
+        else:  # rails placed elsewhere (an as-built robot's)
+            bottom, top = pl.rails[k]
         rails[name] = (np.broadcast_to(bottom, (n, 3)), np.broadcast_to(top, (n, 3)), dims.rail_radius)
     capsules = {**seg, **rails}
     out: dict[tuple[str, str], np.ndarray] = {}
