@@ -270,14 +270,7 @@ def test_tip_compliance_is_the_as_built_one(as_built):
 
 def test_methods_without_an_as_built_form_raise(as_built):
     robot, _, _ = as_built
-    coords = dict(zip(robot.coordinates, (0.0, 0.0, 0.065), strict=True))
-    calls = {  # collisions and distances handle deviations now (tests/test_as_built_collisions.py)
-        "singularity": lambda: robot.singularity(**coords),
-    }
-    for name, call in calls.items():
-        with pytest.raises(AsBuiltUnsupportedError, match=f"Robot.{name} does not handle") as info:
-            call()
-        assert info.value.method == name
+    # singularity, collisions and distances handle deviations now (tests/test_as_built_*.py)
     hole = (np.array([0.0, 0.0, -0.05]), np.array([0.0, 0.0, -0.07]))
     for name, call in {
         "plan_drilling": lambda: puu_pin.plan_drilling(robot, *hole),

@@ -3,8 +3,7 @@
 A thin layer over the description, kinematics, dynamics and collision layers: every method
 delegates to the function that owns the computation, and every model attribute is the
 mechanism's own (:class:`~puu_pin.description.Mechanism`). For a design with deviations (an
-as-built robot) each method that handles them delegates to :mod:`puu_pin.accuracy` instead, and
-the others raise :class:`~puu_pin.exceptions.AsBuiltUnsupportedError` (docs/accuracy.md).
+as-built robot) every method delegates to :mod:`puu_pin.accuracy` instead (docs/accuracy.md).
 """
 
 from __future__ import annotations
@@ -18,7 +17,7 @@ import pinocchio as pin
 from puu_pin import accuracy, kinematics
 from puu_pin.description import Mechanism, build_mechanism, urdf_to_mjcf
 from puu_pin.design import Design
-from puu_pin.exceptions import AsBuiltUnsupportedError, DesignError, UnreachablePoseError
+from puu_pin.exceptions import DesignError, UnreachablePoseError
 from puu_pin.kinematics import Jacobians, Pose, Singularity
 
 REACH_TOLERANCE = 1e-9
@@ -193,9 +192,9 @@ class Robot:
         Raises:
             UnreachablePoseError: Naming the leg, the pose and its index in a batch.
         """
-        if self.design.as_built:
-            raise AsBuiltUnsupportedError("singularity", "use the nominal robot (load(design.nominal))")
         c = self._coords_array(pose, coords)
+        if self.design.as_built:  # the as-built velocity maps and wrench geometry
+            return accuracy.as_built_singularity(self.mechanism, c, threshold, on_unreachable)
         self._check_reachable(c, on_unreachable, scalar=pose is None and not _batched(coords))
         return kinematics.singularity(self.design, c, threshold)
 

@@ -26,6 +26,8 @@ from puu_pin.accuracy.as_built_kinematics import fk as as_built_fk
 from puu_pin.accuracy.as_built_kinematics import ik as as_built_ik
 from puu_pin.accuracy.as_built_kinematics import states as as_built_states
 from puu_pin.accuracy.as_built_kinematics import tool_ik as as_built_tool_ik
+from puu_pin.accuracy.as_built_singularities import singularity as as_built_singularity
+from puu_pin.accuracy.as_built_singularities import wrench_matrices as as_built_wrench_matrices
 from puu_pin.accuracy.budget import (
     ACTUATOR_ERROR,
     SOURCES,
@@ -80,10 +82,12 @@ __all__ = [
     "as_built_platform",
     "as_built_readings",
     "as_built_scene",
+    "as_built_singularity",
     "as_built_states",
     "as_built_tip",
     "as_built_tool_ik",
     "as_built_velocity_maps",
+    "as_built_wrench_matrices",
     "check_home_closes",
     "close_as_built",
     "compliance_from_geometry",

@@ -38,6 +38,7 @@ from puu_pin.kinematics.pose import POSE_FIELDS, Pose, angles_xyz, rotation_xyz
 from puu_pin.kinematics.singularities import (
     THRESHOLD,
     Singularity,
+    classify,
     singularity,
     singularity_map,
     wrench_matrices,
@@ -68,6 +69,7 @@ __all__ = [
     "angles_xyz",
     "axis_angles",
     "check_actuators",
+    "classify",
     "compiled_pose",
     "configuration",
     "configuration_from_pose",

@@ -115,14 +115,30 @@ def singularity(design: Design, coords: np.ndarray, threshold: float = THRESHOLD
     if whole.any():
         wrench_sigma[whole] = np.linalg.svd(W[whole], compute_uv=False)[:, -1]
         constraint_sigma[whole] = np.linalg.svd(constraint[whole], compute_uv=False)[:, -1]
+    kind = classify(det_A, det_B, wrench_sigma, constraint_sigma, threshold)
+    return Singularity(det_A, det_B, condition, wrench_sigma, constraint_sigma, kind)
+
+
+def classify(
+    det_A: np.ndarray,
+    det_B: np.ndarray,
+    wrench_sigma: np.ndarray,
+    constraint_sigma: np.ndarray,
+    threshold: float = THRESHOLD,
+) -> np.ndarray:
+    """The class of each pose (N,) from its normalised measures: Type I / II / III, constraint.
+
+    NaN measures (a pose that does not assemble) compare False: "regular" unless another
+    measure says otherwise.
+    """
     a_sing = np.abs(det_A) < threshold
     b_sing = (np.abs(det_B) < threshold) | (wrench_sigma < threshold)
-    kind = np.full(len(c), REGULAR, dtype=object)
+    kind = np.full(len(det_A), REGULAR, dtype=object)
     kind[b_sing] = TYPE_II
     kind[a_sing] = TYPE_I
     kind[a_sing & b_sing] = TYPE_III
     kind[constraint_sigma < threshold] = CONSTRAINT
-    return Singularity(det_A, det_B, condition, wrench_sigma, constraint_sigma, kind)
+    return kind
 
 
 def singularity_map(
@@ -145,4 +161,4 @@ def singularity_map(
     )
 
 
-__all__ = ["Singularity", "singularity", "singularity_map", "wrench_matrices"]
+__all__ = ["Singularity", "classify", "singularity", "singularity_map", "wrench_matrices"]
