@@ -177,7 +177,7 @@ def test_parameter_names_are_the_xacro_arguments():
             assert f'<xacro:arg name="leg_{i}_{kind}"' in text
 
 
-@pytest.mark.parametrize("command", ["study", "accuracy", "dynamics"])
+@pytest.mark.parametrize("command", ["study", "accuracy", "claims"])  # dynamics takes one now
 def test_commands_of_the_cad_design_refuse_deviations(tmp_path, command):
     path = tmp_path / "asbuilt.toml"
     path.write_text("[deviations]\nleg_1.length = 1e-4\n")

@@ -19,6 +19,7 @@ from puu_pin.accuracy.as_built_collisions import distances as as_built_distances
 from puu_pin.accuracy.as_built_collisions import placements as as_built_placements
 from puu_pin.accuracy.as_built_dynamics import inverse_dynamics as as_built_inverse_dynamics
 from puu_pin.accuracy.as_built_dynamics import inverse_dynamics_pose as as_built_inverse_dynamics_pose
+from puu_pin.accuracy.as_built_feed import feed_dynamics as as_built_feed_dynamics
 from puu_pin.accuracy.as_built_jacobians import velocity_maps as as_built_velocity_maps
 from puu_pin.accuracy.as_built_kinematics import close as close_as_built
 from puu_pin.accuracy.as_built_kinematics import configuration as as_built_configuration
@@ -73,6 +74,7 @@ __all__ = [
     "as_built_collisions",
     "as_built_configuration",
     "as_built_distances",
+    "as_built_feed_dynamics",
     "as_built_fk",
     "as_built_geometry",
     "as_built_ik",

@@ -136,4 +136,8 @@ COMMAND = Command(
     "study's drilling plan. Stiffness of the actuators and the leg material (aluminium) are assumptions.",
     options=add_options,
     run=run,
+    as_built_reason=(
+        "its budget runs along the default drilling plan, and puu_pin.plan_drilling "
+        "does not handle deviations yet"
+    ),
 )

@@ -50,4 +50,5 @@ COMMAND = Command(
     "paper's own eqs 1-3). Nothing is fitted.",
     options=add_options,
     run=run,
+    as_built_reason="the paper's workspace claims are about the CAD design",
 )

@@ -14,6 +14,9 @@ from puu_pin.cli.outputs import check_outputs
 from puu_pin.design import Design
 from puu_pin.exceptions import AsBuiltUnsupportedError
 
+AS_BUILT_COMMANDS = "puu-pin info, urdf and dynamics"
+"""The commands that take a design with deviations, as the refusals of the others name them."""
+
 
 def _no_options(parser: argparse.ArgumentParser) -> None:
     """A command without options of its own (only the design's)."""
@@ -54,6 +57,8 @@ class Command:
         aliases: Other spellings of ``name`` that are accepted.
         as_built: Whether the command handles a design with deviations (a ``[deviations]``
             table); the others refuse one rather than answer for the nominal robot.
+        as_built_reason: Why a command that refuses deviations cannot take them (its one-line
+            error says so).
     """
 
     name: str
@@ -63,6 +68,7 @@ class Command:
     options: Callable[[argparse.ArgumentParser], None] = _no_options
     aliases: tuple[str, ...] = ()
     as_built: bool = False
+    as_built_reason: str = "its analyses are of the CAD design"
 
     def register(self, subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
         """Add the subcommand's parser to ``subparsers``, with ``args.run`` set to :meth:`execute`."""
@@ -98,7 +104,6 @@ class Command:
         if design.as_built and not self.as_built:
             raise AsBuiltUnsupportedError(
                 f"puu-pin {self.name}",
-                "its analyses are of the CAD design: drop the [deviations] table "
-                "(puu-pin info and puu-pin urdf take one)",
+                f"{self.as_built_reason}: drop the [deviations] table ({AS_BUILT_COMMANDS} take one)",
             )
         return self.run(args, design)

@@ -67,8 +67,16 @@ def run(args: argparse.Namespace, design: Design) -> int:
         torque=defaults.torque if args.torque_nm is None else args.torque_nm,
     )
     mechanism = build_mechanism(design)
-    feed = feed_dynamics(mechanism, plan, rate_hz=args.rate_hz, load=load, apply_load=not args.no_load)
-    paper = compare(mechanism, feed.trajectory).summary()
+    if design.as_built:  # the as-built closure's poses and forces; the paper's eqs are of the CAD robot
+        from puu_pin.accuracy import as_built_feed_dynamics
+
+        feed = as_built_feed_dynamics(
+            mechanism, plan, rate_hz=args.rate_hz, load=load, apply_load=not args.no_load
+        )
+        paper = None
+    else:
+        feed = feed_dynamics(mechanism, plan, rate_hz=args.rate_hz, load=load, apply_load=not args.no_load)
+        paper = compare(mechanism, feed.trajectory).summary()
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         write_feed_csv(args.out / CSV_NAME, feed)
@@ -83,7 +91,7 @@ def run(args: argparse.Namespace, design: Design) -> int:
     return 0
 
 
-def format_text(feed, paper: dict) -> str:
+def format_text(feed, paper: dict | None) -> str:
     """The human-readable table of a :class:`~puu_pin.dynamics.FeedDynamics` (units in every header)."""
     env, traj, load = feed.envelope, feed.trajectory, feed.load_dict()
     lines = [
@@ -102,7 +110,9 @@ def format_text(feed, paper: dict) -> str:
         "",
         f"peak total power [W]: {env.peak_total_power:.6f}",
         f"net actuator work [J]: {env.energy:.6f}",
-        f"paper eqs 11-13 as printed vs exact: max |error| {paper['max_abs_error_N']:.4f} N, "
+        "paper eqs 11-13: not compared (an as-built design; the paper's equations are of the CAD one)"
+        if paper is None
+        else f"paper eqs 11-13 as printed vs exact: max |error| {paper['max_abs_error_N']:.4f} N, "
         f"relative {paper['relative_error']:.3g}",
     ]
     return "\n".join(lines)
@@ -116,4 +126,5 @@ COMMAND = Command(
     "Prints max |f|, RMS f and peak power per actuator and the error of the paper's eqs 11-13.",
     options=add_options,
     run=run,
+    as_built=True,
 )

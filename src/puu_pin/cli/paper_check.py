@@ -115,6 +115,7 @@ COMMAND = Command(
     "(mm, deg, relative). Nothing is fitted.",
     options=add_options,
     run=run,
+    as_built_reason="the paper's equations are of the CAD design",
 )
 
 

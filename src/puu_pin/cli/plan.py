@@ -164,4 +164,5 @@ COMMAND = Command(
     "1). With --directions, map which directions at the entry are feasible.",
     options=add_options,
     run=run,
+    as_built_reason="puu_pin.plan_drilling does not handle deviations yet",
 )

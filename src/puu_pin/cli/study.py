@@ -49,4 +49,5 @@ COMMAND = Command(
     "reported and the others still run; the exit status is then 1.",
     options=add_options,
     run=run,
+    as_built_reason="its sections (the paper's checks, the sweeps, the drilling plan) are of the CAD design",
 )

@@ -106,4 +106,5 @@ COMMAND = Command(
     "self-contained HTML page instead and exit.",
     options=add_options,
     run=run,
+    as_built_reason="the viewer is not yet checked on an as-built closure",
 )

@@ -223,4 +223,5 @@ COMMAND = Command(
     "--scheduler or --workers 0) and print one line each.",
     options=add_options,
     run=run,
+    as_built_reason='puu_pin.workspace does not handle deviations yet',
 )
