@@ -83,7 +83,6 @@ def test_cli_dynamics_takes_a_deviations_table(tmp_path):
     ("command", "extra", "why"),
     [
         ("plan", ["--entry-mm", "0,0,10", "--target-mm", "0,0,-2"], "plan_drilling does not handle"),
-        ("workspace", [], "puu_pin.workspace does not handle"),
         ("accuracy", [], "along the default drilling plan"),
         ("paper-check", [], "the paper's equations are of the CAD design"),
         ("claims", [], "claims are about the CAD design"),
@@ -96,4 +95,4 @@ def test_cli_commands_that_cannot_say_why(tmp_path, command, extra, why):
     result = subprocess.run([exe, command, *extra, "--design", str(path)], capture_output=True, text=True)
     assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1, result.stderr
     assert f"puu-pin {command} does not handle as-built deviations" in result.stderr
-    assert why in result.stderr and "dynamics take one" in result.stderr
+    assert why in result.stderr and "dynamics and workspace take one" in result.stderr

@@ -270,11 +270,10 @@ def test_tip_compliance_is_the_as_built_one(as_built):
 
 def test_methods_without_an_as_built_form_raise(as_built):
     robot, _, _ = as_built
-    # singularity, collisions and distances handle deviations now (tests/test_as_built_*.py)
+    # singularity, collisions, distances and workspace handle deviations now (tests/test_as_built_*.py)
     hole = (np.array([0.0, 0.0, -0.05]), np.array([0.0, 0.0, -0.07]))
     for name, call in {
         "plan_drilling": lambda: puu_pin.plan_drilling(robot, *hole),
-        "workspace": lambda: puu_pin.workspace(robot),
     }.items():
         with pytest.raises(AsBuiltUnsupportedError, match=f"puu_pin.{name} does not handle"):
             call()

@@ -17,6 +17,7 @@ from puu_pin.accuracy.as_built_collisions import as_built_scene
 from puu_pin.accuracy.as_built_collisions import collisions as as_built_collisions
 from puu_pin.accuracy.as_built_collisions import distances as as_built_distances
 from puu_pin.accuracy.as_built_collisions import placements as as_built_placements
+from puu_pin.accuracy.as_built_collisions import placements_at as as_built_placements_at
 from puu_pin.accuracy.as_built_dynamics import inverse_dynamics as as_built_inverse_dynamics
 from puu_pin.accuracy.as_built_dynamics import inverse_dynamics_pose as as_built_inverse_dynamics_pose
 from puu_pin.accuracy.as_built_feed import feed_dynamics as as_built_feed_dynamics
@@ -25,6 +26,7 @@ from puu_pin.accuracy.as_built_kinematics import close as close_as_built
 from puu_pin.accuracy.as_built_kinematics import configuration as as_built_configuration
 from puu_pin.accuracy.as_built_kinematics import fk as as_built_fk
 from puu_pin.accuracy.as_built_kinematics import ik as as_built_ik
+from puu_pin.accuracy.as_built_kinematics import solve as as_built_solve
 from puu_pin.accuracy.as_built_kinematics import states as as_built_states
 from puu_pin.accuracy.as_built_kinematics import tool_ik as as_built_tool_ik
 from puu_pin.accuracy.as_built_singularities import singularity as as_built_singularity
@@ -81,10 +83,12 @@ __all__ = [
     "as_built_inverse_dynamics",
     "as_built_inverse_dynamics_pose",
     "as_built_placements",
+    "as_built_placements_at",
     "as_built_platform",
     "as_built_readings",
     "as_built_scene",
     "as_built_singularity",
+    "as_built_solve",
     "as_built_states",
     "as_built_tip",
     "as_built_tool_ik",

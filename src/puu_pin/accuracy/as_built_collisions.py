@@ -53,32 +53,43 @@ def placements(
     Raises:
         UnreachablePoseError, KinematicsError: In ``"raise"`` mode, as :func:`as_built_fk`.
     """
-    # lazy: the collision layer loads trimesh and builds the bone grid, kept out of ``import puu_pin``
-    from puu_pin.collision import Placements
-
     dd = check_actuators(design, d)
     mask = np.atleast_1d(np.asarray(fk(design, dd, on_failure).mask, dtype=bool))
     legs = AsBuiltLegs.of(design, design.deviations)
     readings = np.where(mask[:, None], dd, legs.zero[None])  # the home pose where it fails
     P, R, _ = as_built_platform(design, design.deviations, readings)
-    d_true = readings - legs.zero
+    pl = placements_at(design, readings, P, R, scene)
+    pl.d = np.where(mask[:, None], dd, np.nan)
+    return pl, mask
+
+
+def placements_at(design: Design, d: np.ndarray, P: np.ndarray, R: np.ndarray, scene: Scene) -> Placements:
+    """As-built placements for readings d (N, 3) [m] whose closed platform pose (P, R) is known.
+
+    (P (N, 3) [m], R (N, 3, 3)) must be the as-built closure's for d (for instance from
+    :func:`~puu_pin.accuracy.as_built.as_built_platform`).
+    """
+    # lazy: the collision layer loads trimesh and builds the bone grid, kept out of ``import puu_pin``
+    from puu_pin.collision import Placements
+
+    legs = AsBuiltLegs.of(design, design.deviations)
+    d_true = d - legs.zero
     a = P[:, None, :] + np.einsum("nij,lj->nli", R, legs.anchor)
     b = legs.base[None] + d_true[..., None] * legs.rail[None]
     tilts = design.deviations.rail_rotations()
     slider_rot = np.stack([tilts[k] @ yaw_matrix(LEG_ANGLES[k]) for k in range(3)])
     half = scene.dims.rail_half_length
     rails = np.stack([legs.base - half * legs.rail, legs.base + half * legs.rail], axis=1)
-    pl = Placements(
+    return Placements(
         a=a,
         b=b,
         p=P,
         rot=R,
-        d=np.where(mask[:, None], dd, np.nan),
+        d=np.array(d, dtype=float),
         leg_lengths=legs.length.copy(),
         slider_rot=slider_rot,
         rails=rails,
     )
-    return pl, mask
 
 
 def as_built_scene(design: Design, scene: Scene | None = None) -> Scene:

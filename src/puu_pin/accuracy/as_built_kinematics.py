@@ -31,7 +31,7 @@ from puu_pin.accuracy.as_built import TOLERANCE, AsBuiltLegs, as_built_platform,
 from puu_pin.description import Mechanism, closure_residual, constraint_jacobian
 from puu_pin.design import Design
 from puu_pin.exceptions import KinematicsError, UnreachablePoseError
-from puu_pin.kinematics import REACH, REASONS, STROKE, U_JOINT, Pose, angles_xyz, rotation_xyz
+from puu_pin.kinematics import REACH, REASONS, STROKE, U_JOINT, IKResult, Pose, angles_xyz, rotation_xyz
 
 ITERATIONS = 30
 FD_STEP = 1e-7
@@ -264,9 +264,53 @@ def _platform(design: Design, fixed: dict[str, np.ndarray], u: np.ndarray) -> tu
     return np.stack([fixed["x"], fixed["y"], fixed["z"]], axis=-1), R
 
 
+def solve(mechanism: Mechanism, check_limits: bool = True, **coords: Any) -> IKResult:
+    """:func:`ik` of a batch (N,) of poses with the reason of every failure, as ``kinematics.solve``.
+
+    ``d`` holds readings (NaN where the pose fails); a pose whose closure Newton does not close
+    counts as out of reach (reason ``REACH``, leg -1).
+    """
+    design = mechanism.design
+    arrays = np.broadcast_arrays(*kinematics.coordinate_arrays(design, coords))
+    c = np.stack([a.reshape(-1) for a in arrays], axis=-1)
+    nominal = kinematics.solve(
+        design.nominal, check_limits=False, **dict(zip(design.coordinates, c.T, strict=True))
+    )
+    pose = kinematics.full_pose(design.nominal, c)
+    if design.mobility == "2R1T":
+        fixed = {"alpha": c[:, 0], "beta": c[:, 1], "z": c[:, 2]}
+        u0 = np.stack([pose.x, pose.y, pose.gamma], axis=-1)
+    else:
+        fixed = {"x": c[:, 0], "y": c[:, 1], "z": c[:, 2]}
+        u0 = np.zeros((c.shape[0], 3))
+    d, good, reason, leg, margin, _ = _solve(mechanism, fixed, u0, nominal, check_limits)
+    reason = np.where(good | (reason != 0), reason, REACH)  # not closed: no assembly
+    return IKResult(d=d, reason=reason, leg=np.where(good, -1, leg), margin=margin)
+
+
 def _inverse(mechanism, fixed, u0, nominal, shape, on_unreachable: str, check_limits: bool):
     if on_unreachable not in ("raise", "nan"):
         raise ValueError(f"on_unreachable must be 'raise' or 'nan'; got {on_unreachable!r}")
+    d, good, reason, leg, margin, res = _solve(mechanism, fixed, u0, nominal, check_limits)
+    if on_unreachable == "nan":
+        return d.reshape(*shape, 3), good.reshape(shape)
+    bad = np.flatnonzero(~good)
+    if bad.size:
+        k = int(bad[0])
+        index = None if shape == () else k
+        if reason[k] != 0:
+            raise UnreachablePoseError(
+                int(leg[k]) + 1 if leg[k] >= 0 else None, REASONS[int(reason[k])], float(margin[k]), index
+            )
+        raise KinematicsError(
+            f"as-built inverse kinematics did not close at index {k}: residual {res[k]:.3g} m",
+            residual=float(res[k]),
+        )
+    return d.reshape(*shape, 3)
+
+
+def _solve(mechanism, fixed, u0, nominal, check_limits: bool):
+    """Newton on the closure from the nominal seed, then the limits: (d, good, reason, leg, margin, res)."""
     design = mechanism.design
     legs = AsBuiltLegs.of(design, design.deviations)
     reachable = nominal.reason != REACH
@@ -286,21 +330,7 @@ def _inverse(mechanism, fixed, u0, nominal, shape, on_unreachable: str, check_li
         reason, leg, margin = _limits(mechanism, d_true, x, fixed, closed, reason, leg, margin)
     good = closed & (reason == 0)
     d = np.where(good[:, None], d_true + legs.zero, np.nan)
-    if on_unreachable == "nan":
-        return d.reshape(*shape, 3), good.reshape(shape)
-    bad = np.flatnonzero(~good)
-    if bad.size:
-        k = int(bad[0])
-        index = None if shape == () else k
-        if reason[k] != 0:
-            raise UnreachablePoseError(
-                int(leg[k]) + 1 if leg[k] >= 0 else None, REASONS[int(reason[k])], float(margin[k]), index
-            )
-        raise KinematicsError(
-            f"as-built inverse kinematics did not close at index {k}: residual {res[k]:.3g} m",
-            residual=float(res[k]),
-        )
-    return d.reshape(*shape, 3)
+    return d, good, reason, leg, margin, res
 
 
 def _newton(residual: Callable, x0: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -16,11 +16,12 @@ from typing import Any
 import numpy as np
 from tqdm.auto import tqdm
 
+from puu_pin.analysis.as_built_workspace import classify_block
 from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION, condition_number
 from puu_pin.analysis.workspace_result import COLLISION, NOT_EVALUATED, SINGULAR, WorkspaceResult
 from puu_pin.collision import Scene, default_scene, evaluate
 from puu_pin.design import Design
-from puu_pin.exceptions import AsBuiltUnsupportedError, PuuPinError
+from puu_pin.exceptions import PuuPinError
 from puu_pin.kinematics import full_pose, velocity_maps
 from puu_pin.kinematics import inverse as ik
 
@@ -103,8 +104,6 @@ def workspace(
         WorkspaceError: When a block fails; ``error.partial`` holds the finished blocks.
     """
     design: Design = robot.design
-    if design.as_built:
-        raise AsBuiltUnsupportedError("puu_pin.workspace", "use the nominal robot (load(design.nominal))")
     if (grid is None) == (samples is None):
         raise ValueError("give exactly one of grid=(n0, n1, n2) and samples=N")
     r = _check_ranges(default_ranges(design) if ranges is None else ranges)
@@ -170,7 +169,11 @@ def workspace(
     try:
         for start in range(0, n, chunk):
             sl = slice(start, min(start + chunk, n))
-            _classify(design, scene if collisions else None, coords[sl], min_inverse_condition, result, sl)
+            block = (scene if collisions else None, coords[sl], min_inverse_condition, result, sl)
+            if design.as_built:  # every verdict from the as-built closure
+                classify_block(robot.mechanism, *block)
+            else:
+                _classify(design, *block)
             bar.update(sl.stop - sl.start)
     except KeyboardInterrupt:
         result.complete = False

@@ -14,7 +14,7 @@ from puu_pin.cli.outputs import check_outputs
 from puu_pin.design import Design
 from puu_pin.exceptions import AsBuiltUnsupportedError
 
-AS_BUILT_COMMANDS = "puu-pin info, urdf and dynamics"
+AS_BUILT_COMMANDS = "puu-pin info, urdf, dynamics and workspace"
 """The commands that take a design with deviations, as the refusals of the others name them."""
 
 

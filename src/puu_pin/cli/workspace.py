@@ -15,6 +15,7 @@ from puu_pin.cli.limits import check_poses
 from puu_pin.cli.sweep_args import add_execution_arguments, execution_from_args, options_from_args, split_spec
 from puu_pin.cli.values import parse_counts, parse_triplet, parse_value
 from puu_pin.design import Design
+from puu_pin.exceptions import AsBuiltUnsupportedError
 from puu_pin.robot import load
 
 if TYPE_CHECKING:
@@ -91,6 +92,12 @@ def run(args: argparse.Namespace, design: Design) -> int:
     count = options["samples"] if "samples" in options else math.prod(options["grid"])
     check_poses(count, "--samples" if "samples" in options else "--grid", args.force)
     if args.sweep:
+        if design.as_built:
+            raise AsBuiltUnsupportedError(
+                "puu-pin workspace --sweep",
+                "it sweeps the CAD parameters, which a [deviations] table would not follow: "
+                "drop --sweep (puu-pin workspace takes the table)",
+            )
         return _run_sweep(args, design, options)
     robot = load(design)
     scene = None if args.no_collisions else scene_from_args(design, args)
@@ -223,5 +230,5 @@ COMMAND = Command(
     "--scheduler or --workers 0) and print one line each.",
     options=add_options,
     run=run,
-    as_built_reason='puu_pin.workspace does not handle deviations yet',
+    as_built=True,
 )
