@@ -82,7 +82,7 @@ def test_cli_dynamics_takes_a_deviations_table(tmp_path):
 @pytest.mark.parametrize(
     ("command", "extra", "why"),
     [
-        ("plan", ["--entry-mm", "0,0,10", "--target-mm", "0,0,-2"], "plan_drilling does not handle"),
+        ("plan", ["--entry-mm", "0,0,10", "--target-mm", "0,0,-2"], "feeds the drill by a pure translation"),
         ("accuracy", [], "along the default drilling plan"),
         ("paper-check", [], "the paper's equations are of the CAD design"),
         ("claims", [], "claims are about the CAD design"),

@@ -277,6 +277,8 @@ def test_methods_without_an_as_built_form_raise(as_built):
     }.items():
         with pytest.raises(AsBuiltUnsupportedError, match=f"puu_pin.{name} does not handle"):
             call()
+    with pytest.raises(AsBuiltUnsupportedError, match="pure translation of the vertical drill"):
+        puu_pin.plan_drilling(robot, *hole)
 
 
 def test_zero_deviations_are_the_nominal_robot():

@@ -203,7 +203,12 @@ def plan_drilling(
     """
     design: Design = robot.design
     if design.as_built:
-        raise AsBuiltUnsupportedError("puu_pin.plan_drilling", "use the nominal robot (load(design.nominal))")
+        raise AsBuiltUnsupportedError(
+            "puu_pin.plan_drilling",
+            "its feed is a pure translation of the vertical drill, which an as-built robot does not "
+            "follow (2R1T: the tip drifts sideways as z moves; 3T: the drill axis tilts); plan on "
+            "load(design.nominal) and check the plan's readings with the as-built robot's collisions",
+        )
     scene = default_scene(robot.design) if scene is None else scene
     if scene.bone is None:
         raise DrillingError("plan_drilling needs a scene with a bone")

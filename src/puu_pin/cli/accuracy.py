@@ -137,7 +137,7 @@ COMMAND = Command(
     options=add_options,
     run=run,
     as_built_reason=(
-        "its budget runs along the default drilling plan, and puu_pin.plan_drilling "
-        "does not handle deviations yet"
+        "its budget runs along the default drilling plan, which puu_pin.plan_drilling "
+        "does not make for an as-built robot"
     ),
 )

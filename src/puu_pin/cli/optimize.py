@@ -90,5 +90,5 @@ COMMAND = Command(
     description=description,
     options=add_options,
     run=run,
-    as_built_reason='it searches the CAD parameters, which a [deviations] table would not follow',
+    as_built_reason="it searches the CAD parameters, which a [deviations] table would not follow",
 )

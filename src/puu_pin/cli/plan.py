@@ -164,5 +164,7 @@ COMMAND = Command(
     "1). With --directions, map which directions at the entry are feasible.",
     options=add_options,
     run=run,
-    as_built_reason="puu_pin.plan_drilling does not handle deviations yet",
+    as_built_reason=(
+        "puu_pin.plan_drilling feeds the drill by a pure translation, which an as-built robot does not follow"
+    ),
 )

@@ -161,5 +161,5 @@ COMMAND = Command(
     description=description,
     options=add_options,
     run=run,
-    as_built_reason='it sweeps the CAD parameters, which a [deviations] table would not follow',
+    as_built_reason="it sweeps the CAD parameters, which a [deviations] table would not follow",
 )
