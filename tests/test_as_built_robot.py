@@ -270,24 +270,15 @@ def test_tip_compliance_is_the_as_built_one(as_built):
 
 def test_methods_without_an_as_built_form_raise(as_built):
     robot, _, _ = as_built
-    coords = dict(zip(robot.coordinates, (0.0, 0.0, 0.065), strict=True))
-    d = np.zeros(3)
-    calls = {
-        "singularity": lambda: robot.singularity(**coords),
-        "collisions": lambda: robot.collisions(d),
-        "distances": lambda: robot.distances(d),
-    }
-    for name, call in calls.items():
-        with pytest.raises(AsBuiltUnsupportedError, match=f"Robot.{name} does not handle") as info:
-            call()
-        assert info.value.method == name
+    # singularity, collisions, distances and workspace handle deviations now (tests/test_as_built_*.py)
     hole = (np.array([0.0, 0.0, -0.05]), np.array([0.0, 0.0, -0.07]))
     for name, call in {
         "plan_drilling": lambda: puu_pin.plan_drilling(robot, *hole),
-        "workspace": lambda: puu_pin.workspace(robot),
     }.items():
         with pytest.raises(AsBuiltUnsupportedError, match=f"puu_pin.{name} does not handle"):
             call()
+    with pytest.raises(AsBuiltUnsupportedError, match="pure translation of the vertical drill"):
+        puu_pin.plan_drilling(robot, *hole)
 
 
 def test_zero_deviations_are_the_nominal_robot():
