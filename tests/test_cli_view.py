@@ -33,8 +33,10 @@ def test_view_serves_on_localhost_and_stops_cleanly_on_ctrl_c():
             assert page.status == 200 and b"<html" in page.read().lower()
         time.sleep(1.0)  # let it play a few frames
         process.send_signal(signal.SIGINT)
-        assert process.wait(timeout=20) == 0
-        assert "stopped" in process.stderr.read()
+        # Ctrl-C ends the viewer like every command: 130 and one line (issue 13), no traceback.
+        assert process.wait(timeout=20) == 130
+        err = process.stderr.read()
+        assert err.strip().splitlines() == ["puu-pin view: interrupted"], err
         deadline = time.monotonic() + 5
         while _port_open(url.hostname, url.port) and time.monotonic() < deadline:
             time.sleep(0.1)

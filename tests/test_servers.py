@@ -106,7 +106,9 @@ def test_view_listens_on_localhost_only_and_leaves_nothing_after_a_signal(signum
         assert all(address == "127.0.0.1" for _, address, _ in sockets), sockets
         process.send_signal(signum)
         status = process.wait(timeout=30)
-        assert status == 0, process.stderr.read()  # stopping the viewer is its normal end
+        err = process.stderr.read()
+        assert status == 128 + signum, err  # like every command: 130 for SIGINT, 143 for SIGTERM
+        assert err.strip().splitlines() == ["puu-pin view: interrupted"], err
         deadline = time.monotonic() + 5
         while any(_alive(p) for p in pids) and time.monotonic() < deadline:
             time.sleep(0.1)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -85,15 +84,14 @@ def run(args: argparse.Namespace, design: Design) -> int:
             print(f"scene     {export_html(args.export, viewer)}")
             return 0
         print(f"puu-pin view: the 3D view is at {viewer.url} (Ctrl-C stops it)", flush=True)
+        # Ctrl-C (or SIGTERM) unwinds through the ``with``, which stops the meshcat server; main
+        # then prints one line and exits 130 (143), like every command.
         start = time.monotonic()
-        try:
-            while args.duration is None or time.monotonic() - start < args.duration:
-                if trajectory is None:
-                    time.sleep(0.2)
-                else:
-                    viewer.play(trajectory, dt=dt, realtime=True, record=False)
-        except KeyboardInterrupt:
-            print("puu-pin view: stopped", file=sys.stderr)
+        while args.duration is None or time.monotonic() - start < args.duration:
+            if trajectory is None:
+                time.sleep(0.2)
+            else:
+                viewer.play(trajectory, dt=dt, realtime=True, record=False)
     return 0
 
 
@@ -102,8 +100,8 @@ COMMAND = Command(
     help="show the robot and the bone in a live 3D viewer (meshcat, 127.0.0.1)",
     description="Start meshcat on 127.0.0.1, print its address, and show the closed-loop robot with "
     "the bone; with --trajectory, play it in a loop (every frame a closed configuration, colliding "
-    "bodies red). Ctrl-C stops the viewer. With --export, write the scene and its animation as one "
-    "self-contained HTML page instead and exit.",
+    "bodies red). Ctrl-C stops the viewer (exit 130, SIGTERM 143), or --duration S. With --export, "
+    "write the scene and its animation as one self-contained HTML page instead and exit.",
     options=add_options,
     run=run,
 )
