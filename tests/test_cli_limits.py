@@ -2,7 +2,8 @@
 
 import pytest
 
-from puu_pin.cli.limits import MAX_FACES, MAX_POSES, check_faces, check_poses
+from puu_pin.analysis import MAX_POSES
+from puu_pin.cli.limits import MAX_FACES, check_faces, check_poses
 from puu_pin.cli.main import main
 
 

@@ -152,3 +152,34 @@ class OutputPathError(PuuPinError, ValueError):
         self.path = path
         self.reason = reason
         super().__init__(f"{option} {str(path)!r}: {reason}")
+
+
+class SizeLimitError(PuuPinError, ValueError):
+    """A run is larger than its size limit (poses of a grid, triangles of a mesh); refused first.
+
+    Raised before any memory is taken, with the estimate of what the run would need.
+
+    Attributes:
+        subject: What is too large, as the caller named it (e.g. ``"grid (400, 400, 200)"`` or
+            the command-line option ``"--grid"``).
+        count: Its size (poses or triangles).
+        limit: The largest size accepted without the override.
+        gigabytes: Estimated peak memory of the run [GB].
+        seconds: Estimated time of the run [s].
+        override: How to lift the limit (``"force=True"``, ``"--force"``).
+    """
+
+    def __init__(
+        self, subject: str, count: int, unit: str, limit: int, gigabytes: float, seconds: float,
+        override: str, remedy: str,
+    ) -> None:  # fmt: skip
+        self.subject = subject
+        self.count = int(count)
+        self.limit = int(limit)
+        self.gigabytes = float(gigabytes)
+        self.seconds = float(seconds)
+        self.override = override
+        super().__init__(
+            f"{subject}: {self.count:,} {unit} would take about {gigabytes:.2g} GB and {seconds:.0f} s; "
+            f"the limit is {self.limit:,} without {override} ({remedy}, or add {override})"
+        )

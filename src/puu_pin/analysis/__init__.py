@@ -16,6 +16,7 @@ from puu_pin.analysis.holes import (
     STUDY_HOLE_TILT_DEG,
     hole,
 )
+from puu_pin.analysis.pose_budget import MAX_POSES, check_pose_count, over_pose_limit, pose_estimate
 from puu_pin.analysis.workspace_grid import WorkspaceError, default_ranges, grid_coordinates, workspace
 from puu_pin.analysis.workspace_result import (
     COLLISION,
@@ -29,6 +30,7 @@ from puu_pin.analysis.workspace_result import (
 __all__ = [
     "COLLISION",
     "COVERAGE_HOLES",
+    "MAX_POSES",
     "MIN_INVERSE_CONDITION",
     "NOT_EVALUATED",
     "REACHABLE",
@@ -43,11 +45,14 @@ __all__ = [
     "DrillingPlan",
     "WorkspaceError",
     "WorkspaceResult",
+    "check_pose_count",
     "condition_number",
     "default_ranges",
     "direction_map",
     "grid_coordinates",
     "hole",
+    "over_pose_limit",
     "plan_drilling",
+    "pose_estimate",
     "workspace",
 ]

@@ -17,6 +17,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION, condition_number
+from puu_pin.analysis.pose_budget import check_pose_count
 from puu_pin.analysis.workspace_result import COLLISION, NOT_EVALUATED, SINGULAR, WorkspaceResult
 from puu_pin.collision import Scene, default_scene, evaluate
 from puu_pin.design import Design
@@ -81,6 +82,7 @@ def workspace(
     out: str | Path | None = None,
     progress: bool = True,
     chunk: int = CHUNK,
+    force: bool = False,
 ) -> WorkspaceResult:
     """Classify a grid or a random sample of the independent coordinates.
 
@@ -96,10 +98,13 @@ def workspace(
         out: Write the result to this ``.npz`` (also the finished part of a failed run).
         progress: Show a tqdm bar on stderr.
         chunk: Poses per block.
+        force: Run even above :data:`~puu_pin.analysis.pose_budget.MAX_POSES` poses.
 
     Raises:
         ValueError: For neither or both of grid and samples, a grid or sample with zero points,
             bad ranges or a negative margin.
+        SizeLimitError: For more than :data:`~puu_pin.analysis.pose_budget.MAX_POSES` poses
+            without ``force`` (checked before anything is allocated), with the estimate.
         WorkspaceError: When a block fails; ``error.partial`` holds the finished blocks.
     """
     design: Design = robot.design
@@ -120,6 +125,7 @@ def workspace(
                 f"grid {grid!r}: three positive integer point counts are needed (a grid with "
                 "zero points has nothing to classify)"
             )
+        check_pose_count(math.prod(int(n) for n in shape), f"grid {tuple(int(n) for n in shape)}", force)
         coords, axes = grid_coordinates(r, shape)  # type: ignore[arg-type]
         kind = {"kind": "grid", "grid": [int(n) for n in shape]}
     else:
@@ -127,6 +133,7 @@ def workspace(
             raise ValueError(
                 f"samples {samples!r}: a positive integer is needed (zero points have nothing to classify)"
             )
+        check_pose_count(int(samples), f"samples {int(samples)}", force)
         rng = np.random.default_rng(seed)
         coords = r[:, 0] + (r[:, 1] - r[:, 0]) * rng.random((int(samples), 3))
         shape = None

@@ -11,13 +11,6 @@ from __future__ import annotations
 
 import argparse
 
-MAX_POSES = 4_000_000
-"""Most poses of a workspace grid or sample without ``--force`` (about 0.35 GB, 20 s)."""
-BYTES_PER_POSE = 84.0
-"""Memory per pose of a workspace run [bytes]: 60 kept in the result (measured) + 24 of coordinates."""
-POSES_PER_SECOND = 2.0e5
-"""Workspace poses classified per second, with collisions (measured: 520 k poses in 2.4 s)."""
-
 MAX_FACES = 300_000
 """Most triangles of a bone mesh without ``--force``."""
 SECONDS_PER_100K_FACES = 2.8
@@ -35,19 +28,17 @@ def add_force_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def check_poses(count: int, option: str, force: bool) -> None:
-    """Refuse ``count`` poses above :data:`MAX_POSES` unless ``force``, with the estimate.
+    """Refuse ``count`` poses above :data:`puu_pin.analysis.MAX_POSES` unless ``force``, with the estimate.
 
     Raises:
-        ValueError: Naming the option, the count, the memory and time estimates and ``--force``.
+        SizeLimitError: Naming the option, the count, the memory and time estimates and ``--force``.
     """
-    if count <= MAX_POSES or force:
-        return
-    gigabytes = count * BYTES_PER_POSE / 1e9
-    seconds = count / POSES_PER_SECOND
-    raise ValueError(
-        f"{option}: {count:,} poses would take about {gigabytes:.2g} GB and {seconds:.0f} s; the limit "
-        f"is {MAX_POSES:,} without --force (use a coarser grid, or add --force)"
-    )
+    # One copy of the pose limit and its estimate, the library's (puu_pin.analysis.workspace
+    # refuses the same grids, with force=True as its override); imported here, not at the top,
+    # because puu_pin.analysis loads trimesh and coal, which `puu-pin --help` must not wait for.
+    from puu_pin.analysis import check_pose_count
+
+    check_pose_count(count, option, force, override="--force")
 
 
 def check_faces(count: int, name: str, force: bool) -> None:

@@ -10,6 +10,7 @@ import math
 import re
 from typing import TYPE_CHECKING, Any
 
+from puu_pin.cli.limits import add_force_argument, check_poses
 from puu_pin.cli.values import parse_counts, parse_pose, parse_value
 from puu_pin.design import PARAMETERS, canonical_name, check_value
 
@@ -94,6 +95,7 @@ def add_option_arguments(parser: argparse.ArgumentParser) -> None:
         "--no-u-joints", action="store_true", help="tilt criteria with the stroke only (no U-joint limits)"
     )
     group.add_argument("--force-rate-hz", type=float, default=None, help="samples/s of the force feed (100)")
+    add_force_argument(parser)
 
 
 def options_from_args(args: argparse.Namespace, **settings: Any) -> Options:
@@ -106,8 +108,11 @@ def options_from_args(args: argparse.Namespace, **settings: Any) -> Options:
     from puu_pin.studies import Options
 
     flags = vars(args)
+    force = bool(flags.get("force"))
     if flags.get("workspace_grid"):
         settings["workspace_grid"] = parse_counts(flags["workspace_grid"], "--workspace-grid")
+        check_poses(math.prod(settings["workspace_grid"]), "--workspace-grid (each design)", force)
+    settings.setdefault("force", force)
     if flags.get("no_collisions"):
         settings["collisions"] = False
     if flags.get("bone_pose"):

@@ -97,7 +97,9 @@ def run(args: argparse.Namespace, design: Design) -> int:
     out = args.out
     npz = None if out is None else out / "workspace.npz"
     try:
-        result = workspace(robot, scene=scene, out=npz, progress=not args.no_progress, **options)
+        result = workspace(
+            robot, scene=scene, out=npz, progress=not args.no_progress, force=args.force, **options
+        )
     except WorkspaceError as error:
         print(f"puu-pin workspace: {error}", file=sys.stderr)
         return 1

@@ -117,6 +117,7 @@ class Case:
             collisions=o.collisions,
             min_inverse_condition=o.min_inverse_condition,
             progress=False,
+            force=o.force,
         )
 
     @functools.cached_property

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from puu_pin.analysis import COVERAGE_HOLES, MIN_INVERSE_CONDITION
+from puu_pin.analysis import COVERAGE_HOLES, MIN_INVERSE_CONDITION, check_pose_count, over_pose_limit
 from puu_pin.exceptions import SweepError
 
 BONE_LIFT_CLEARANCE = 0.001
@@ -51,6 +51,9 @@ class Options:
         force_rate_hz: Samples per second of the drilling feed of peak_force_N [Hz].
         delay_s: Extra seconds each design waits before it returns: stands for a costly
             criterion in tests and demonstrations of the fault tolerance (0 otherwise).
+        force: Accept a workspace grid above :data:`~puu_pin.analysis.MAX_POSES` poses a design
+            (refused otherwise, with its memory and time estimate). It changes no result, so it
+            is kept (and part of the manifest) only for such a grid.
     """
 
     workspace_grid: tuple[int, int, int] = (25, 25, 13)
@@ -66,6 +69,7 @@ class Options:
     plan_step: float = 0.001
     force_rate_hz: float = 100.0
     delay_s: float = 0.0
+    force: bool = False
 
     def __post_init__(self) -> None:
         def positive_int(name: str, value: Any) -> None:
@@ -82,6 +86,12 @@ class Options:
             if n < 2:  # a single level has no cell to measure a volume with
                 raise SweepError(f"options.workspace_grid needs at least 2 points per axis; got {grid!r}")
         object.__setattr__(self, "workspace_grid", tuple(int(n) for n in grid))
+        if not isinstance(self.force, bool):
+            raise SweepError(f"options.force must be True or False; got {self.force!r}")
+        poses = math.prod(self.workspace_grid)
+        check_pose_count(poses, f"options.workspace_grid {self.workspace_grid} (a design)", self.force)
+        # Below the limit force changes nothing: dropped, so that it leaves the sweep's identity alone.
+        object.__setattr__(self, "force", self.force and over_pose_limit(poses))
         if self.workspace_ranges is not None:
             r = np.asarray(self.workspace_ranges, dtype=float)
             if r.shape != (3, 2) or not np.all(np.isfinite(r)) or np.any(r[:, 1] < r[:, 0]):
@@ -131,8 +141,11 @@ class Options:
                 raise SweepError(f"options.{name} must be True or False; got {getattr(self, name)!r}")
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-able form (lists for tuples), as stored in a manifest."""
-        return json.loads(json.dumps(asdict(self)))
+        """JSON-able form (lists for tuples), as stored in a manifest (``force`` only when set)."""
+        data = json.loads(json.dumps(asdict(self)))
+        if not data["force"]:
+            del data["force"]  # the manifests of sweeps before the option stay the same
+        return data
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Options:
