@@ -28,6 +28,9 @@ from puu_pin.kinematics import inverse as ik
 CHUNK = 8192
 """Poses per block (progress bar step, and what an interruption loses at most)."""
 
+PROGRESS_POSES = 50_000
+"""Runs of at least this many poses show a progress bar (about 0.25 s and more); smaller ones none."""
+
 
 class WorkspaceError(PuuPinError, RuntimeError):
     """A workspace run failed part-way; ``partial`` holds what it finished."""
@@ -96,7 +99,7 @@ def workspace(
         collisions: Check the scene's pairs (False: kinematics and singularity only).
         min_inverse_condition: Singularity margin; poses with 1/kappa below it fail.
         out: Write the result to this ``.npz`` (also the finished part of a failed run).
-        progress: Show a tqdm bar on stderr.
+        progress: Show a tqdm bar on stderr (for :data:`PROGRESS_POSES` poses or more).
         chunk: Poses per block.
         force: Run even above :data:`~puu_pin.analysis.pose_budget.MAX_POSES` poses.
 
@@ -151,6 +154,7 @@ def workspace(
         "clearance_m": float(scene.clearance) if (collisions and scene is not None) else None,
         "bone": scene.bone.bone.source if has_bone else None,
         "bone_pose_m_rad": _bone_pose(scene) if has_bone else None,
+        "bone_simplified": _simplification(scene) if has_bone else None,
         "limits": {
             "stroke_m": design.stroke,
             "proximal_u_limit_rad": design.proximal_u_limit,
@@ -171,7 +175,7 @@ def workspace(
         grid_shape=shape,  # type: ignore[arg-type]
         axes=axes,
     )
-    bar = _progress(n, progress)
+    bar = _progress(n, progress and n >= PROGRESS_POSES)
     try:
         for start in range(0, n, chunk):
             sl = slice(start, min(start + chunk, n))
@@ -205,6 +209,19 @@ def _bone_pose(scene: Scene) -> list[float]:
     roll = math.atan2(R[2, 1], R[2, 2])
     yaw = math.atan2(R[1, 0], R[0, 0])
     return [*map(float, bone.translation), roll, pitch, yaw]
+
+
+def _simplification(scene: Scene) -> dict[str, float] | None:
+    """How the bone's file was simplified (its distance bound [m]), or None for the file's mesh."""
+    done = scene.bone.bone.simplification  # type: ignore[union-attr]
+    if done is None:
+        return None
+    return {
+        "source_faces": done.source_faces,
+        "faces": done.faces,
+        "tolerance_m": done.tolerance,
+        "distance_error_m": done.distance_error,
+    }
 
 
 class _NoBar:
@@ -253,4 +270,4 @@ def _classify(
     result.inverse_condition[sl], result.tip[sl] = inv, tip
 
 
-__all__ = ["WorkspaceError", "default_ranges", "grid_coordinates", "workspace"]
+__all__ = ["PROGRESS_POSES", "WorkspaceError", "default_ranges", "grid_coordinates", "workspace"]

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -131,7 +132,10 @@ def design_from_args(args: argparse.Namespace) -> Design:
 
 
 def add_bone_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--bone``, ``--bone-units``, ``--bone-pose``, ``--clearance-mm`` and ``--force``."""
+    """Add the bone options: ``--bone``, ``--bone-units``, ``--bone-pose``, and the rest.
+
+    The rest: ``--clearance-mm``, ``--bone-exact`` and ``--force``.
+    """
     group = parser.add_argument_group("bone and scene")
     group.add_argument(
         "--bone", metavar="FILE", help="bone mesh (STL, OBJ or PLY); default: the procedural femur"
@@ -149,17 +153,29 @@ def add_bone_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--clearance-mm", type=float, default=0.0, help="safety distance counted as contact [mm]"
     )
+    group.add_argument(
+        "--bone-exact",
+        action="store_true",
+        help="keep every triangle of the file: a mesh above 300 000 triangles is otherwise simplified "
+        "within 0.01 mm (distances within 0.02 mm), and with this needs --force",
+    )
     add_force_argument(parser)
 
 
 def scene_from_args(design: Design, args: argparse.Namespace) -> Scene:
     """The collision scene of ``design`` with the bone options of ``args`` (bone frame SI in the world)."""
-    from puu_pin.collision import build_scene, load_bone  # loads trimesh: not at `puu-pin --help`
+    # loads trimesh: not at `puu-pin --help`
+    from puu_pin.collision import MeshSimplifiedWarning, build_scene, load_bone
 
     pose = parse_pose(args.bone_pose) if args.bone_pose else None
-    bone = load_bone(args.bone, units=args.bone_units, pose=pose)
+    exact = bool(getattr(args, "bone_exact", False))
+    with warnings.catch_warnings(record=True) as told:
+        warnings.simplefilter("always", MeshSimplifiedWarning)
+        bone = load_bone(args.bone, units=args.bone_units, pose=pose, simplify=not exact)
+    for warning in told:  # the user is told, in one line, that the distances have a bound
+        print(f"puu-pin {args.command}: {warning.message}", file=sys.stderr)
     if args.bone:
-        check_faces(len(bone.mesh.faces), args.bone, getattr(args, "force", False))
+        check_faces(len(bone.mesh.faces), args.bone, getattr(args, "force", False), exact)
     if not (math.isfinite(args.clearance_mm) and args.clearance_mm >= 0):
         raise ValueError(f"--clearance-mm {args.clearance_mm!r}: a distance >= 0 mm is needed")
     return build_scene(design, bone, clearance=args.clearance_mm * 1e-3)

@@ -12,11 +12,11 @@ from __future__ import annotations
 import argparse
 
 MAX_FACES = 300_000
-"""Most triangles of a bone mesh without ``--force``."""
-SECONDS_PER_100K_FACES = 2.8
-"""Time to load a mesh and build its scene, per 100 000 triangles [s] (327 680: 0.9 + 9.0 s)."""
-GB_PER_100K_FACES = 0.28
-"""Peak memory of that, per 100 000 triangles [GB] (327 680: 0.93 GB)."""
+"""Most triangles of a bone mesh's scene without ``--force`` (a file above it is simplified first)."""
+SECONDS_PER_100K_FACES = 2.5
+"""Time to load a mesh and build its scene, per 100 000 triangles [s] (1 310 720: 32 s, measured)."""
+GB_PER_100K_FACES = 0.17
+"""Peak memory of that, per 100 000 triangles [GB] (1 310 720: 2.2 GB)."""
 
 
 def add_force_argument(parser: argparse.ArgumentParser) -> None:
@@ -41,17 +41,27 @@ def check_poses(count: int, option: str, force: bool) -> None:
     check_pose_count(count, option, force, override="--force")
 
 
-def check_faces(count: int, name: str, force: bool) -> None:
+def check_faces(count: int, name: str, force: bool, exact: bool = False) -> None:
     """Refuse a bone mesh of ``count`` triangles above :data:`MAX_FACES` unless ``force``.
 
+    Args:
+        count: Triangles of the mesh the scene is built from (after any simplification).
+        name: The file, as given.
+        force: Lift the limit.
+        exact: The file's mesh was kept as it is (``--bone-exact``), not simplified.
+
     Raises:
-        ValueError: Naming the file, the count and the remedies.
+        ValueError: Naming the file, the count, the estimate and the remedies.
     """
     if count <= MAX_FACES or force:
         return
+    remedy = (
+        "drop --bone-exact to simplify the mesh within 0.01 mm"
+        if exact
+        else "it is this large even simplified within 0.01 mm: simplify the mesh further"
+    )
     raise ValueError(
         f"--bone {name!r}: {count:,} triangles, more than the {MAX_FACES:,} a scene is built from "
         f"without --force (building its scene takes about {count / 1e5 * SECONDS_PER_100K_FACES:.0f} s "
-        f"and {count / 1e5 * GB_PER_100K_FACES:.1f} GB); simplify the mesh (e.g. trimesh's "
-        "simplify_quadric_decimation) or add --force"
+        f"and {count / 1e5 * GB_PER_100K_FACES:.1f} GB); {remedy}, or add --force"
     )

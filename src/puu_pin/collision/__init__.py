@@ -19,13 +19,20 @@ from puu_pin.collision.bone import (
 )
 from puu_pin.collision.bone_model import BoneGeometry, bone_geometry, distance_request
 from puu_pin.collision.drill_line import DrillLine
+from puu_pin.collision.mesh_simplify import (
+    SIMPLIFY_ABOVE,
+    SIMPLIFY_TOLERANCE,
+    MeshSimplifiedWarning,
+    Simplification,
+    simplify_mesh,
+)
 from puu_pin.collision.minima import evaluate_minima
 from puu_pin.collision.moving_parts import Placements, placements
 from puu_pin.collision.parts import BONE_PARTS, EXCLUDED, PAIR_NAMES, PAIRS, pair_name
 from puu_pin.collision.queries import collisions, default_scene, distances, evaluate
 from puu_pin.collision.reference import geometry_model
 from puu_pin.collision.results import Collisions, Distances
-from puu_pin.collision.scene import Scene, base_shapes, build_scene, place_bone
+from puu_pin.collision.scene import PROGRESS_FACES, Scene, base_shapes, build_scene, place_bone
 from puu_pin.collision.segments import GOLDEN_STEPS, segment_convex_sdf, segment_segment_distance
 from puu_pin.collision.sizes import Dimensions, dimensions
 
@@ -36,6 +43,9 @@ __all__ = [
     "GOLDEN_STEPS",
     "PAIRS",
     "PAIR_NAMES",
+    "PROGRESS_FACES",
+    "SIMPLIFY_ABOVE",
+    "SIMPLIFY_TOLERANCE",
     "Bone",
     "BoneError",
     "BoneGeometry",
@@ -44,8 +54,10 @@ __all__ = [
     "Distances",
     "DrillLine",
     "FemurShape",
+    "MeshSimplifiedWarning",
     "Placements",
     "Scene",
+    "Simplification",
     "base_shapes",
     "bone_geometry",
     "build_scene",
@@ -68,5 +80,6 @@ __all__ = [
     "rotation_rpy",
     "segment_convex_sdf",
     "segment_segment_distance",
+    "simplify_mesh",
     "validate_mesh",
 ]

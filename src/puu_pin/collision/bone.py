@@ -21,6 +21,7 @@ inside the stroke, and can feed 29 mm below it.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -28,6 +29,12 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from puu_pin.collision.mesh_simplify import (
+    SIMPLIFY_ABOVE,
+    MeshSimplifiedWarning,
+    Simplification,
+    simplify_mesh,
+)
 from puu_pin.exceptions import PuuPinError
 
 UNITS = {"m": 1.0, "mm": 1e-3}
@@ -96,12 +103,15 @@ class Bone:
         rotation: (3, 3) orientation of B in the world frame.
         translation: (3,) position of B's origin in the world frame [m].
         source: Where the mesh came from (``"procedural"`` or the file path).
+        simplification: How the file's mesh was simplified on load (its distance bound), or None
+            when ``mesh`` is the file's.
     """
 
     mesh: trimesh.Trimesh
     rotation: np.ndarray
     translation: np.ndarray
     source: str = "procedural"
+    simplification: Simplification | None = None
     cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     """Derived geometry of this bone (its coal shapes and distance grid), built once."""
 
@@ -310,8 +320,15 @@ def load_bone(
     units: str = "m",
     pose: object = None,
     shape: FemurShape | None = None,
+    simplify: bool = True,
 ) -> Bone:
     """The bone of a scene: the procedural femur (``path`` None) or a user mesh, with its pose.
+
+    A file's mesh of more than :data:`~puu_pin.collision.mesh_simplify.SIMPLIFY_ABOVE` triangles
+    is simplified (:func:`~puu_pin.collision.mesh_simplify.simplify_mesh`: the surface moves by
+    less than 0.01 mm, every distance to the bone changes by less than 0.02 mm), which a
+    :class:`~puu_pin.collision.mesh_simplify.MeshSimplifiedWarning` says and
+    :attr:`Bone.simplification` records; ``simplify=False`` keeps the file's triangles.
 
     Args:
         path: STL/OBJ/PLY file, or None for :func:`femur_mesh`.
@@ -319,6 +336,7 @@ def load_bone(
         pose: ``(x, y, z, roll, pitch, yaw)`` in m and rad (or that as a comma string); None
             means :data:`DEFAULT_POSE` for the procedural bone and the identity for a file.
         shape: Dimensions of the procedural bone.
+        simplify: Simplify a file's mesh above the triangle count (see above).
 
     Raises:
         BoneError: For a bad file, unit or pose (see :func:`load_mesh`, :func:`parse_pose`), or a
@@ -336,7 +354,15 @@ def load_bone(
         source = str(path)
         default = (0.0,) * 6
     rotation, translation = parse_pose(default if pose is None else pose)
-    return Bone(mesh=mesh, rotation=rotation, translation=translation, source=source)
+    simplification = None
+    if path is not None and simplify and len(mesh.faces) > SIMPLIFY_ABOVE:
+        # Each exact distance to a mesh costs time in proportion to its triangles; see mesh_simplify.
+        mesh, simplification = simplify_mesh(mesh)
+        mesh = validate_mesh(mesh, f"{source} (simplified)")
+        warnings.warn(MeshSimplifiedWarning(simplification.describe(source)), stacklevel=2)
+    return Bone(
+        mesh=mesh, rotation=rotation, translation=translation, source=source, simplification=simplification
+    )
 
 
 __all__ = [

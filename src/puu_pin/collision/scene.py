@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import coal
 import numpy as np
 import pinocchio as pin
+from tqdm.auto import tqdm
 
 from puu_pin.collision.bone import Bone, BoneError
 from puu_pin.collision.bone_model import BoneGeometry, bone_geometry
@@ -22,6 +23,9 @@ from puu_pin.collision.sizes import Dimensions, dimensions
 from puu_pin.collision.sliders import SliderTable, slider_table
 from puu_pin.design import Design
 from puu_pin.kinematics import rail_point
+
+PROGRESS_FACES = 100_000
+"""A bone of at least this many triangles shows a progress bar while its scene is built (seconds)."""
 
 
 @dataclass
@@ -64,13 +68,17 @@ class Scene:
         return self._index[pair]
 
 
-def build_scene(design: Design, bone: Bone | None = None, clearance: float = 0.0) -> Scene:
+def build_scene(
+    design: Design, bone: Bone | None = None, clearance: float = 0.0, progress: bool = True
+) -> Scene:
     """The collision scene of a design with an optional bone.
 
     Args:
         design: The design.
         bone: The bone (see :func:`puu_pin.collision.bone.load_bone`), or None.
         clearance: Safety distance [m] below which a pair counts as colliding (>= 0).
+        progress: For a bone of :data:`PROGRESS_FACES` triangles or more, show the stages (its
+            BVH and distance grid, the slider table) as a tqdm bar on stderr.
 
     Raises:
         BoneError: When the bone intersects or lies inside the fixed base (rails or beams).
@@ -79,12 +87,21 @@ def build_scene(design: Design, bone: Bone | None = None, clearance: float = 0.0
     if not (math.isfinite(clearance) and clearance >= 0.0):
         raise ValueError(f"clearance must be a finite distance >= 0 m; got {clearance!r}")
     dims = dimensions(design)
-    geometry = None if bone is None else bone_geometry(bone)
-    pairs = PAIRS if geometry is not None else tuple(p for p in PAIRS if p[1] != "bone")
-    scene = Scene(design=design, dims=dims, bone=geometry, pairs=pairs, clearance=clearance)
-    if geometry is not None:
-        _check_bone_clear_of_base(scene)
-        scene.slider_table = slider_table(design, dims, geometry)
+    large = bone is not None and progress and len(bone.mesh.faces) >= PROGRESS_FACES
+    bar = tqdm(total=2, desc="bone scene", unit="stage", leave=False, disable=not large)
+    try:
+        bar.set_postfix_str("BVH and distance grid")
+        geometry = None if bone is None else bone_geometry(bone)
+        bar.update()
+        pairs = PAIRS if geometry is not None else tuple(p for p in PAIRS if p[1] != "bone")
+        scene = Scene(design=design, dims=dims, bone=geometry, pairs=pairs, clearance=clearance)
+        if geometry is not None:
+            _check_bone_clear_of_base(scene)
+            bar.set_postfix_str("slider table")
+            scene.slider_table = slider_table(design, dims, geometry)
+        bar.update()
+    finally:
+        bar.close()
     return scene
 
 
@@ -111,6 +128,7 @@ def place_bone(scene: Scene, rotation: np.ndarray, translation: np.ndarray, tabu
         rotation=np.asarray(rotation, dtype=float),
         translation=np.asarray(translation, dtype=float),
         source=old.source,
+        simplification=old.simplification,
     )
     geometry = dataclasses.replace(scene.bone, bone=bone, placement=pin.SE3(bone.rotation, bone.translation))
     bone.cache["geometry"] = geometry
@@ -168,4 +186,4 @@ def _pose_text(bone: Bone) -> str:
     return f"translation {np.round(bone.translation, 6).tolist()} m, source {bone.source}"
 
 
-__all__ = ["Scene", "base_shapes", "build_scene", "place_bone"]
+__all__ = ["PROGRESS_FACES", "Scene", "base_shapes", "build_scene", "place_bone"]
