@@ -17,9 +17,9 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from cli_fuzz_table import HOSTILE, table
+from cli_fuzz_table import BASE, HOSTILE, table
 
-from puu_pin.cli.main import main
+from puu_pin.cli.main import COMMANDS, SUBCOMMANDS, build_parser, main
 
 BUDGET = 10
 """Seconds an accepted run may take before it is interrupted."""
@@ -75,3 +75,12 @@ def test_every_command_succeeds_or_gives_one_line(tmp_path, monkeypatch, command
 def test_the_sample_covers_every_command_and_most_classes():
     assert {r[0] for r in ROWS} == {r[0] for r in table()}
     assert {r[2] for r in ROWS} == set(HOSTILE)
+
+
+def test_the_table_covers_every_registered_command():
+    # The registry is the parser's: a command added to SUBCOMMANDS is fuzzed or this fails.
+    parser = build_parser()
+    registered = set(next(a for a in parser._actions if hasattr(a, "choices") and a.choices).choices)
+    assert registered == set(COMMANDS) | {alias for c in SUBCOMMANDS for alias in c.aliases}
+    assert set(BASE) == set(COMMANDS)
+    assert {r[0] for r in table()} == set(COMMANDS) == {r[0] for r in ROWS}
