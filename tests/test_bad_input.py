@@ -127,6 +127,13 @@ def test_simulate_stops_when_the_motion_leaves_the_stroke():
         (["dynamics", "--thrust-n", "1e30"], "thrust must be between 0 and 500 N"),
         (["dynamics", "--torque-nm", "1e9"], "torque must be between 0 and 5 N m"),
         (["plan", "--entry-mm", "0,0,10", "--target-mm", "0,0,-2", "--step-mm", "1e-9"], "resolution"),
+        # Found by the fuzz test over every row (tests/cli_fuzz_table.py): an OverflowError
+        # traceback, and a RuntimeWarning line before the error.
+        (["dynamics", "--feed-mm-s", "1e308"], "a drilling feed is at most 0.1 m/s (100 mm/s)"),
+        (["paper-check", "--angle-max-deg", "inf"], "angle_max_deg in [0, 90] deg"),
+        (["paper-check", "--angle-step-deg", "inf"], "a finite angle_step_deg > 0"),
+        (["paper-check", "--angle-step-deg", "1e-6"], "poses, more than 250,000: use a larger step"),
+        (["paper-check", "--z-offsets-mm", "nan"], "at least one finite z offset"),
     ],
 )
 def test_numeric_options_are_checked_against_a_physical_range(argv, needle, capsys):

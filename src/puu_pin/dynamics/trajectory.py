@@ -118,6 +118,9 @@ def quintic(s, T: float, p0, v0, a0, p1, v1, a1) -> tuple[np.ndarray, np.ndarray
 MAX_SAMPLES = 2_000_000
 """Most samples of a default time grid (about 1 GB of states along a trajectory)."""
 
+MAX_FEED_RATE = 0.1
+"""Fastest drilling feed accepted [m/s] (100 mm/s; bone is drilled at about 0.1 to 10 mm/s)."""
+
 
 def _grid(duration: float, rate: float) -> np.ndarray:
     if not rate > 0:
@@ -213,13 +216,19 @@ def drilling_feed(
         ``depth_m``, ``drill_start_s`` and ``drill_end_s``.
 
     Raises:
-        ValueError: Non-positive durations, distances or feed; a tilted 2R1T drill.
+        ValueError: Non-positive durations, distances or feed, a feed above
+            :data:`MAX_FEED_RATE`; a tilted 2R1T drill.
     """
     plan = feed or Feed()
     for name in ("approach", "depth", "feed_rate", "approach_time", "retract_time"):
         value = getattr(plan, name)
         if not (np.isfinite(value) and value > 0):
             raise ValueError(f"Feed.{name} must be a positive finite number; got {value!r}")
+    if plan.feed_rate > MAX_FEED_RATE:  # 1e308 mm/s drilled nothing between two samples
+        raise ValueError(
+            f"Feed.feed_rate = {plan.feed_rate!r} m/s is invalid: a drilling feed is at most "
+            f"{MAX_FEED_RATE:g} m/s ({MAX_FEED_RATE * 1e3:g} mm/s)"
+        )
     hold = np.asarray(plan.hold, dtype=float).reshape(2)
     if not np.all(np.isfinite(hold)):
         raise ValueError("Feed.hold must be finite")

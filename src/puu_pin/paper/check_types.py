@@ -40,6 +40,13 @@ class Grid:
         return int(self.alpha.size)
 
 
+MAX_ANGLE_DEG = 90.0
+"""Largest ``angle_max_deg`` of a check grid [deg] (a tilt past 90 deg turns the platform over)."""
+
+MAX_GRID_POSES = 250_000
+"""Most poses of a check grid (the default grid has 147)."""
+
+
 def make_grid(
     design: Design,
     angle_max_deg: float = 30.0,
@@ -55,16 +62,33 @@ def make_grid(
         z_offsets_mm: Heights relative to z0 [mm].
 
     Raises:
-        ValueError: For a non-positive step, a negative maximum or no heights.
+        ValueError: For a step that is not positive and finite, a maximum outside
+            [0, :data:`MAX_ANGLE_DEG`], no heights or a height that is not finite, or a grid of
+            more than :data:`MAX_GRID_POSES` poses.
     """
-    if not angle_step_deg > 0 or not angle_max_deg >= 0 or len(z_offsets_mm) == 0:
+    finite = math.isfinite(angle_step_deg) and math.isfinite(angle_max_deg)
+    offsets = [float(v) for v in z_offsets_mm]
+    if (
+        not finite
+        or not angle_step_deg > 0
+        or not 0 <= angle_max_deg <= MAX_ANGLE_DEG
+        or len(offsets) == 0
+        or not all(math.isfinite(v) for v in offsets)
+    ):
         raise ValueError(
-            f"grid needs angle_step_deg > 0, angle_max_deg >= 0 and at least one z offset; got "
-            f"{angle_step_deg}, {angle_max_deg}, {list(z_offsets_mm)}"
+            f"grid needs a finite angle_step_deg > 0, angle_max_deg in [0, {MAX_ANGLE_DEG:g}] deg and "
+            f"at least one finite z offset; got {angle_step_deg}, {angle_max_deg}, {offsets}"
         )
     n = math.floor(angle_max_deg / angle_step_deg + 1e-9)
+    poses = (2 * n + 1) ** 2 * len(set(offsets))
+    if poses > MAX_GRID_POSES:
+        raise ValueError(
+            f"grid of angle_max_deg {angle_max_deg:g} in steps of angle_step_deg {angle_step_deg:g} and "
+            f"{len(set(offsets))} heights has {poses:,} poses, more than {MAX_GRID_POSES:,}: use a "
+            "larger step"
+        )
     angles = np.radians(angle_step_deg * np.arange(-n, n + 1))
-    heights = design.home_height + 1e-3 * np.asarray(sorted(set(z_offsets_mm)), dtype=float)
+    heights = design.home_height + 1e-3 * np.asarray(sorted(set(offsets)), dtype=float)
     a, b, z = np.meshgrid(angles, angles, heights, indexing="ij")
     return Grid(alpha=a.ravel(), beta=b.ravel(), z=z.ravel(), angles=angles, heights=heights)
 
