@@ -4,8 +4,8 @@ import os
 
 import pytest
 
-from puu_pin.cli.main import main
-from puu_pin.cli.outputs import check_output, check_path
+from puu_pin.cli.main import COMMANDS, build_parser, main
+from puu_pin.cli.outputs import OUTPUT_OPTIONS, check_output, check_path
 from puu_pin.exceptions import OutputPathError
 
 FOLDER_COMMANDS = [
@@ -16,11 +16,13 @@ FOLDER_COMMANDS = [
     ["study"],
     ["sweep", "--grid", "leg_length=50mm:100mm:3", "--workers", "0"],
     ["optimize", "--param", "leg_length=50mm:100mm", "--objective", "workspace_volume"],
+    ["accuracy"],
 ]
 FILE_COMMANDS = [
     ["view", "--export"],
     ["plan", "--entry-mm", "0,0,10", "--target-mm", "0,0,-2", "--csv"],
     ["paper-check", "--csv"],
+    ["plan", "--entry-mm", "0,0,10", "--directions", "--plot"],
 ]
 
 
@@ -83,3 +85,21 @@ def test_an_unwritable_folder_is_refused_even_for_root(tmp_path, monkeypatch):
 def test_a_new_folder_in_a_writable_place_is_accepted_and_not_created(tmp_path):
     assert check_output(tmp_path / "a" / "b", "--out", "folder") == tmp_path / "a" / "b"
     assert os.listdir(tmp_path) == []
+
+
+def test_every_output_option_of_every_command_is_checked_and_tested():
+    # From the registry: a command or output option added later is in these lists or this fails.
+    import argparse
+    from pathlib import Path
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    outputs = set()
+    for command in COMMANDS:
+        for action in sub.choices[command]._actions:
+            if action.type is Path and action.dest != "design_file":  # --design is an input
+                outputs.add((command, max(action.option_strings, key=len)))
+    checked = {option for option, _ in OUTPUT_OPTIONS.values()}
+    assert {option for _, option in outputs} <= checked, outputs
+    tested = {(c[0], "--out") for c in FOLDER_COMMANDS} | {(c[0], c[-1]) for c in FILE_COMMANDS}
+    assert outputs == tested

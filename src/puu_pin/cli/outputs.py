@@ -24,6 +24,7 @@ OUTPUT_OPTIONS: dict[str, tuple[str, str]] = {
     "out": ("--out", "folder"),
     "csv": ("--csv", "file"),
     "export": ("--export", "file"),
+    "plot": ("--plot", "file"),
 }
 """Destination in ``args`` -> (option as typed, ``"folder"`` or ``"file"``)."""
 

@@ -66,6 +66,8 @@ def run(args: argparse.Namespace, design: Design) -> int:
 
     for name, text in (("--polar-deg", args.polar_deg), ("--azimuth-deg", args.azimuth_deg)):
         _angles(text, name)  # checked in every mode, before the scene is built
+    if args.plot and not args.directions:  # it was ignored without a word
+        raise ValueError("--plot draws the map of drill directions: it needs --directions")
     robot = load(design)
     scene = scene_from_args(design, args)
     entry = parse_triplet(args.entry_mm, "--entry-mm")
