@@ -88,7 +88,9 @@ def build_scene(
         raise ValueError(f"clearance must be a finite distance >= 0 m; got {clearance!r}")
     dims = dimensions(design)
     large = bone is not None and progress and len(bone.mesh.faces) >= PROGRESS_FACES
-    bar = tqdm(total=2, desc="bone scene", unit="stage", leave=False, disable=not large)
+    # No tqdm object at all for a small bone: its first one makes a multiprocessing lock, which a
+    # sweep worker killed by Ctrl-C leaves behind (the resource tracker then warns at exit).
+    bar = tqdm(total=2, desc="bone scene", unit="stage", leave=False) if large else _NoBar()
     try:
         bar.set_postfix_str("BVH and distance grid")
         geometry = None if bone is None else bone_geometry(bone)
@@ -103,6 +105,19 @@ def build_scene(
     finally:
         bar.close()
     return scene
+
+
+class _NoBar:
+    """The part of tqdm's interface :func:`build_scene` uses, doing nothing."""
+
+    def set_postfix_str(self, text: str) -> None:
+        pass
+
+    def update(self, n: int = 1) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
 
 
 def place_bone(scene: Scene, rotation: np.ndarray, translation: np.ndarray, tabulate: bool = True) -> Scene:
