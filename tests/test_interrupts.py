@@ -6,10 +6,15 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
-from puu_pin.cli.main import main
+sys.path.insert(0, str(Path(__file__).parent))
+from cli_fuzz_table import BASE
+
+from puu_pin.cli.command import Command
+from puu_pin.cli.main import COMMANDS, main
 from puu_pin.report import study as study_module
 
 
@@ -80,6 +85,16 @@ def test_a_signal_during_a_sweep_is_one_line_without_worker_tracebacks(tmp_path,
     assert "Traceback" not in err
 
 
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process [s] (/proc/PID/stat), 0 once it is gone."""
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            fields = stat.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def test_ctrl_c_during_a_workspace_run_is_130_with_the_finished_part_kept(tmp_path):
     process = subprocess.Popen(
         [
@@ -98,10 +113,61 @@ def test_ctrl_c_during_a_workspace_run_is_130_with_the_finished_part_kept(tmp_pa
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(4.0)
+    # Wait for 4 s of its CPU time, not of the clock: on a loaded machine 4 s of wall time may
+    # not reach the grid (imports, robot and scene take about 2 s of CPU; the grid about 20).
+    deadline = time.monotonic() + 60
+    while _cpu_seconds(process.pid) < 4.0 and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.1)
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=60)
     lines = [line for line in err.strip().splitlines() if line.strip()]
     assert process.returncode == 130, err
     assert len(lines) == 1 and "interrupted" in lines[0] and "finished part is kept" in lines[0]
     assert json.loads((tmp_path / "w" / "summary.json").read_text())["evaluated"] > 0
+
+
+def _alarm(signum, frame):
+    raise KeyboardInterrupt  # what Python's own SIGINT handler raises in the main thread
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_ctrl_c_in_the_middle_of_any_command_is_130_and_one_line(command, tmp_path, monkeypatch, capsys):
+    # Every registered command, on its fuzz test's quick arguments: run twice (its lazy imports
+    # done, its time measured), then Ctrl-C part-way through, earlier and earlier until one run
+    # is caught in the act. It must then end with 130 and one line, whatever it was doing.
+    monkeypatch.chdir(tmp_path)
+    base = [a.replace("{tmp}", str(tmp_path)) for a in [command, *BASE[command]]]
+    if command == "optimize":  # serial and small: the cluster is the sweep tests' business
+        base += ["--workers", "0", "--generations", "1", "--population", "5", "--no-collisions"]
+    for _ in range(2):  # the second run is the one timed: the first one also imports
+        start = time.perf_counter()
+        assert main(base) in (0, 1), capsys.readouterr().err  # plan may report "not feasible"
+        took = time.perf_counter() - start
+    capsys.readouterr()
+    execute = Command.execute
+    delay = {"s": 0.0}
+
+    def execute_then_interrupt(self, args):
+        signal.setitimer(signal.ITIMER_REAL, delay["s"])
+        return execute(self, args)
+
+    previous = signal.signal(signal.SIGALRM, _alarm)
+    try:
+        monkeypatch.setattr(Command, "execute", execute_then_interrupt)
+        for fraction in (0.5, 0.2, 0.05, 0.01, 0.002):
+            delay["s"] = max(took * fraction, 1e-4)
+            status = main(base)
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+            err = capsys.readouterr().err
+            if status != 130 and status in (0, 1):  # finished before the interrupt: earlier
+                continue
+            lines = [line for line in err.strip().splitlines() if line.strip() and "%|" not in line]
+            # "interrupted", or a command's own line (the sweep says where its chunks are)
+            assert status == 130 and len(lines) == 1, (status, err)
+            assert lines[0].startswith(f"puu-pin {command}: interrupted"), lines
+            assert "Traceback" not in err and "Exception ignored" not in err, err
+            return
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0.0)
+        signal.signal(signal.SIGALRM, previous)
+    pytest.fail(f"{command} finished before every interrupt ({took:.3f} s): nothing was tested")

@@ -214,3 +214,46 @@ def test_local_cluster_binds_every_service_to_localhost():
     assert all(a.startswith("tcp://127.0.0.1:") for a in addresses), addresses
     assert len(sockets) >= 3, sockets  # scheduler, its HTTP server, the worker (and its nanny)
     assert all(address == "127.0.0.1" for _, address, _ in sockets), sockets
+
+
+@pytest.mark.parametrize(
+    ("signum", "group"), [(signal.SIGINT, True), (signal.SIGTERM, False)], ids=["SIGINT-group", "SIGTERM"]
+)
+def test_a_sweep_stopped_by_a_signal_leaves_no_dask_process_and_no_port(tmp_path, signum, group):
+    # Ctrl-C reaches the terminal's whole process group; `kill PID` only the command itself.
+    process = subprocess.Popen(
+        [
+            *(sys.executable, "-m", "puu_pin.cli.main", "sweep", "--grid", "leg_length=50mm:100mm:40"),
+            *("--grid", "platform_radius=40mm:60mm:5", "--workers", "2", "--no-progress"),
+            *("--out", str(tmp_path / "s")),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while not (tmp_path / "s" / "chunks").exists() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert process.poll() is None, process.communicate()
+        pids = _tree(process.pid)
+        sockets = _sockets_of(pids)
+        ports = {port for _, _, port in sockets}
+        assert len(pids) >= 3 and len(ports) >= 3, (pids, sockets)  # scheduler, 2 workers, nannies
+        assert all(address == "127.0.0.1" for _, address, _ in sockets), sockets
+        if group:
+            os.killpg(process.pid, signum)
+        else:
+            process.send_signal(signum)
+        status = process.wait(timeout=60)
+        assert status == 128 + signum, process.stderr.read()
+        deadline = time.monotonic() + 10
+        while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not [p for p in pids if _alive(p)], "a Dask process outlived the sweep"
+        left = {port for _, port in _listening().values()} & ports
+        assert not left, f"ports still listening after {signal.Signals(signum).name}: {left}"
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
