@@ -182,3 +182,16 @@ def test_a_bone_in_its_right_units_is_accepted(tmp_path):
     trimesh.creation.box(extents=(40.0, 30.0, 200.0)).export(str(path))
     bone = load_bone(path, units="mm")
     assert np.max(bone.mesh.extents) == pytest.approx(0.2)
+
+
+def test_simulate_at_the_issues_fine_step_stops_where_free_fall_leaves_the_stroke():
+    # Item 17 as reported: 1 s at 1e-5 s steps with zero force gave d = -4.9 m, a hundred
+    # strokes. With no actuator force the whole robot falls freely (every body translates along
+    # z together), so it must stop at the first sample past t = sqrt(2 stroke / g).
+    robot = puu_pin.load()
+    t = np.arange(0.0, 1.0, 1e-5)
+    with pytest.raises(UnreachablePoseError, match="left the stroke") as caught:
+        puu_pin.simulate(robot, t, np.zeros(3), np.zeros(3), np.zeros(3))
+    fall = np.sqrt(2.0 * robot.design.stroke / 9.81)
+    k = caught.value.index
+    assert t[k - 1] < fall + 1e-6 and abs(t[k] - fall) < 2e-5, (t[k], fall)
