@@ -171,3 +171,48 @@ def test_ctrl_c_in_the_middle_of_any_command_is_130_and_one_line(command, tmp_pa
         signal.setitimer(signal.ITIMER_REAL, 0.0)
         signal.signal(signal.SIGALRM, previous)
     pytest.fail(f"{command} finished before every interrupt ({took:.3f} s): nothing was tested")
+
+
+def test_sigterm_during_an_optimization_on_a_cluster_is_one_line(tmp_path):
+    # Before: ten and more "Task exception was never retrieved ... AllExit" tracebacks from
+    # dask's gather came before the one line.
+    process = subprocess.Popen(
+        [
+            *(sys.executable, "-m", "puu_pin.cli.main", "optimize", "--param", "leg_length=60mm:80mm"),
+            *("--param", "stroke=30mm:60mm", "--objective", "workspace_volume", "--workers", "2"),
+            *("--generations", "200", "--population", "80", "--no-progress", "--out", str(tmp_path / "o")),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and process.poll() is None:
+            workers = [p for p in _children(process.pid) if _cpu_seconds(p) > 2.0]
+            if len(workers) >= 2:  # both workers have been busy for a while: generations run
+                break
+            time.sleep(0.2)
+        assert process.poll() is None, process.communicate()
+        process.send_signal(signal.SIGTERM)
+        _, err = process.communicate(timeout=60)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    lines = [line for line in err.strip().splitlines() if line.strip()]
+    assert process.returncode == 143, err
+    assert lines == ["puu-pin optimize: interrupted"], err
+
+
+def _children(pid: int) -> list[int]:
+    """The direct children of a process (/proc)."""
+    out = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as stat:
+                    if int(stat.read().rsplit(")", 1)[1].split()[1]) == pid:
+                        out.append(int(entry))
+            except OSError:
+                continue
+    return out

@@ -56,6 +56,27 @@ def machine_workers() -> int:
         return os.cpu_count() or 1
 
 
+class _DropAllExit(logging.Filter):
+    """Drop asyncio's "Task exception was never retrieved" for dask's internal ``AllExit``.
+
+    ``Client.gather`` stops its waiting tasks by raising ``AllExit``, an exception it means to
+    swallow; when Ctrl-C or SIGTERM cancels the gather, the client closes before they are
+    awaited and asyncio logs each one with a traceback (ten and more after the one-line
+    message of ``puu-pin optimize``). Any other task error is kept.
+    """
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        error = record.exc_info[1] if record.exc_info else None
+        return type(error).__name__ != "AllExit"
+
+
+def _quiet_gather_exits() -> None:
+    """Install :class:`_DropAllExit` on the asyncio logger, once."""
+    log = logging.getLogger("asyncio")
+    if not any(isinstance(f, _DropAllExit) for f in log.filters):
+        log.addFilter(_DropAllExit())
+
+
 class connect:  # noqa: N801 - used as a function: ``with connect(...) as client``
     """A Dask client on a new LocalCluster, on an existing scheduler, or None for serial runs.
 
@@ -86,6 +107,8 @@ class connect:  # noqa: N801 - used as a function: ``with connect(...) as client
         # dask adds 0.2 to 0.3 s to an import of the studies; serial runs never need it.
         import dask
         from dask.distributed import Client, LocalCluster
+
+        _quiet_gather_exits()
 
         if self.scheduler is None:
             # Two worker defaults that cost this workload (many small numpy temporaries) time and
