@@ -133,7 +133,13 @@ def test_simulate_stops_when_the_motion_leaves_the_stroke():
         (["paper-check", "--angle-max-deg", "inf"], "angle_max_deg in [0, 90] deg"),
         (["paper-check", "--angle-step-deg", "inf"], "a finite angle_step_deg > 0"),
         (["paper-check", "--angle-step-deg", "1e-6"], "poses, more than 250,000: use a larger step"),
-        (["paper-check", "--z-offsets-mm", "nan"], "at least one finite z offset"),
+        (["paper-check", "--z-offsets-mm", "nan"], "at least one z offset within +-1000 mm"),
+        (["paper-check", "--z-offsets-mm", "1e308"], "at least one z offset within +-1000 mm"),
+        (["accuracy", "--tolerance-mm", "1e308"], "--tolerance-mm 1e+308: expected a finite non-negative"),
+        (["accuracy", "--tilt-tolerance-mrad", "1e308"], "up to 87.2665"),
+        (["accuracy", "--actuator-error-um", "1e308"], "up to 10000"),
+        (["workspace", "--clearance-mm", "1e308"], "a distance from 0 to 50 mm"),
+        (["plan", "--entry-mm", "0,0,10", "--target-mm", "0,0,-2", "--step-mm", "1e308"], "above 2 mm"),
     ],
 )
 def test_numeric_options_are_checked_against_a_physical_range(argv, needle, capsys):

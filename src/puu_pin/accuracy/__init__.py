@@ -31,7 +31,7 @@ from puu_pin.accuracy.compliance import (
     tip_compliance,
     tip_deflection,
 )
-from puu_pin.accuracy.deviations import KINDS, PARAMETER_NAMES, Deviations
+from puu_pin.accuracy.deviations import KINDS, MAX_OFFSET, MAX_TILT, PARAMETER_NAMES, Deviations
 from puu_pin.accuracy.elements import (
     ACTUATOR_STIFFNESS,
     POISSON_RATIO,
@@ -49,6 +49,8 @@ __all__ = [
     "ACTUATOR_STIFFNESS",
     "KINDS",
     "LEG_MODELS",
+    "MAX_OFFSET",
+    "MAX_TILT",
     "PARAMETER_NAMES",
     "POISSON_RATIO",
     "SOURCES",

@@ -47,6 +47,10 @@ MIN_DEPTH = 1e-4
 """Shortest hole [m]: entry and target closer than this are one point."""
 MIN_STEP = 1e-6
 """Smallest feed sampling step [m] (1 um): finer steps only multiply the poses checked."""
+MAX_STEP = 2e-3
+"""Largest feed sampling step [m] (2 mm). The feed is checked at its samples only and every part
+moves by at most the step between two, so a contact closer than half a step can be missed; a
+step of 1e308 m checked the first pose of the feed alone and called the hole feasible."""
 
 ENTRY_TOLERANCE = 1e-3
 """Largest distance of the entry from the bone surface [m]."""
@@ -215,6 +219,11 @@ def plan_drilling(
         raise DrillingError(
             f"step {step!r} m is below the {MIN_STEP * 1e6:g} um resolution a feed is sampled at; "
             "use a step of at least that (the default is 0.5 mm)"
+        )
+    if step > MAX_STEP:
+        raise DrillingError(
+            f"step {step!r} m is above {MAX_STEP * 1e3:g} mm: the feed is checked only at its samples, "
+            "so a coarser step can miss a contact (the default is 0.5 mm)"
         )
     if approach > 2 * design.stroke:
         raise DrillingError(

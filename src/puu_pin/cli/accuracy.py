@@ -46,15 +46,21 @@ def _check(name: str, value: float, positive: bool, most: float = math.inf) -> N
 
 def run(args: argparse.Namespace, design: Design) -> int:
     """Run ``puu-pin accuracy`` on ``design``; returns the exit status."""
-    from puu_pin.accuracy import thrust_wrench, tip_error_map
+    from puu_pin.accuracy import MAX_OFFSET, MAX_TILT, thrust_wrench, tip_error_map
     from puu_pin.analysis import plan_drilling
     from puu_pin.analysis.holes import STUDY_HOLE
     from puu_pin.dynamics import MAX_THRUST
 
     _check("--thrust-n", args.thrust_n, positive=False, most=MAX_THRUST)
     _check("--actuator-stiffness", args.actuator_stiffness, positive=True)
-    for name in ("actuator_error_um", "tolerance_mm", "tilt_tolerance_mrad"):
-        _check("--" + name.replace("_", "-"), getattr(args, name), positive=False)
+    # A tolerance is at most the largest deviation the as-built model accepts (10 mm, 5 deg):
+    # beyond it is another design, and 1e308 mm gave a first-order "budget" of 1e308.
+    for name, most in (
+        ("actuator_error_um", MAX_OFFSET * 1e6),
+        ("tolerance_mm", MAX_OFFSET * 1e3),
+        ("tilt_tolerance_mrad", MAX_TILT * 1e3),
+    ):
+        _check("--" + name.replace("_", "-"), getattr(args, name), positive=False, most=most)
     robot = load(design)
     k = args.actuator_stiffness
     home = np.zeros(3)

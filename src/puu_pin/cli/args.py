@@ -165,7 +165,7 @@ def add_bone_arguments(parser: argparse.ArgumentParser) -> None:
 def scene_from_args(design: Design, args: argparse.Namespace) -> Scene:
     """The collision scene of ``design`` with the bone options of ``args`` (bone frame SI in the world)."""
     # loads trimesh: not at `puu-pin --help`
-    from puu_pin.collision import MeshSimplifiedWarning, build_scene, load_bone
+    from puu_pin.collision import MAX_CLEARANCE, MeshSimplifiedWarning, build_scene, load_bone
 
     pose = parse_pose(args.bone_pose) if args.bone_pose else None
     exact = bool(getattr(args, "bone_exact", False))
@@ -176,6 +176,8 @@ def scene_from_args(design: Design, args: argparse.Namespace) -> Scene:
         print(f"puu-pin {args.command}: {warning.message}", file=sys.stderr)
     if args.bone:
         check_faces(len(bone.mesh.faces), args.bone, getattr(args, "force", False), exact)
-    if not (math.isfinite(args.clearance_mm) and args.clearance_mm >= 0):
-        raise ValueError(f"--clearance-mm {args.clearance_mm!r}: a distance >= 0 mm is needed")
+    if not (math.isfinite(args.clearance_mm) and 0 <= args.clearance_mm <= MAX_CLEARANCE * 1e3):
+        raise ValueError(
+            f"--clearance-mm {args.clearance_mm!r}: a distance from 0 to {MAX_CLEARANCE * 1e3:g} mm is needed"
+        )
     return build_scene(design, bone, clearance=args.clearance_mm * 1e-3)

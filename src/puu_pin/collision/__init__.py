@@ -32,7 +32,7 @@ from puu_pin.collision.parts import BONE_PARTS, EXCLUDED, PAIR_NAMES, PAIRS, pai
 from puu_pin.collision.queries import collisions, default_scene, distances, evaluate
 from puu_pin.collision.reference import geometry_model
 from puu_pin.collision.results import Collisions, Distances
-from puu_pin.collision.scene import PROGRESS_FACES, Scene, base_shapes, build_scene, place_bone
+from puu_pin.collision.scene import MAX_CLEARANCE, PROGRESS_FACES, Scene, base_shapes, build_scene, place_bone
 from puu_pin.collision.segments import GOLDEN_STEPS, segment_convex_sdf, segment_segment_distance
 from puu_pin.collision.sizes import Dimensions, dimensions
 
@@ -41,6 +41,7 @@ __all__ = [
     "DEFAULT_POSE",
     "EXCLUDED",
     "GOLDEN_STEPS",
+    "MAX_CLEARANCE",
     "PAIRS",
     "PAIR_NAMES",
     "PROGRESS_FACES",

@@ -24,6 +24,9 @@ from puu_pin.collision.sliders import SliderTable, slider_table
 from puu_pin.design import Design
 from puu_pin.kinematics import rail_point
 
+MAX_CLEARANCE = 0.05
+"""Largest safety clearance [m] (50 mm, the size of the robot's parts): beyond it no pose is clear."""
+
 PROGRESS_FACES = 100_000
 """A bone of at least this many triangles shows a progress bar while its scene is built (seconds)."""
 
@@ -76,16 +79,21 @@ def build_scene(
     Args:
         design: The design.
         bone: The bone (see :func:`puu_pin.collision.bone.load_bone`), or None.
-        clearance: Safety distance [m] below which a pair counts as colliding (>= 0).
+        clearance: Safety distance [m] below which a pair counts as colliding (0 to
+            :data:`MAX_CLEARANCE`).
         progress: For a bone of :data:`PROGRESS_FACES` triangles or more, show the stages (its
             BVH and distance grid, the slider table) as a tqdm bar on stderr.
 
     Raises:
         BoneError: When the bone intersects or lies inside the fixed base (rails or beams).
-        ValueError: For a negative or non-finite clearance.
+        ValueError: For a negative or non-finite clearance, or one above :data:`MAX_CLEARANCE`.
     """
     if not (math.isfinite(clearance) and clearance >= 0.0):
         raise ValueError(f"clearance must be a finite distance >= 0 m; got {clearance!r}")
+    if clearance > MAX_CLEARANCE:
+        raise ValueError(
+            f"clearance must be at most {MAX_CLEARANCE:g} m (no pose is that clear); got {clearance!r}"
+        )
     dims = dimensions(design)
     large = bone is not None and progress and len(bone.mesh.faces) >= PROGRESS_FACES
     # No tqdm object at all for a small bone: its first one makes a multiprocessing lock, which a
@@ -201,4 +209,4 @@ def _pose_text(bone: Bone) -> str:
     return f"translation {np.round(bone.translation, 6).tolist()} m, source {bone.source}"
 
 
-__all__ = ["PROGRESS_FACES", "Scene", "base_shapes", "build_scene", "place_bone"]
+__all__ = ["MAX_CLEARANCE", "PROGRESS_FACES", "Scene", "base_shapes", "build_scene", "place_bone"]

@@ -43,6 +43,9 @@ class Grid:
 MAX_ANGLE_DEG = 90.0
 """Largest ``angle_max_deg`` of a check grid [deg] (a tilt past 90 deg turns the platform over)."""
 
+MAX_Z_OFFSET_MM = 1000.0
+"""Largest |z offset| of a check grid [mm]: a height 1 m from home is no pose of this robot."""
+
 MAX_GRID_POSES = 250_000
 """Most poses of a check grid (the default grid has 147)."""
 
@@ -63,8 +66,8 @@ def make_grid(
 
     Raises:
         ValueError: For a step that is not positive and finite, a maximum outside
-            [0, :data:`MAX_ANGLE_DEG`], no heights or a height that is not finite, or a grid of
-            more than :data:`MAX_GRID_POSES` poses.
+            [0, :data:`MAX_ANGLE_DEG`], no heights or a height beyond :data:`MAX_Z_OFFSET_MM`, or
+            a grid of more than :data:`MAX_GRID_POSES` poses.
     """
     finite = math.isfinite(angle_step_deg) and math.isfinite(angle_max_deg)
     offsets = [float(v) for v in z_offsets_mm]
@@ -73,11 +76,12 @@ def make_grid(
         or not angle_step_deg > 0
         or not 0 <= angle_max_deg <= MAX_ANGLE_DEG
         or len(offsets) == 0
-        or not all(math.isfinite(v) for v in offsets)
+        or not all(abs(v) <= MAX_Z_OFFSET_MM for v in offsets)  # NaN fails it too
     ):
         raise ValueError(
             f"grid needs a finite angle_step_deg > 0, angle_max_deg in [0, {MAX_ANGLE_DEG:g}] deg and "
-            f"at least one finite z offset; got {angle_step_deg}, {angle_max_deg}, {offsets}"
+            f"at least one z offset within +-{MAX_Z_OFFSET_MM:g} mm; got {angle_step_deg}, "
+            f"{angle_max_deg}, {offsets}"
         )
     n = math.floor(angle_max_deg / angle_step_deg + 1e-9)
     poses = (2 * n + 1) ** 2 * len(set(offsets))
