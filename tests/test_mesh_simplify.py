@@ -17,6 +17,7 @@ import trimesh
 
 from puu_pin.collision import (
     SIMPLIFY_TOLERANCE,
+    BoneError,
     MeshSimplifiedWarning,
     build_scene,
     load_bone,
@@ -113,3 +114,17 @@ def test_load_bone_simplifies_a_huge_file_and_says_so(fine, tmp_path, monkeypatc
     diff = np.abs(a.slider_table.distance - b.slider_table.distance)
     assert diff.max() < bone.simplification.distance_error and diff.max() > 0
     assert a.bone.bone.simplification is bone.simplification
+
+
+def test_a_mesh_manifold3d_refuses_is_a_bone_error_naming_the_file(fine, tmp_path, monkeypatch):
+    path = tmp_path / "fine.stl"
+    fine.export(str(path))
+    monkeypatch.setattr(bone_module, "SIMPLIFY_ABOVE", 50_000)
+
+    def refuse(mesh, tolerance=SIMPLIFY_TOLERANCE):
+        raise ValueError("the mesh is not a closed manifold for simplification: Error.NotManifold")
+
+    monkeypatch.setattr(bone_module, "simplify_mesh", refuse)
+    with pytest.raises(BoneError, match=r"fine\.stl.*NotManifold.*simplify=False \(--bone-exact\)"):
+        load_bone(path, pose=POSE)
+    assert load_bone(path, pose=POSE, simplify=False).simplification is None

@@ -357,7 +357,12 @@ def load_bone(
     simplification = None
     if path is not None and simplify and len(mesh.faces) > SIMPLIFY_ABOVE:
         # Each exact distance to a mesh costs time in proportion to its triangles; see mesh_simplify.
-        mesh, simplification = simplify_mesh(mesh)
+        try:
+            mesh, simplification = simplify_mesh(mesh)
+        except ValueError as error:
+            raise BoneError(
+                "mesh", source, f"a mesh that can be simplified ({error}); pass simplify=False (--bone-exact)"
+            ) from None
         mesh = validate_mesh(mesh, f"{source} (simplified)")
         warnings.warn(MeshSimplifiedWarning(simplification.describe(source)), stacklevel=2)
     return Bone(
