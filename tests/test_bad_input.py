@@ -127,6 +127,19 @@ def test_simulate_stops_when_the_motion_leaves_the_stroke():
         (["dynamics", "--thrust-n", "1e30"], "thrust must be between 0 and 500 N"),
         (["dynamics", "--torque-nm", "1e9"], "torque must be between 0 and 5 N m"),
         (["plan", "--entry-mm", "0,0,10", "--target-mm", "0,0,-2", "--step-mm", "1e-9"], "resolution"),
+        # Found by the fuzz test over every row (tests/cli_fuzz_table.py): an OverflowError
+        # traceback, and a RuntimeWarning line before the error.
+        (["dynamics", "--feed-mm-s", "1e308"], "a drilling feed is at most 0.1 m/s (100 mm/s)"),
+        (["paper-check", "--angle-max-deg", "inf"], "angle_max_deg in [0, 90] deg"),
+        (["paper-check", "--angle-step-deg", "inf"], "a finite angle_step_deg > 0"),
+        (["paper-check", "--angle-step-deg", "1e-6"], "poses, more than 250,000: use a larger step"),
+        (["paper-check", "--z-offsets-mm", "nan"], "at least one z offset within +-1000 mm"),
+        (["paper-check", "--z-offsets-mm", "1e308"], "at least one z offset within +-1000 mm"),
+        (["accuracy", "--tolerance-mm", "1e308"], "--tolerance-mm 1e+308: expected a finite non-negative"),
+        (["accuracy", "--tilt-tolerance-mrad", "1e308"], "up to 87.2665"),
+        (["accuracy", "--actuator-error-um", "1e308"], "up to 10000"),
+        (["workspace", "--clearance-mm", "1e308"], "a distance from 0 to 50 mm"),
+        (["plan", "--entry-mm", "0,0,10", "--target-mm", "0,0,-2", "--step-mm", "1e308"], "above 2 mm"),
     ],
 )
 def test_numeric_options_are_checked_against_a_physical_range(argv, needle, capsys):
@@ -175,3 +188,16 @@ def test_a_bone_in_its_right_units_is_accepted(tmp_path):
     trimesh.creation.box(extents=(40.0, 30.0, 200.0)).export(str(path))
     bone = load_bone(path, units="mm")
     assert np.max(bone.mesh.extents) == pytest.approx(0.2)
+
+
+def test_simulate_at_the_issues_fine_step_stops_where_free_fall_leaves_the_stroke():
+    # Item 17 as reported: 1 s at 1e-5 s steps with zero force gave d = -4.9 m, a hundred
+    # strokes. With no actuator force the whole robot falls freely (every body translates along
+    # z together), so it must stop at the first sample past t = sqrt(2 stroke / g).
+    robot = puu_pin.load()
+    t = np.arange(0.0, 1.0, 1e-5)
+    with pytest.raises(UnreachablePoseError, match="left the stroke") as caught:
+        puu_pin.simulate(robot, t, np.zeros(3), np.zeros(3), np.zeros(3))
+    fall = np.sqrt(2.0 * robot.design.stroke / 9.81)
+    k = caught.value.index
+    assert t[k - 1] < fall + 1e-6 and abs(t[k] - fall) < 2e-5, (t[k], fall)

@@ -167,3 +167,34 @@ class AsBuiltUnsupportedError(PuuPinError, NotImplementedError):
         super().__init__(
             f"{who} does not handle as-built deviations (it would answer for the nominal robot); {instead}"
         )
+
+
+class SizeLimitError(PuuPinError, ValueError):
+    """A run is larger than its size limit (poses of a grid, triangles of a mesh); refused first.
+
+    Raised before any memory is taken, with the estimate of what the run would need.
+
+    Attributes:
+        subject: What is too large, as the caller named it (e.g. ``"grid (400, 400, 200)"`` or
+            the command-line option ``"--grid"``).
+        count: Its size (poses or triangles).
+        limit: The largest size accepted without the override.
+        gigabytes: Estimated peak memory of the run [GB].
+        seconds: Estimated time of the run [s].
+        override: How to lift the limit (``"force=True"``, ``"--force"``).
+    """
+
+    def __init__(
+        self, subject: str, count: int, unit: str, limit: int, gigabytes: float, seconds: float,
+        override: str, remedy: str,
+    ) -> None:  # fmt: skip
+        self.subject = subject
+        self.count = int(count)
+        self.limit = int(limit)
+        self.gigabytes = float(gigabytes)
+        self.seconds = float(seconds)
+        self.override = override
+        super().__init__(
+            f"{subject}: {self.count:,} {unit} would take about {gigabytes:.2g} GB and {seconds:.0f} s; "
+            f"the limit is {self.limit:,} without {override} ({remedy}, or add {override})"
+        )

@@ -18,6 +18,7 @@ from tqdm.auto import tqdm
 
 from puu_pin.analysis.as_built_workspace import classify_block
 from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION, condition_number
+from puu_pin.analysis.pose_budget import check_pose_count
 from puu_pin.analysis.workspace_result import COLLISION, NOT_EVALUATED, SINGULAR, WorkspaceResult
 from puu_pin.collision import Scene, default_scene, evaluate
 from puu_pin.design import Design
@@ -27,6 +28,9 @@ from puu_pin.kinematics import inverse as ik
 
 CHUNK = 8192
 """Poses per block (progress bar step, and what an interruption loses at most)."""
+
+PROGRESS_POSES = 50_000
+"""Runs of at least this many poses show a progress bar (about 0.25 s and more); smaller ones none."""
 
 
 class WorkspaceError(PuuPinError, RuntimeError):
@@ -82,6 +86,7 @@ def workspace(
     out: str | Path | None = None,
     progress: bool = True,
     chunk: int = CHUNK,
+    force: bool = False,
 ) -> WorkspaceResult:
     """Classify a grid or a random sample of the independent coordinates.
 
@@ -95,12 +100,15 @@ def workspace(
         collisions: Check the scene's pairs (False: kinematics and singularity only).
         min_inverse_condition: Singularity margin; poses with 1/kappa below it fail.
         out: Write the result to this ``.npz`` (also the finished part of a failed run).
-        progress: Show a tqdm bar on stderr.
+        progress: Show a tqdm bar on stderr (for :data:`PROGRESS_POSES` poses or more).
         chunk: Poses per block.
+        force: Run even above :data:`~puu_pin.analysis.pose_budget.MAX_POSES` poses.
 
     Raises:
         ValueError: For neither or both of grid and samples, a grid or sample with zero points,
             bad ranges or a negative margin.
+        SizeLimitError: For more than :data:`~puu_pin.analysis.pose_budget.MAX_POSES` poses
+            without ``force`` (checked before anything is allocated), with the estimate.
         WorkspaceError: When a block fails; ``error.partial`` holds the finished blocks.
     """
     design: Design = robot.design
@@ -121,6 +129,7 @@ def workspace(
                 f"grid {grid!r}: three positive integer point counts are needed (a grid with "
                 "zero points has nothing to classify)"
             )
+        check_pose_count(math.prod(int(n) for n in shape), f"grid {tuple(int(n) for n in shape)}", force)
         coords, axes = grid_coordinates(r, shape)  # type: ignore[arg-type]
         kind = {"kind": "grid", "grid": [int(n) for n in shape]}
     else:
@@ -128,6 +137,7 @@ def workspace(
             raise ValueError(
                 f"samples {samples!r}: a positive integer is needed (zero points have nothing to classify)"
             )
+        check_pose_count(int(samples), f"samples {int(samples)}", force)
         rng = np.random.default_rng(seed)
         coords = r[:, 0] + (r[:, 1] - r[:, 0]) * rng.random((int(samples), 3))
         shape = None
@@ -145,6 +155,7 @@ def workspace(
         "clearance_m": float(scene.clearance) if (collisions and scene is not None) else None,
         "bone": scene.bone.bone.source if has_bone else None,
         "bone_pose_m_rad": _bone_pose(scene) if has_bone else None,
+        "bone_simplified": _simplification(scene) if has_bone else None,
         "limits": {
             "stroke_m": design.stroke,
             "proximal_u_limit_rad": design.proximal_u_limit,
@@ -165,7 +176,7 @@ def workspace(
         grid_shape=shape,  # type: ignore[arg-type]
         axes=axes,
     )
-    bar = _progress(n, progress)
+    bar = _progress(n, progress and n >= PROGRESS_POSES)
     try:
         for start in range(0, n, chunk):
             sl = slice(start, min(start + chunk, n))
@@ -203,6 +214,19 @@ def _bone_pose(scene: Scene) -> list[float]:
     roll = math.atan2(R[2, 1], R[2, 2])
     yaw = math.atan2(R[1, 0], R[0, 0])
     return [*map(float, bone.translation), roll, pitch, yaw]
+
+
+def _simplification(scene: Scene) -> dict[str, float] | None:
+    """How the bone's file was simplified (its distance bound [m]), or None for the file's mesh."""
+    done = scene.bone.bone.simplification  # type: ignore[union-attr]
+    if done is None:
+        return None
+    return {
+        "source_faces": done.source_faces,
+        "faces": done.faces,
+        "tolerance_m": done.tolerance,
+        "distance_error_m": done.distance_error,
+    }
 
 
 class _NoBar:
@@ -251,4 +275,4 @@ def _classify(
     result.inverse_condition[sl], result.tip[sl] = inv, tip
 
 
-__all__ = ["WorkspaceError", "default_ranges", "grid_coordinates", "workspace"]
+__all__ = ["PROGRESS_POSES", "WorkspaceError", "default_ranges", "grid_coordinates", "workspace"]

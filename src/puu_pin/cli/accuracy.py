@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from puu_pin.cli.command import Command
-from puu_pin.design import Design
+from puu_pin.design import MAX_OFFSET, MAX_TILT, Design
 from puu_pin.robot import load
 
 # run() imports the analysis and the plots inside: they load trimesh and matplotlib, which
@@ -53,8 +53,14 @@ def run(args: argparse.Namespace, design: Design) -> int:
 
     _check("--thrust-n", args.thrust_n, positive=False, most=MAX_THRUST)
     _check("--actuator-stiffness", args.actuator_stiffness, positive=True)
-    for name in ("actuator_error_um", "tolerance_mm", "tilt_tolerance_mrad"):
-        _check("--" + name.replace("_", "-"), getattr(args, name), positive=False)
+    # A tolerance is at most the largest deviation the as-built model accepts (10 mm, 5 deg):
+    # beyond it is another design, and 1e308 mm gave a first-order "budget" of 1e308.
+    for name, most in (
+        ("actuator_error_um", MAX_OFFSET * 1e6),
+        ("tolerance_mm", MAX_OFFSET * 1e3),
+        ("tilt_tolerance_mrad", MAX_TILT * 1e3),
+    ):
+        _check("--" + name.replace("_", "-"), getattr(args, name), positive=False, most=most)
     robot = load(design)
     k = args.actuator_stiffness
     home = np.zeros(3)

@@ -11,19 +11,12 @@ from __future__ import annotations
 
 import argparse
 
-MAX_POSES = 4_000_000
-"""Most poses of a workspace grid or sample without ``--force`` (about 0.35 GB, 20 s)."""
-BYTES_PER_POSE = 84.0
-"""Memory per pose of a workspace run [bytes]: 60 kept in the result (measured) + 24 of coordinates."""
-POSES_PER_SECOND = 2.0e5
-"""Workspace poses classified per second, with collisions (measured: 520 k poses in 2.4 s)."""
-
 MAX_FACES = 300_000
-"""Most triangles of a bone mesh without ``--force``."""
-SECONDS_PER_100K_FACES = 2.8
-"""Time to load a mesh and build its scene, per 100 000 triangles [s] (327 680: 0.9 + 9.0 s)."""
-GB_PER_100K_FACES = 0.28
-"""Peak memory of that, per 100 000 triangles [GB] (327 680: 0.93 GB)."""
+"""Most triangles of a bone mesh's scene without ``--force`` (a file above it is simplified first)."""
+SECONDS_PER_100K_FACES = 2.5
+"""Time to load a mesh and build its scene, per 100 000 triangles [s] (1 310 720: 32 s, measured)."""
+GB_PER_100K_FACES = 0.17
+"""Peak memory of that, per 100 000 triangles [GB] (1 310 720: 2.2 GB)."""
 
 
 def add_force_argument(parser: argparse.ArgumentParser) -> None:
@@ -35,32 +28,40 @@ def add_force_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def check_poses(count: int, option: str, force: bool) -> None:
-    """Refuse ``count`` poses above :data:`MAX_POSES` unless ``force``, with the estimate.
+    """Refuse ``count`` poses above :data:`puu_pin.analysis.MAX_POSES` unless ``force``, with the estimate.
 
     Raises:
-        ValueError: Naming the option, the count, the memory and time estimates and ``--force``.
+        SizeLimitError: Naming the option, the count, the memory and time estimates and ``--force``.
     """
-    if count <= MAX_POSES or force:
-        return
-    gigabytes = count * BYTES_PER_POSE / 1e9
-    seconds = count / POSES_PER_SECOND
-    raise ValueError(
-        f"{option}: {count:,} poses would take about {gigabytes:.2g} GB and {seconds:.0f} s; the limit "
-        f"is {MAX_POSES:,} without --force (use a coarser grid, or add --force)"
-    )
+    # One copy of the pose limit and its estimate, the library's (puu_pin.analysis.workspace
+    # refuses the same grids, with force=True as its override); imported here, not at the top,
+    # because puu_pin.analysis loads trimesh and coal, which `puu-pin --help` must not wait for.
+    from puu_pin.analysis import check_pose_count
+
+    check_pose_count(count, option, force, override="--force")
 
 
-def check_faces(count: int, name: str, force: bool) -> None:
+def check_faces(count: int, name: str, force: bool, exact: bool = False) -> None:
     """Refuse a bone mesh of ``count`` triangles above :data:`MAX_FACES` unless ``force``.
 
+    Args:
+        count: Triangles of the mesh the scene is built from (after any simplification).
+        name: The file, as given.
+        force: Lift the limit.
+        exact: The file's mesh was kept as it is (``--bone-exact``), not simplified.
+
     Raises:
-        ValueError: Naming the file, the count and the remedies.
+        ValueError: Naming the file, the count, the estimate and the remedies.
     """
     if count <= MAX_FACES or force:
         return
+    remedy = (
+        "drop --bone-exact to simplify the mesh within 0.01 mm"
+        if exact
+        else "it is this large even simplified within 0.01 mm: simplify the mesh further"
+    )
     raise ValueError(
         f"--bone {name!r}: {count:,} triangles, more than the {MAX_FACES:,} a scene is built from "
         f"without --force (building its scene takes about {count / 1e5 * SECONDS_PER_100K_FACES:.0f} s "
-        f"and {count / 1e5 * GB_PER_100K_FACES:.1f} GB); simplify the mesh (e.g. trimesh's "
-        "simplify_quadric_decimation) or add --force"
+        f"and {count / 1e5 * GB_PER_100K_FACES:.1f} GB); {remedy}, or add --force"
     )

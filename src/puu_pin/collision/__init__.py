@@ -20,13 +20,20 @@ from puu_pin.collision.bone import (
 from puu_pin.collision.bone_model import BoneGeometry, bone_geometry, distance_request
 from puu_pin.collision.drill_line import DrillLine
 from puu_pin.collision.grid_cache import cached_distance_grid
+from puu_pin.collision.mesh_simplify import (
+    SIMPLIFY_ABOVE,
+    SIMPLIFY_TOLERANCE,
+    MeshSimplifiedWarning,
+    Simplification,
+    simplify_mesh,
+)
 from puu_pin.collision.minima import evaluate_minima
 from puu_pin.collision.moving_parts import Placements, placements
 from puu_pin.collision.parts import BONE_PARTS, EXCLUDED, PAIR_NAMES, PAIRS, pair_name
 from puu_pin.collision.queries import assemble, collisions, default_scene, distances, evaluate
 from puu_pin.collision.reference import geometry_model
 from puu_pin.collision.results import Collisions, Distances
-from puu_pin.collision.scene import Scene, base_shapes, build_scene, place_bone
+from puu_pin.collision.scene import MAX_CLEARANCE, PROGRESS_FACES, Scene, base_shapes, build_scene, place_bone
 from puu_pin.collision.segments import GOLDEN_STEPS, segment_convex_sdf, segment_segment_distance
 from puu_pin.collision.sizes import Dimensions, dimensions
 
@@ -35,8 +42,12 @@ __all__ = [
     "DEFAULT_POSE",
     "EXCLUDED",
     "GOLDEN_STEPS",
+    "MAX_CLEARANCE",
     "PAIRS",
     "PAIR_NAMES",
+    "PROGRESS_FACES",
+    "SIMPLIFY_ABOVE",
+    "SIMPLIFY_TOLERANCE",
     "Bone",
     "BoneError",
     "BoneGeometry",
@@ -45,9 +56,11 @@ __all__ = [
     "Distances",
     "DrillLine",
     "FemurShape",
+    "MeshSimplifiedWarning",
     "Placements",
     "Scene",
     "assemble",
+    "Simplification",
     "base_shapes",
     "bone_geometry",
     "build_scene",
@@ -71,5 +84,6 @@ __all__ = [
     "rotation_rpy",
     "segment_convex_sdf",
     "segment_segment_distance",
+    "simplify_mesh",
     "validate_mesh",
 ]
