@@ -98,7 +98,8 @@ def build_scene(
     large = bone is not None and progress and len(bone.mesh.faces) >= PROGRESS_FACES
     # No tqdm object at all for a small bone: its first one makes a multiprocessing lock, which a
     # sweep worker killed by Ctrl-C leaves behind (the resource tracker then warns at exit).
-    bar = tqdm(total=2, desc="bone scene", unit="stage", leave=False) if large else _NoBar()
+    # mininterval=0: the two stages can finish within tqdm's refresh interval, and both must show.
+    bar = tqdm(total=2, desc="bone scene", unit="stage", leave=False, mininterval=0) if large else _NoBar()
     try:
         bar.set_postfix_str("BVH and distance grid")
         geometry = None if bone is None else bone_geometry(bone)
