@@ -201,6 +201,28 @@ def test_every_figure_is_a_png_file_embedded_and_not_blank(quick_study):
     assert text.count("<figure><img ") == len(figures)
 
 
+def test_no_figure_is_cut_at_its_edges(quick_study):
+    # The constrained-layout figures are saved without the tight box: their layout must keep
+    # every label, legend and colorbar inside the figure, so the outermost pixel rows and
+    # columns of every PNG are background only (a cut label would touch them).
+    import matplotlib.image as mpimg
+
+    out, _, _ = quick_study
+    results = json.loads((out / "results.json").read_text())
+    for name, _ in study.SECTIONS:
+        for figure in results["sections"][name]["figures"]:
+            image = mpimg.imread(out / figure["file"])[..., :3]
+            border = np.concatenate(
+                [
+                    image[:2].reshape(-1, 3),
+                    image[-2:].reshape(-1, 3),
+                    image[:, :2].reshape(-1, 3),
+                    image[:, -2:].reshape(-1, 3),
+                ]
+            )
+            assert border.min() > 0.9, f"{figure['file']} has something drawn at its edge"
+
+
 def test_the_plots_carry_the_computed_curves(tmp_path):
     robot = puu_pin.load()
     design = robot.design

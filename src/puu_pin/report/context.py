@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import ConstrainedLayoutEngine
 
 from puu_pin.report.html import image_html, table_html
 from puu_pin.robot import Robot
@@ -68,11 +69,16 @@ class StudyContext:
         """Save a figure as ``figures/NAME.png``, embed and record it.
 
         The figure (built on its own canvas, :func:`puu_pin.report.plots.canvas.new_figure`)
-        is released after saving unless :attr:`kept_figures` keeps it.
+        is released after saving unless :attr:`kept_figures` keeps it. A figure without a
+        constrained layout is cropped to its artists (``bbox_inches="tight"``: its labels and
+        outside legends are placed by hand); a constrained layout already fits every label
+        inside the figure, so the tight box, which costs another pass over all text extents,
+        is skipped for it.
         """
         path = self.out / "figures" / f"{name}.png"
         path.parent.mkdir(exist_ok=True)
-        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+        constrained = isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine)
+        fig.savefig(path, dpi=dpi, bbox_inches=None if constrained else "tight")
         if self.kept_figures is not None:
             self.kept_figures[name] = fig
         return self.png(path, caption)
