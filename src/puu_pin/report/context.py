@@ -3,15 +3,20 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+import re
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.layout_engine import ConstrainedLayoutEngine
 
-from puu_pin.report.html import image_html, table_html
+from puu_pin.report.figure_writer import FigureWriter
+from puu_pin.report.html import Section, image_html, table_html
 from puu_pin.robot import Robot
+
+_PLACEHOLDER = "<!--puu-pin figure {}-->"
+_PLACEHOLDER_PATTERN = re.compile(r"<!--puu-pin figure (\d+)-->")
 
 
 def json_value(value: object) -> object:
@@ -40,6 +45,10 @@ class StudyContext:
         section: Key of the section being built.
         kept_figures: When a dict, :meth:`figure` also keeps each matplotlib figure there by
             name, so a test can read the plotted data.
+        writer: When set, :meth:`figure` hands the PNG to it (a worker process may write it
+            while the study goes on) and returns a placeholder that :meth:`embedded` replaces
+            by the embedded PNG once the file is written; else the PNG is written and embedded
+            at once.
     """
 
     robot: Robot
@@ -50,6 +59,8 @@ class StudyContext:
     cache: dict[str, object] = field(default_factory=dict)
     section: str = ""
     kept_figures: dict[str, Figure] | None = None
+    writer: FigureWriter | None = None
+    _placed: dict[int, tuple[Path, str]] = field(default_factory=dict, repr=False)
 
     def record(self) -> dict:
         """The ``results.json`` record of the section being built (created empty on first use)."""
@@ -78,15 +89,43 @@ class StudyContext:
         path = self.out / "figures" / f"{name}.png"
         path.parent.mkdir(exist_ok=True)
         constrained = isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine)
-        fig.savefig(path, dpi=dpi, bbox_inches=None if constrained else "tight")
+        bbox_inches = None if constrained else "tight"
         if self.kept_figures is not None:
             self.kept_figures[name] = fig
-        return self.png(path, caption)
+        if self.writer is None:
+            fig.savefig(path, dpi=dpi, bbox_inches=bbox_inches)
+            return self.png(path, caption)
+        index = self.writer.submit(fig, path, dpi, bbox_inches)
+        self.record()["figures"].append({"file": str(path.relative_to(self.out)), "caption": caption})
+        self._placed[index] = (path, caption)
+        return _PLACEHOLDER.format(index)
 
     def png(self, path: Path, caption: str) -> str:
         """Embed a PNG file written by a section, and record it."""
         self.record()["figures"].append({"file": str(Path(path).relative_to(self.out)), "caption": caption})
         return image_html(Path(path).read_bytes(), caption)
+
+    def embedded(self, sections: list[Section], wait: bool) -> list[Section]:
+        """``sections`` with the figures of :meth:`figure` embedded.
+
+        Args:
+            sections: The sections built so far.
+            wait: Wait for every figure's file (the final and the interrupted report); else a
+                figure still being written shows as a one-line note (the report written
+                between sections).
+        """
+
+        def embed(match: re.Match) -> str:
+            index = int(match.group(1))
+            path, caption = self._placed[index]
+            assert self.writer is not None  # placeholders come from the writer only
+            if wait:
+                self.writer.finish(index)
+            elif not self.writer.written(index):
+                return "<p><em>(figure being written)</em></p>"
+            return image_html(path.read_bytes(), caption)
+
+        return [replace(s, body=_PLACEHOLDER_PATTERN.sub(embed, s.body)) for s in sections]
 
 
 __all__ = ["StudyContext", "json_value"]

@@ -21,6 +21,7 @@ from tqdm import tqdm
 from puu_pin.design import Design
 from puu_pin.exceptions import OutputDirectoryError
 from puu_pin.report.context import StudyContext
+from puu_pin.report.figure_writer import FigureWriter
 from puu_pin.report.html import Section, write
 from puu_pin.report.sections import (
     accuracy_section,
@@ -76,7 +77,25 @@ def run_study(
             raise ValueError(f"unknown study sections {unknown}; valid: {', '.join(names)}")
     selected = [(n, f) for n, f in SECTIONS if not only or n in only]
     out_dir = writable_directory(out)
-    ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick)
+    # The figures' PNGs are written by a second process when there are two cores
+    # (report/figure_writer.py); started first, its imports overlap the robot's construction.
+    writer = FigureWriter()
+    try:
+        return _run_sections(design, out_dir, quick, progress, selected, writer)
+    finally:
+        writer.close()
+
+
+def _run_sections(
+    design: Design,
+    out_dir: Path,
+    quick: bool,
+    progress: bool,
+    selected: list[tuple[str, Callable[[StudyContext], Section]]],
+    writer: FigureWriter,
+) -> tuple[Path, list[Section]]:
+    """:func:`run_study`'s loop over the sections, with its figures handed to ``writer``."""
+    ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick, writer=writer)
     sections: list[Section] = []
     title = f"3-PUU study ({design.mobility})"
     try:
@@ -96,9 +115,13 @@ def run_study(
                     for f in sections[-1].files
                 ],
             )
-            # The report is rewritten after each section, so an interruption keeps what is done.
-            write(out_dir / "report.html", title, sections)
+            # The report is rewritten after each section, so an interruption keeps what is done
+            # (a figure still being written shows as a note until the next rewrite).
+            write(out_dir / "report.html", title, ctx.embedded(sections, wait=False))
             _write_results(out_dir / "results.json", design, ctx, quick, "running")
+        # Every figure's file is complete before the final report embeds it.
+        sections = ctx.embedded(sections, wait=True)
+        write(out_dir / "report.html", title, sections)
     except KeyboardInterrupt:
         # Ctrl-C or SIGTERM: the finished sections stay, and both files say the study stopped.
         done = [n for n, _ in selected][: len(sections)]
@@ -106,7 +129,8 @@ def run_study(
         reason = f"interrupted during the {ctx.section!r} section; not run: {', '.join(missing)}"
         ctx.record().update(title=ctx.section, status="interrupted", error=reason, files=[])
         note = Section("Interrupted", f"<p>{html.escape(reason)}.</p>", error=reason)
-        write(out_dir / "report.html", f"{title}: INTERRUPTED", [note, *sections])
+        writer.abort()  # the figures it did not confirm are drawn here
+        write(out_dir / "report.html", f"{title}: INTERRUPTED", [note, *ctx.embedded(sections, wait=True)])
         _write_results(out_dir / "results.json", design, ctx, quick, "interrupted", reason, done)
         raise
     _write_results(out_dir / "results.json", design, ctx, quick, "complete")

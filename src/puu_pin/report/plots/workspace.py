@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from puu_pin.analysis import COLLISION, NOT_EVALUATED, REACHABLE, REASONS, SINGULAR, WorkspaceResult
 from puu_pin.kinematics import BRANCH, REACH, STROKE, U_JOINT
@@ -26,11 +27,15 @@ def _labels(result: WorkspaceResult) -> tuple[list[str], list[float]]:
 
 
 def plot_slices(result: WorkspaceResult, path: str | Path, color: str = "condition", levels: int = 6) -> Path:
+    """Write :func:`slices_figure` to ``path`` (PNG, PDF or SVG by suffix) and return the path."""
+    return save(slices_figure(result, color, levels), path, dpi=110)
+
+
+def slices_figure(result: WorkspaceResult, color: str = "condition", levels: int = 6) -> Figure:
     """Slices of the first two coordinates at several z levels, coloured by 1/kappa or reason.
 
     Args:
         result: A workspace result.
-        path: Image file (PNG, PDF or SVG by suffix).
         color: ``"condition"`` (1/kappa of reachable samples) or ``"reason"`` (status colours).
         levels: Number of z slices.
     """
@@ -74,12 +79,17 @@ def plot_slices(result: WorkspaceResult, path: str | Path, color: str = "conditi
         fig.legend(list(seen.values()), list(seen.keys()), loc="outside lower center", ncol=3, fontsize=8,
                    markerscale=2)
     fig.suptitle(f"workspace slices, coloured by {color}")
-    return save(fig, path, dpi=110)
+    return fig
 
 
 def plot_cloud(
     result: WorkspaceResult, path: str | Path, color: str = "condition", max_points: int = 20000
 ) -> Path:
+    """Write :func:`cloud_figure` to ``path`` (PNG, PDF or SVG by suffix) and return the path."""
+    return save(cloud_figure(result, color, max_points), path, dpi=110)
+
+
+def cloud_figure(result: WorkspaceResult, color: str = "condition", max_points: int = 20000) -> Figure:
     """3D cloud of drill tip positions [mm], coloured by 1/kappa (reachable) or by reason.
 
     Samples whose IK failed have no tip position, so the reason colouring shows reachable,
@@ -108,4 +118,4 @@ def plot_cloud(
     ax.set_ylabel("y [mm]")
     ax.set_zlabel("z [mm]")
     ax.set_title(f"drill_tip positions, coloured by {color}")
-    return save(fig, path, dpi=110)
+    return fig

@@ -5,7 +5,7 @@ from __future__ import annotations
 from puu_pin.analysis import workspace
 from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section
-from puu_pin.report.plots.workspace import plot_cloud, plot_slices
+from puu_pin.report.plots.workspace import cloud_figure, slices_figure
 
 
 def workspace_section(ctx: StudyContext) -> Section:
@@ -20,9 +20,7 @@ def workspace_section(ctx: StudyContext) -> Section:
     figures.mkdir(exist_ok=True)
     result = workspace(ctx.robot, grid=grid, out=npz, progress=False)
     summary = result.summary()
-    slices = plot_slices(result, figures / "workspace_slices.png")
-    reasons = plot_slices(result, figures / "workspace_reasons.png", color="reason")
-    cloud = plot_cloud(result, figures / "workspace_cloud.png")
+    slices, reasons, cloud = (figures / f"workspace_{n}.png" for n in ("slices", "reasons", "cloud"))
     ctx.results["workspace_gci"] = float(summary["gci"])
     ctx.results["workspace_reachable_fraction"] = summary["reachable"] / max(summary["samples"], 1)
     counts = [[name, count] for name, count in summary["counts"].items()]
@@ -49,9 +47,19 @@ def workspace_section(ctx: StudyContext) -> Section:
         )
         + "<h3>Tilt extremes over all z</h3>"
         + ctx.table("tilt_extremes", ["quantity", "value"], tilt_rows)
-        + ctx.png(slices, "Slices of the workspace coloured by condition number.")
-        + ctx.png(reasons, "Slices coloured by the first failure reason.")
-        + ctx.png(cloud, "The cloud of drill-tip positions of the reachable samples.")
+        # ctx.figure: the PNGs may be written by the study's figure process (same files as
+        # plot_slices and plot_cloud write: constrained layout, 110 dpi)
+        + ctx.figure(
+            slices_figure(result), slices.stem, "Slices of the workspace coloured by condition number."
+        )
+        + ctx.figure(
+            slices_figure(result, color="reason"),
+            reasons.stem,
+            "Slices coloured by the first failure reason.",
+        )
+        + ctx.figure(
+            cloud_figure(result), cloud.stem, "The cloud of drill-tip positions of the reachable samples."
+        )
     )
     return Section("Workspace with the bone", body, [npz, slices, reasons, cloud])
 

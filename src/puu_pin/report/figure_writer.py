@@ -1,0 +1,221 @@
+"""A study's PNG files written on the second core while the study computes the next section.
+
+Drawing a figure (matplotlib's layout, text extents and Agg rasterising) is about 40 % of a quick
+study, and it needs nothing the study computes afterwards. :class:`FigureWriter` starts one
+worker process (:mod:`puu_pin.report.figure_worker`) and hands it each figure, pickled; the
+study keeps computing and only waits for a file when the report needs its bytes. A figure
+pickled and drawn in the worker gives the same PNG bytes as drawn in the study's process (same
+matplotlib, fonts and settings; tested), and anything the worker cannot do (a figure that does
+not pickle, an error while drawing, a worker that died or never started) is drawn in the
+study's process as before, so the files and the report do not depend on the worker.
+
+The worker is used when at least two cores are available to this process and
+``PUU_PIN_FIGURE_PROCESS`` is not ``0``.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import queue
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+from matplotlib.figure import Figure
+
+from puu_pin.report.figure_worker import read_message, write_frame
+
+_WORKER = Path(__file__).with_name("figure_worker.py")
+_CLOSE_TIMEOUT_S = 30.0
+"""How long :meth:`FigureWriter.close` waits for an idle worker to end before killing it."""
+
+
+def _worker_command() -> list[str]:
+    """The worker's command line: its file loaded by path, with nothing put before ``sys.path``.
+
+    Run as a script, its folder would come first on ``sys.path`` and ``report/html.py`` would
+    hide the standard library's ``html``; importing it as ``puu_pin.report.figure_worker``
+    would load the whole report package. ``-P`` (Python 3.11) keeps the working folder out too.
+    """
+    code = (
+        "import importlib.util as u\n"
+        f"spec = u.spec_from_file_location('puu_pin_figure_worker', {str(_WORKER)!r})\n"
+        "module = u.module_from_spec(spec)\n"
+        "spec.loader.exec_module(module)\n"
+        "module.main()\n"
+    )
+    safe_path = ["-P"] if sys.version_info >= (3, 11) else []
+    return [sys.executable, *safe_path, "-c", code]
+
+
+def worker_wanted() -> bool:
+    """Whether a figure process pays: two or more cores for this process, and not switched off."""
+    if os.environ.get("PUU_PIN_FIGURE_PROCESS", "1").strip() == "0":
+        return False
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        cores = os.cpu_count() or 1
+    return cores >= 2
+
+
+class FigureWriter:
+    """Writes figures to PNG files, in a worker process when there is one.
+
+    Use :meth:`submit` for each figure, :meth:`written` or :meth:`finish` before reading a file,
+    :meth:`abort` on an interrupt and :meth:`close` at the end.
+
+    Args:
+        use_worker: Start a worker process (default: :func:`worker_wanted`).
+    """
+
+    def __init__(self, use_worker: bool | None = None) -> None:
+        self._process: subprocess.Popen | None = None
+        self._outbox: queue.Queue[bytes | None] = queue.Queue()
+        self._changed = threading.Condition()
+        self._pending: dict[int, tuple[Figure, Path, int, str | None]] = {}
+        self._written: set[int] = set()
+        self._refused: set[int] = set()
+        self._dead = False
+        self._count = 0
+        self._threads: list[threading.Thread] = []
+        if use_worker if use_worker is not None else worker_wanted():
+            self._start()
+
+    def _start(self) -> None:
+        try:
+            self._process = subprocess.Popen(
+                _worker_command(),
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.DEVNULL,
+            )
+        except OSError:  # no worker: every figure is drawn here
+            self._process = None
+            return
+        self._threads = [
+            threading.Thread(target=self._send, daemon=True, name="puu-pin figure sender"),
+            threading.Thread(target=self._receive, daemon=True, name="puu-pin figure replies"),
+        ]
+        for thread in self._threads:
+            thread.start()
+
+    @property
+    def worker_pid(self) -> int | None:
+        """The worker's process id, or ``None`` when figures are drawn in this process."""
+        return None if self._process is None else self._process.pid
+
+    def _send(self) -> None:
+        # A thread: a pickled figure (0.1-1.3 MB) fills the pipe while the worker draws the previous one.
+        assert self._process is not None and self._process.stdin is not None
+        stdin = self._process.stdin
+        while (blob := self._outbox.get()) is not None:
+            try:
+                write_frame(stdin, blob)
+            except (OSError, ValueError):  # the worker is gone: what it did not confirm is drawn here
+                self._mark_dead()
+                return
+        try:
+            stdin.close()
+        except OSError:
+            pass
+
+    def _receive(self) -> None:
+        assert self._process is not None and self._process.stdout is not None
+        while (reply := read_message(self._process.stdout)) is not None:
+            index, error = reply
+            with self._changed:
+                (self._refused if error else self._written).add(index)
+                self._changed.notify_all()
+        self._mark_dead()
+
+    def _mark_dead(self) -> None:
+        with self._changed:
+            self._dead = True
+            self._changed.notify_all()
+
+    def submit(self, fig: Figure, path: Path, dpi: int, bbox_inches: str | None) -> int:
+        """Write ``fig`` to ``path`` (``Figure.savefig`` with ``dpi`` and ``bbox_inches``), soon.
+
+        Returns:
+            The figure's number, for :meth:`written` and :meth:`finish`.
+        """
+        index = self._count
+        self._count += 1
+        blob = None
+        if self._process is not None and not self._dead:
+            try:
+                blob = pickle.dumps(
+                    (index, str(path), dpi, bbox_inches, fig), protocol=pickle.HIGHEST_PROTOCOL
+                )
+            except Exception:  # a figure that does not pickle is drawn here, as before
+                blob = None
+        if blob is None:
+            fig.savefig(path, dpi=dpi, bbox_inches=bbox_inches)
+            self._written.add(index)
+            return index
+        self._pending[index] = (fig, Path(path), dpi, bbox_inches)
+        self._outbox.put(blob)
+        return index
+
+    def written(self, index: int) -> bool:
+        """Whether figure ``index``'s file is complete (never waits)."""
+        with self._changed:
+            return index in self._written
+
+    def finish(self, index: int) -> None:
+        """Wait until figure ``index``'s file is complete; draw it here if the worker did not."""
+        with self._changed:
+            while index not in self._written and index not in self._refused and not self._dead:
+                self._changed.wait(timeout=0.2)  # a timeout: Ctrl-C is handled between waits
+            done = index in self._written
+        entry = self._pending.pop(index, None)
+        if not done and entry is not None:
+            fig, path, dpi, bbox_inches = entry
+            fig.savefig(path, dpi=dpi, bbox_inches=bbox_inches)
+            with self._changed:
+                self._written.add(index)
+
+    def abort(self) -> None:
+        """Stop the worker now (an interrupt); :meth:`finish` then draws what it left here."""
+        process = self._process
+        if process is None:
+            return
+        self._mark_dead()
+        if process.poll() is None:
+            process.kill()
+        process.wait()
+        # A file the worker confirmed is complete (it replies after savefig returns); any other
+        # it may have left half written, and finish() writes it again here.
+        self._outbox.put(None)
+        self._join()
+
+    def close(self) -> None:
+        """End the worker once it has written everything submitted, and wait for it."""
+        process = self._process
+        if process is None:
+            return
+        self._outbox.put(None)
+        try:
+            process.wait(timeout=_CLOSE_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+        self._join()
+
+    def _join(self) -> None:
+        # The process has ended: both threads stop at once (end of its output, closed input).
+        for thread in self._threads:
+            thread.join(timeout=5.0)
+        assert self._process is not None
+        for stream in (self._process.stdin, self._process.stdout):
+            if stream is not None and not any(t.is_alive() for t in self._threads):
+                try:
+                    stream.close()
+                except OSError:
+                    pass
+
+
+__all__ = ["FigureWriter", "worker_wanted"]

@@ -1,0 +1,195 @@
+"""The study's figure process: same PNG bytes as drawn in the study, fallbacks, no orphan."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matplotlib.ticker import FuncFormatter
+
+import puu_pin
+from puu_pin.report import study
+from puu_pin.report.figure_writer import FigureWriter
+from puu_pin.report.plots.canvas import new_figure
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def _children(pid: int) -> list[int]:
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as stat:
+                    if int(stat.read().rsplit(")", 1)[1].split()[1]) == pid:
+                        found.append(int(entry))
+            except OSError:
+                continue
+    return found
+
+
+def _gone_within(pids: list[int], seconds: float) -> bool:
+    deadline = time.monotonic() + seconds
+    while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return not any(_alive(p) for p in pids)
+
+
+def _figure(seed: int, layout: str | None = "constrained"):
+    rng = np.random.default_rng(seed)
+    fig = new_figure((5, 3), layout=layout)
+    ax = fig.subplots()
+    ax.plot(rng.normal(size=50), label="a curve")
+    image = ax.imshow(rng.random((8, 8)), extent=(0, 50, -2, 2), aspect="auto", alpha=0.5)
+    fig.colorbar(image, ax=ax, label="a colour bar")
+    ax.set_xlabel("x label [unit]")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2))
+    return fig
+
+
+def test_the_worker_writes_the_bytes_the_study_process_writes(tmp_path):
+    writer = FigureWriter(use_worker=True)
+    try:
+        assert writer.worker_pid is not None
+        cases = [
+            (seed, layout, None if layout else "tight")
+            for seed in range(3)
+            for layout in ("constrained", None)
+        ]
+        indices = []
+        for k, (seed, layout, bbox) in enumerate(cases):
+            indices.append(writer.submit(_figure(seed, layout), tmp_path / f"w{k}.png", 90, bbox))
+        for k, (seed, layout, bbox) in enumerate(cases):
+            _figure(seed, layout).savefig(tmp_path / f"s{k}.png", dpi=90, bbox_inches=bbox)
+        for k, index in enumerate(indices):
+            writer.finish(index)
+            assert writer.written(index)
+            assert (tmp_path / f"w{k}.png").read_bytes() == (tmp_path / f"s{k}.png").read_bytes()
+    finally:
+        writer.close()
+    assert _gone_within([writer.worker_pid], 5)
+
+
+def test_what_the_worker_cannot_do_is_drawn_here(tmp_path):
+    writer = FigureWriter(use_worker=True)
+    try:
+
+        def with_lambda():
+            fig = _figure(5)
+            fig.axes[0].xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"<{x:g}>"))  # does not pickle
+            return fig
+
+        index = writer.submit(with_lambda(), tmp_path / "lambda.png", 80, None)
+        assert writer.written(index)  # drawn at once, here
+        with_lambda().savefig(tmp_path / "reference.png", dpi=80)
+        assert (tmp_path / "lambda.png").read_bytes() == (tmp_path / "reference.png").read_bytes()
+        # a worker that dies: what it did not confirm is drawn here by finish()
+        later = [writer.submit(_figure(s), tmp_path / f"late{s}.png", 80, None) for s in range(4)]
+        writer.abort()
+        assert not _alive(writer.worker_pid)
+        for s, index in enumerate(later):
+            writer.finish(index)
+            _figure(s).savefig(tmp_path / f"late_reference{s}.png", dpi=80)
+            assert (tmp_path / f"late{s}.png").read_bytes() == (
+                tmp_path / f"late_reference{s}.png"
+            ).read_bytes()
+    finally:
+        writer.close()
+
+
+def test_the_worker_ignores_sigint_and_ends_with_its_parent_even_after_sigkill(tmp_path):
+    code = (
+        "import sys, time\n"
+        "from puu_pin.report.figure_writer import FigureWriter\n"
+        "w = FigureWriter(use_worker=True)\n"
+        "print(w.worker_pid, flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        worker = int(parent.stdout.readline())
+        time.sleep(1.0)  # the worker has set its SIGINT handler by now (it imports matplotlib after)
+        os.kill(worker, signal.SIGINT)
+        time.sleep(0.5)
+        assert _alive(worker), "a Ctrl-C must reach the study, not end its figure process"
+        parent.kill()
+        parent.wait()
+        assert _gone_within([worker], 10), "the figure process outlived a SIGKILL of its parent"
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+
+
+def _strip_stamp(page: str) -> str:
+    return re.sub(r"\d{4}-\d\d-\d\d \d\d:\d\d UTC", "", page)
+
+
+def test_the_report_is_the_same_with_and_without_the_figure_process(tmp_path, monkeypatch):
+    only = ["kinematics", "dynamics", "claims"]
+    study.run_study(puu_pin.Design(), tmp_path / "worker", quick=True, progress=False, only=only)
+    monkeypatch.setenv("PUU_PIN_FIGURE_PROCESS", "0")
+    study.run_study(puu_pin.Design(), tmp_path / "here", quick=True, progress=False, only=only)
+    worker, here = tmp_path / "worker", tmp_path / "here"
+    assert (worker / "results.json").read_bytes() == (here / "results.json").read_bytes()
+    assert _strip_stamp((worker / "report.html").read_text()) == _strip_stamp(
+        (here / "report.html").read_text()
+    )
+    names = sorted(p.name for p in (here / "figures").iterdir())
+    assert len(names) >= 4 and names == sorted(p.name for p in (worker / "figures").iterdir())
+    for name in names:
+        assert (worker / "figures" / name).read_bytes() == (here / "figures" / name).read_bytes()
+    assert "puu-pin figure" not in (worker / "report.html").read_text()
+
+
+@pytest.mark.parametrize(
+    ("signum", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["INT", "TERM"]
+)
+def test_a_signal_during_a_study_leaves_no_process_and_a_complete_interrupted_report(
+    tmp_path, signum, status
+):
+    out = tmp_path / "s"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "puu_pin.cli.main", "study", "--quick", "--no-progress", "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # the signal goes to the whole group, as a terminal's Ctrl-C does
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and len(list((out / "figures").glob("*.png"))) < 2:
+            time.sleep(0.1)
+        children = _children(process.pid)
+        assert process.poll() is None and children, "the study should be running with its figure process"
+        os.killpg(process.pid, signum)
+        _, err = process.communicate(timeout=120)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    lines = [line for line in err.strip().splitlines() if line.strip()]
+    assert process.returncode == status, err
+    assert len(lines) == 1 and "interrupted" in lines[0], err
+    assert _gone_within(children, 10), "a process outlived the interrupted study"
+    results = json.loads((out / "results.json").read_text())
+    assert results["status"] == "interrupted"
+    page = (out / "report.html").read_text()
+    assert "INTERRUPTED" in page and "puu-pin figure" not in page and "being written" not in page
+    finished = results["interrupted"]["finished_sections"]
+    figures = [f for name in finished for f in results["sections"][name]["figures"]]
+    for figure in figures:  # every figure of a finished section is embedded, from its complete file
+        assert Path(out / figure["file"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert page.count("<figure><img ") == len(figures)
