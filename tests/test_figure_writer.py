@@ -114,15 +114,20 @@ def test_what_the_worker_cannot_do_is_drawn_here(tmp_path):
 def test_the_worker_ignores_sigint_and_ends_with_its_parent_even_after_sigkill(tmp_path):
     code = (
         "import sys, time\n"
+        "from pathlib import Path\n"
         "from puu_pin.report.figure_writer import FigureWriter\n"
+        "from puu_pin.report.plots.canvas import new_figure\n"
         "w = FigureWriter(use_worker=True)\n"
+        # one figure written and confirmed: the worker is in its loop, its SIGINT handler set
+        f"index = w.submit(new_figure(), Path({str(tmp_path / 'first.png')!r}), 50, None)\n"
+        "w.finish(index)\n"
         "print(w.worker_pid, flush=True)\n"
         "time.sleep(60)\n"
     )
     parent = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     try:
         worker = int(parent.stdout.readline())
-        time.sleep(1.0)  # the worker has set its SIGINT handler by now (it imports matplotlib after)
+        assert (tmp_path / "first.png").read_bytes()[:4] == b"\x89PNG"
         os.kill(worker, signal.SIGINT)
         time.sleep(0.5)
         assert _alive(worker), "a Ctrl-C must reach the study, not end its figure process"
