@@ -10,7 +10,6 @@ from pathlib import Path
 import xacro
 
 from puu_pin.description.names import XACRO_NAME
-from puu_pin.description.xacro_eval import reused_parsing
 from puu_pin.design import PARAMETERS, Design
 from puu_pin.exceptions import DesignError
 
@@ -44,13 +43,10 @@ def _render(arguments: tuple[tuple[str, str], ...]) -> str:
     # xacro's banner quotes the input path as given: open the file relative to the package
     # folder, so the text reads urdf/3puu.urdf.xacro in every install, as the xacro command
     # run at the repository root writes it.
-    # reused_parsing: a sweep renders once per design; the texts and expressions are the same
-    # every time, only the arguments differ (puu_pin.description.xacro_eval).
     saved = xacro.root_dir
     xacro.root_dir = str(xacro_path().parent.parent)
     try:
-        with reused_parsing():
-            document = xacro.process_file(XACRO_RELATIVE, mappings=dict(arguments))
+        document = xacro.process_file(XACRO_RELATIVE, mappings=dict(arguments))
     finally:
         xacro.root_dir = saved
     return document.toprettyxml(indent="  ")
