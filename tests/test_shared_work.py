@@ -256,11 +256,15 @@ def test_bone_surface_is_kept_per_bone_and_point(scene):
     entry = np.asarray(STUDY_HOLE[0], dtype=float)
     mesh = scene.bone.bone.mesh
     _, distance, face = trimesh.proximity.closest_point(mesh, entry[None, :])  # the reference
-    sign = -1.0 if mesh.contains(entry[None, :])[0] else 1.0
     first = bone_surface(scene, entry)
-    assert first[0] == sign * float(distance[0])
+    # The study's entry lies on the surface (2e-10 m off it), where trimesh's inside test can
+    # answer either way from run to run: the magnitude is checked here, the sign off the surface.
+    assert abs(first[0]) == float(distance[0])
     np.testing.assert_array_equal(first[1], mesh.face_normals[face[0]])
     again = bone_surface(scene, entry.copy())
     assert again[1] is first[1] and not again[1].flags.writeable  # from the bone's cache
-    other = bone_surface(scene, entry + np.array([0.0, 0.0, 0.004]))
-    assert other[0] != first[0]
+    above = entry + np.array([0.0, 0.0, 0.004])
+    _, distance_above, _ = trimesh.proximity.closest_point(mesh, above[None, :])
+    sign = -1.0 if mesh.contains(above[None, :])[0] else 1.0
+    other = bone_surface(scene, above)
+    assert other[0] == sign * float(distance_above[0]) and abs(other[0]) > 1e-4

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from puu_pin.collision.bone_grid import GRID_MARGIN, GRID_NODES, GRID_PITCH, DistanceGrid, distance_grid
+from puu_pin.version import __version__
 
 FORMAT = 1
 """Version of the cached file's layout and of the grid's construction (part of the hash)."""
@@ -51,7 +52,10 @@ def cache_dir() -> Path | None:
 def grid_key(mesh, pitch: float = GRID_PITCH, margin: float = GRID_MARGIN) -> str:
     """SHA-256 (hex) of what the distance grid of ``mesh`` depends on."""
     h = hashlib.sha256()
-    h.update(f"distance-grid v{FORMAT} pitch={pitch!r} margin={margin!r} nodes={GRID_NODES}".encode())
+    # The package version too: a release that changes how grids are built must not read old files.
+    head = f"distance-grid v{FORMAT} puu_pin {__version__} pitch={pitch!r} margin={margin!r}"
+    head += f" nodes={GRID_NODES}"
+    h.update(head.encode())
     for array in (np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)):
         h.update(str(array.shape).encode())
         h.update(np.ascontiguousarray(array).tobytes())
