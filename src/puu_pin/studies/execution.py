@@ -100,13 +100,14 @@ class connect:  # noqa: N801 - used as a function: ``with connect(...) as client
         self.scheduler, self.workers, self.timeout = scheduler, workers, timeout
         self.cluster = None
         self.client = None
+        self._quiet: Any = None
 
     def __enter__(self):
         if self.scheduler == "serial":
             return None
         # dask adds 0.2 to 0.3 s to an import of the studies; serial runs never need it.
-        import dask
         from dask.distributed import Client, LocalCluster
+        from distributed.utils import silence_logging_cmgr
 
         _quiet_gather_exits()
 
@@ -120,22 +121,17 @@ class connect:  # noqa: N801 - used as a function: ``with connect(...) as client
                 "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
                 "distributed.worker.profile.enabled": False,
             }
-            with dask.config.set(settings), _workers_ignore_ctrl_c():
-                self.cluster = LocalCluster(
-                    n_workers=self.workers or machine_workers(),
-                    threads_per_worker=1,
-                    processes=True,
-                    host="127.0.0.1",
-                    dashboard_address=None,
-                    # The scheduler still serves health and metrics over HTTP: on 127.0.0.1 and
-                    # a free port, not the dashboard's well-known 8787.
-                    scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-                    # CRITICAL, not ERROR: after Ctrl-C the workers outlive the scheduler by a few
-                    # heartbeats and log each failed one with a traceback. A task's own error
-                    # still reaches this process, through its future.
-                    silence_logs=logging.CRITICAL,
-                )
-            self.client = Client(self.cluster)
+            # The cluster silences dask's log handlers only until its own close returns, while
+            # its event loop still runs: a comm to a worker that a signal has killed then logs
+            # "Batched Comm Closed" with a traceback after the one-line message. Held here until
+            # the loop has stopped (__exit__).
+            self._quiet = silence_logging_cmgr(logging.CRITICAL)
+            self._quiet.__enter__()
+            try:
+                self._start_local(LocalCluster, Client, settings)
+            except BaseException:
+                self.__exit__()  # a failed start must not leave dask's logs silenced
+                raise
         else:
             probe_scheduler(self.scheduler, self.timeout)
             try:
@@ -144,11 +140,37 @@ class connect:  # noqa: N801 - used as a function: ``with connect(...) as client
                 raise SchedulerUnreachableError(self.scheduler, self.timeout, type(error).__name__) from error
         return self.client
 
+    def _start_local(self, local_cluster: Any, client: Any, settings: dict) -> None:
+        """Start the LocalCluster (single-threaded worker processes on 127.0.0.1) and its client."""
+        import dask  # lazy, as in __enter__
+
+        with dask.config.set(settings), _workers_ignore_ctrl_c():
+            self.cluster = local_cluster(
+                n_workers=self.workers or machine_workers(),
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                dashboard_address=None,
+                # The scheduler still serves health and metrics over HTTP: on 127.0.0.1 and
+                # a free port, not the dashboard's well-known 8787.
+                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                # CRITICAL, not ERROR: after Ctrl-C the workers outlive the scheduler by a few
+                # heartbeats and log each failed one with a traceback. A task's own error
+                # still reaches this process, through its future.
+                silence_logs=logging.CRITICAL,
+            )
+        self.client = client(self.cluster)
+
     def __exit__(self, *exc: Any) -> None:
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+        try:
+            if self.client is not None:
+                self.client.close()
+            if self.cluster is not None:
+                self.cluster.close()
+        finally:
+            if self._quiet is not None:
+                self._quiet.__exit__(None, None, None)
+                self._quiet = None
 
 
 def probe_scheduler(address: str, timeout: float) -> None:
