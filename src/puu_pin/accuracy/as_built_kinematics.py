@@ -202,20 +202,7 @@ def ik(mechanism: Mechanism, on_unreachable: str = "raise", check_limits: bool =
             displacement outside the stroke or a U-joint beyond its limit (``check_limits``).
         KinematicsError: Newton did not close the pose.
     """
-    design = mechanism.design
-    arrays = np.broadcast_arrays(*kinematics.coordinate_arrays(design, coords))
-    shape = arrays[0].shape
-    c = np.stack([a.reshape(-1) for a in arrays], axis=-1)
-    nominal = kinematics.solve(
-        design.nominal, check_limits=False, **dict(zip(design.coordinates, c.T, strict=True))
-    )
-    pose = kinematics.full_pose(design.nominal, c)
-    if design.mobility == "2R1T":
-        fixed = {"alpha": c[:, 0], "beta": c[:, 1], "z": c[:, 2]}
-        u0 = np.stack([pose.x, pose.y, pose.gamma], axis=-1)
-    else:
-        fixed = {"x": c[:, 0], "y": c[:, 1], "z": c[:, 2]}
-        u0 = np.zeros((c.shape[0], 3))
+    shape, fixed, u0, nominal = _seeded(mechanism, coords)
     return _inverse(mechanism, fixed, u0, nominal, shape, on_unreachable, check_limits)
 
 
@@ -229,16 +216,7 @@ def tool_ik(mechanism: Mechanism, tip_z: Any, on_unreachable: str = "raise", **d
     """
     design = mechanism.design
     if design.mobility == "2R1T":
-        if "axis" in direction:
-            if set(direction) != {"axis"}:
-                raise ValueError("give either axis= or alpha=, beta=, not both")
-            alpha, beta = kinematics.axis_angles(direction["axis"])
-        elif set(direction) == {"alpha", "beta"}:
-            alpha, beta = direction["alpha"], direction["beta"]
-        else:
-            raise ValueError(f"2R1T tool_ik takes alpha=, beta= or axis=; got {sorted(direction)}")
-        alpha, beta, tip = np.broadcast_arrays(*(np.asarray(v, float) for v in (alpha, beta, tip_z)))
-        z = tip + design.drill_offset * np.cos(alpha) * np.cos(beta)
+        alpha, beta, z = kinematics.tilted_tool_height(design, tip_z, direction)
         return ik(mechanism, on_unreachable=on_unreachable, alpha=alpha, beta=beta, z=z)
     if set(direction) != {"x", "y"}:
         raise ValueError(f"3T tool_ik takes x=, y=; got {sorted(direction)}")
@@ -270,22 +248,32 @@ def solve(mechanism: Mechanism, check_limits: bool = True, **coords: Any) -> IKR
     ``d`` holds readings (NaN where the pose fails); a pose whose closure Newton does not close
     counts as out of reach (reason ``REACH``, leg -1).
     """
+    _, fixed, u0, nominal = _seeded(mechanism, coords)
+    d, good, reason, leg, margin, _ = _solve(mechanism, fixed, u0, nominal, check_limits)
+    reason = np.where(good | (reason != 0), reason, REACH)  # not closed: no assembly
+    return IKResult(d=d, reason=reason, leg=np.where(good, -1, leg), margin=margin)
+
+
+def _seeded(mechanism: Mechanism, coords: dict[str, Any]):
+    """The batch shape, the fixed pose coordinates, the nominal seed u0 and the nominal IK.
+
+    The nominal closed form seeds Newton: 2R1T fixes (alpha, beta, z) and starts x, y, gamma at
+    the nominal parasitic motion; 3T fixes (x, y, z) and starts the small rotation at 0.
+    """
     design = mechanism.design
     arrays = np.broadcast_arrays(*kinematics.coordinate_arrays(design, coords))
     c = np.stack([a.reshape(-1) for a in arrays], axis=-1)
     nominal = kinematics.solve(
         design.nominal, check_limits=False, **dict(zip(design.coordinates, c.T, strict=True))
     )
-    pose = kinematics.full_pose(design.nominal, c)
     if design.mobility == "2R1T":
+        pose = kinematics.full_pose(design.nominal, c)
         fixed = {"alpha": c[:, 0], "beta": c[:, 1], "z": c[:, 2]}
         u0 = np.stack([pose.x, pose.y, pose.gamma], axis=-1)
     else:
         fixed = {"x": c[:, 0], "y": c[:, 1], "z": c[:, 2]}
         u0 = np.zeros((c.shape[0], 3))
-    d, good, reason, leg, margin, _ = _solve(mechanism, fixed, u0, nominal, check_limits)
-    reason = np.where(good | (reason != 0), reason, REACH)  # not closed: no assembly
-    return IKResult(d=d, reason=reason, leg=np.where(good, -1, leg), margin=margin)
+    return arrays[0].shape, fixed, u0, nominal
 
 
 def _inverse(mechanism, fixed, u0, nominal, shape, on_unreachable: str, check_limits: bool):

@@ -43,7 +43,14 @@ from puu_pin.kinematics.singularities import (
     singularity_map,
     wrench_matrices,
 )
-from puu_pin.kinematics.tool import axis_angles, drill_axis, tool_ik, tool_pose, tool_pose_from_actuators
+from puu_pin.kinematics.tool import (
+    axis_angles,
+    drill_axis,
+    tilted_tool_height,
+    tool_ik,
+    tool_pose,
+    tool_pose_from_actuators,
+)
 
 __all__ = [
     "BRANCH",
@@ -88,6 +95,7 @@ __all__ = [
     "singularity_map",
     "solve",
     "solve_fk",
+    "tilted_tool_height",
     "tool_ik",
     "tool_pose",
     "tool_pose_from_actuators",

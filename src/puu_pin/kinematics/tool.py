@@ -59,6 +59,28 @@ def axis_angles(direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.arctan2(k[..., 1], -k[..., 2]), np.arcsin(np.clip(-k[..., 0], -1, 1))
 
 
+def tilted_tool_height(design: Design, tip_z, direction: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """2R1T: the platform tilt (alpha, beta) [rad] and height z [m] that put the tool tip at tip_z.
+
+    ``direction`` is ``{"alpha":, "beta":}`` or ``{"axis":}`` (a downward drill direction). The
+    drill hangs from O' along the platform's -z, so z = tip_z + drill_offset cos(alpha) cos(beta)
+    exactly; the arrays are broadcast together.
+
+    Raises:
+        ValueError: Neither or both forms of the direction, or an axis that does not point down.
+    """
+    if "axis" in direction:
+        if set(direction) != {"axis"}:
+            raise ValueError("give either axis= or alpha=, beta=, not both")
+        alpha, beta = axis_angles(direction["axis"])
+    elif set(direction) == {"alpha", "beta"}:
+        alpha, beta = direction["alpha"], direction["beta"]
+    else:
+        raise ValueError(f"2R1T tool_ik takes alpha=, beta= or axis=; got {sorted(direction)}")
+    alpha, beta, tip = np.broadcast_arrays(*(np.asarray(v, float) for v in (alpha, beta, tip_z)))
+    return alpha, beta, tip + design.drill_offset * np.cos(alpha) * np.cos(beta)
+
+
 def tool_ik(design: Design, tip_z, on_unreachable: str = "raise", **direction):
     """Actuator displacements for a drill direction and a tool-tip height.
 
@@ -73,16 +95,7 @@ def tool_ik(design: Design, tip_z, on_unreachable: str = "raise", **direction):
         d (..., 3) [m] (or ``(d, mask)`` with ``on_unreachable="nan"``).
     """
     if design.mobility == "2R1T":
-        if "axis" in direction:
-            if set(direction) != {"axis"}:
-                raise ValueError("give either axis= or alpha=, beta=, not both")
-            alpha, beta = axis_angles(direction["axis"])
-        elif set(direction) == {"alpha", "beta"}:
-            alpha, beta = direction["alpha"], direction["beta"]
-        else:
-            raise ValueError(f"2R1T tool_ik takes alpha=, beta= or axis=; got {sorted(direction)}")
-        alpha, beta, tip = np.broadcast_arrays(*(np.asarray(v, float) for v in (alpha, beta, tip_z)))
-        z = tip + design.drill_offset * np.cos(alpha) * np.cos(beta)
+        alpha, beta, z = tilted_tool_height(design, tip_z, direction)
         return ik(design, on_unreachable=on_unreachable, alpha=alpha, beta=beta, z=z)
     if set(direction) != {"x", "y"}:
         raise ValueError(f"3T tool_ik takes x=, y=; got {sorted(direction)}")
