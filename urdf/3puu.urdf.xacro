@@ -8,6 +8,8 @@
   platform_radius + leg_length * cos(theta0) unless given (then it must equal that to 1e-9 m).
   An invalid value stops xacro with one message naming the argument, its value and the valid
   range. xacro ignores an argument it does not declare: check the spelling of the names below.
+  checks:=false skips those checks (about a third of the rendering time); puu_pin passes it when
+  it renders a puu_pin.Design, which has checked every value by the same rules already.
   Frames and names follow docs/conventions.md.
 
   Tree, for each leg i = 1, 2, 3 at phi_i = (i - 1) * 120 deg:
@@ -46,6 +48,7 @@
   <xacro:arg name="bit_radius" default="0.00175"/>
   <xacro:arg name="link_density" default="2700.0"/>
   <xacro:arg name="steel_density" default="7850.0"/>
+  <xacro:arg name="checks" default="true"/>
   <!--
   As-built deviations (puu_pin.design.Deviations), per leg i = 1, 2, 3, SI, default 0; several
   numbers are separated by spaces, e.g. leg_2_base:="0.0002 0 -0.0001":
@@ -77,86 +80,88 @@
 
   <!-- Argument checks, in puu_pin.Design's order and with its messages. xacro has no error
        element: xacro.fatal() stops the rendering. -->
-  <xacro:if value="${xacro.arg('mobility') not in ('2R1T', '3T')}">
-    <xacro:property name="message"
-                    value="${'design parameter %r = %r is invalid: one of 2R1T, 3T' % ('mobility', xacro.arg('mobility'))}"/>
-    ${xacro.fatal(message)}
-  </xacro:if>
-  <xacro:macro name="check_range" params="name low high unit low_open:=True high_open:=False">
-    <!-- A property evaluates its text to an int or float when it reads as one. -->
-    <xacro:property name="value" value="$(arg ${name})"/>
-    <xacro:property name="is_number"
-                    value="${python.isinstance(value, (int, float)) and not python.isinstance(value, bool)}"/>
-    <xacro:property name="inside"
-                    value="${is_number and isfinite(value) and (value &gt; low if low_open else value &gt;= low) and (value &lt; high if high_open else value &lt;= high)}"/>
-    <xacro:unless value="${inside}">
+  <xacro:if value="$(arg checks)">
+    <xacro:if value="${xacro.arg('mobility') not in ('2R1T', '3T')}">
       <xacro:property name="message"
-                      value="${'design parameter %r = %s is invalid: a finite number in %s%g, %g%s %s' % (name, python.repr(python.float(value)) if is_number else python.repr(xacro.arg(name)), '(' if low_open else '[', low, high, ')' if high_open else ']', unit)}"/>
+                      value="${'design parameter %r = %r is invalid: one of 2R1T, 3T' % ('mobility', xacro.arg('mobility'))}"/>
       ${xacro.fatal(message)}
-    </xacro:unless>
-  </xacro:macro>
-  <xacro:macro name="check_less" params="name limit text">
-    <xacro:property name="value" value="${python.float(xacro.arg(name))}"/>
-    <xacro:unless value="${value &lt; limit}">
-      <xacro:property name="message"
-                      value="${'design parameter %r = %r is invalid: less than %s = %g m%s' % (name, value, text, limit, ' (the drill body has positive length)' if name == 'bit_length' else '')}"/>
-      ${xacro.fatal(message)}
-    </xacro:unless>
-  </xacro:macro>
-  <xacro:check_range name="platform_radius" low="0" high="2" unit="m"/>
-  <xacro:check_range name="leg_length" low="0" high="2" unit="m"/>
-  <xacro:check_range name="theta0" low="0" high="${pi / 2}" unit="rad" high_open="True"/>
-  <xacro:check_range name="stroke" low="0" high="2" unit="m"/>
-  <xacro:if value="${xacro.arg('base_radius') != ''}">
-    <xacro:check_range name="base_radius" low="0" high="4" unit="m"/>
-  </xacro:if>
-  <xacro:check_range name="proximal_u_limit" low="0" high="${pi}" unit="rad" high_open="True"/>
-  <xacro:check_range name="distal_u_limit" low="0" high="${pi}" unit="rad" high_open="True"/>
-  <xacro:check_range name="leg_radius" low="0" high="0.5" unit="m"/>
-  <xacro:check_range name="joint_radius" low="0" high="0.5" unit="m"/>
-  <xacro:check_range name="slider_height" low="0" high="1" unit="m"/>
-  <xacro:check_range name="slider_width" low="0" high="1" unit="m"/>
-  <xacro:check_range name="platform_thickness" low="0" high="0.5" unit="m"/>
-  <xacro:check_range name="drill_offset" low="0" high="2" unit="m"/>
-  <xacro:check_range name="drill_body_radius" low="0" high="0.5" unit="m"/>
-  <xacro:check_range name="drill_mass" low="0" high="100" unit="kg"/>
-  <xacro:check_range name="bit_length" low="0" high="1" unit="m"/>
-  <xacro:check_range name="bit_radius" low="0" high="0.1" unit="m"/>
-  <xacro:check_range name="link_density" low="0" high="30000" unit="kg/m^3"/>
-  <xacro:check_range name="steel_density" low="0" high="30000" unit="kg/m^3"/>
+    </xacro:if>
+    <xacro:macro name="check_range" params="name low high unit low_open:=True high_open:=False">
+      <!-- A property evaluates its text to an int or float when it reads as one. -->
+      <xacro:property name="value" value="$(arg ${name})"/>
+      <xacro:property name="is_number"
+                      value="${python.isinstance(value, (int, float)) and not python.isinstance(value, bool)}"/>
+      <xacro:property name="inside"
+                      value="${is_number and isfinite(value) and (value &gt; low if low_open else value &gt;= low) and (value &lt; high if high_open else value &lt;= high)}"/>
+      <xacro:unless value="${inside}">
+        <xacro:property name="message"
+                        value="${'design parameter %r = %s is invalid: a finite number in %s%g, %g%s %s' % (name, python.repr(python.float(value)) if is_number else python.repr(xacro.arg(name)), '(' if low_open else '[', low, high, ')' if high_open else ']', unit)}"/>
+        ${xacro.fatal(message)}
+      </xacro:unless>
+    </xacro:macro>
+    <xacro:macro name="check_less" params="name limit text">
+      <xacro:property name="value" value="${python.float(xacro.arg(name))}"/>
+      <xacro:unless value="${value &lt; limit}">
+        <xacro:property name="message"
+                        value="${'design parameter %r = %r is invalid: less than %s = %g m%s' % (name, value, text, limit, ' (the drill body has positive length)' if name == 'bit_length' else '')}"/>
+        ${xacro.fatal(message)}
+      </xacro:unless>
+    </xacro:macro>
+    <xacro:check_range name="platform_radius" low="0" high="2" unit="m"/>
+    <xacro:check_range name="leg_length" low="0" high="2" unit="m"/>
+    <xacro:check_range name="theta0" low="0" high="${pi / 2}" unit="rad" high_open="True"/>
+    <xacro:check_range name="stroke" low="0" high="2" unit="m"/>
+    <xacro:if value="${xacro.arg('base_radius') != ''}">
+      <xacro:check_range name="base_radius" low="0" high="4" unit="m"/>
+    </xacro:if>
+    <xacro:check_range name="proximal_u_limit" low="0" high="${pi}" unit="rad" high_open="True"/>
+    <xacro:check_range name="distal_u_limit" low="0" high="${pi}" unit="rad" high_open="True"/>
+    <xacro:check_range name="leg_radius" low="0" high="0.5" unit="m"/>
+    <xacro:check_range name="joint_radius" low="0" high="0.5" unit="m"/>
+    <xacro:check_range name="slider_height" low="0" high="1" unit="m"/>
+    <xacro:check_range name="slider_width" low="0" high="1" unit="m"/>
+    <xacro:check_range name="platform_thickness" low="0" high="0.5" unit="m"/>
+    <xacro:check_range name="drill_offset" low="0" high="2" unit="m"/>
+    <xacro:check_range name="drill_body_radius" low="0" high="0.5" unit="m"/>
+    <xacro:check_range name="drill_mass" low="0" high="100" unit="kg"/>
+    <xacro:check_range name="bit_length" low="0" high="1" unit="m"/>
+    <xacro:check_range name="bit_radius" low="0" high="0.1" unit="m"/>
+    <xacro:check_range name="link_density" low="0" high="30000" unit="kg/m^3"/>
+    <xacro:check_range name="steel_density" low="0" high="30000" unit="kg/m^3"/>
 
-  <!-- Deviation checks, with the messages of puu_pin.design.Deviations. A property reads its
-       text as a number when it can (a string otherwise), which tells numbers from the rest. -->
-  <xacro:macro name="check_deviation" params="i kind count limit unit what">
-    <xacro:property name="arg_name" value="leg_${i}_${kind}"/>
-    <xacro:property name="parts" value="${xacro.arg(arg_name).split()}"/>
-    <xacro:property name="v0" value="${parts[0] if python.len(parts) &gt; 0 else 0}"/>
-    <xacro:property name="v1" value="${parts[1] if python.len(parts) &gt; 1 else 0}"/>
-    <xacro:property name="v2" value="${parts[2] if python.len(parts) &gt; 2 else 0}"/>
-    <xacro:property name="ok0"
-                    value="${python.isinstance(v0, (int, float)) and not python.isinstance(v0, bool) and isfinite(v0) and python.abs(v0) &lt;= limit}"/>
-    <xacro:property name="ok1"
-                    value="${count &lt; 2 or (python.isinstance(v1, (int, float)) and not python.isinstance(v1, bool) and isfinite(v1) and python.abs(v1) &lt;= limit)}"/>
-    <xacro:property name="ok2"
-                    value="${count &lt; 3 or (python.isinstance(v2, (int, float)) and not python.isinstance(v2, bool) and isfinite(v2) and python.abs(v2) &lt;= limit)}"/>
-    <xacro:unless value="${python.len(parts) == count and ok0 and ok1 and ok2}">
-      <xacro:property name="message"
-                      value="${'deviation %r = %r is invalid: %s [%s], finite, each within +-%g' % ('leg_%s.%s' % (i, kind), xacro.arg(arg_name), what, unit, limit)}"/>
-      ${xacro.fatal(message)}
-    </xacro:unless>
-  </xacro:macro>
-  <xacro:macro name="check_deviations" params="i">
-    <xacro:check_deviation i="${i}" kind="base" count="3" limit="0.01" unit="m" what="3 numbers (x, y, z)"/>
-    <xacro:check_deviation i="${i}" kind="rail" count="2" limit="${radians(5.0)}" unit="rad"
-                           what="2 numbers (tilt_x, tilt_y)"/>
-    <xacro:check_deviation i="${i}" kind="platform" count="3" limit="0.01" unit="m"
-                           what="3 numbers (x, y, z)"/>
-    <xacro:check_deviation i="${i}" kind="length" count="1" limit="0.01" unit="m" what="a number"/>
-    <xacro:check_deviation i="${i}" kind="zero" count="1" limit="0.01" unit="m" what="a number"/>
-  </xacro:macro>
-  <xacro:check_deviations i="1"/>
-  <xacro:check_deviations i="2"/>
-  <xacro:check_deviations i="3"/>
+    <!-- Deviation checks, with the messages of puu_pin.design.Deviations. A property reads its
+         text as a number when it can (a string otherwise), which tells numbers from the rest. -->
+    <xacro:macro name="check_deviation" params="i kind count limit unit what">
+      <xacro:property name="arg_name" value="leg_${i}_${kind}"/>
+      <xacro:property name="parts" value="${xacro.arg(arg_name).split()}"/>
+      <xacro:property name="v0" value="${parts[0] if python.len(parts) &gt; 0 else 0}"/>
+      <xacro:property name="v1" value="${parts[1] if python.len(parts) &gt; 1 else 0}"/>
+      <xacro:property name="v2" value="${parts[2] if python.len(parts) &gt; 2 else 0}"/>
+      <xacro:property name="ok0"
+                      value="${python.isinstance(v0, (int, float)) and not python.isinstance(v0, bool) and isfinite(v0) and python.abs(v0) &lt;= limit}"/>
+      <xacro:property name="ok1"
+                      value="${count &lt; 2 or (python.isinstance(v1, (int, float)) and not python.isinstance(v1, bool) and isfinite(v1) and python.abs(v1) &lt;= limit)}"/>
+      <xacro:property name="ok2"
+                      value="${count &lt; 3 or (python.isinstance(v2, (int, float)) and not python.isinstance(v2, bool) and isfinite(v2) and python.abs(v2) &lt;= limit)}"/>
+      <xacro:unless value="${python.len(parts) == count and ok0 and ok1 and ok2}">
+        <xacro:property name="message"
+                        value="${'deviation %r = %r is invalid: %s [%s], finite, each within +-%g' % ('leg_%s.%s' % (i, kind), xacro.arg(arg_name), what, unit, limit)}"/>
+        ${xacro.fatal(message)}
+      </xacro:unless>
+    </xacro:macro>
+    <xacro:macro name="check_deviations" params="i">
+      <xacro:check_deviation i="${i}" kind="base" count="3" limit="0.01" unit="m" what="3 numbers (x, y, z)"/>
+      <xacro:check_deviation i="${i}" kind="rail" count="2" limit="${radians(5.0)}" unit="rad"
+                             what="2 numbers (tilt_x, tilt_y)"/>
+      <xacro:check_deviation i="${i}" kind="platform" count="3" limit="0.01" unit="m"
+                             what="3 numbers (x, y, z)"/>
+      <xacro:check_deviation i="${i}" kind="length" count="1" limit="0.01" unit="m" what="a number"/>
+      <xacro:check_deviation i="${i}" kind="zero" count="1" limit="0.01" unit="m" what="a number"/>
+    </xacro:macro>
+    <xacro:check_deviations i="1"/>
+    <xacro:check_deviations i="2"/>
+    <xacro:check_deviations i="3"/>
+  </xacro:if>
 
   <xacro:property name="mobility" value="$(arg mobility)"/>
   <xacro:property name="r" value="${python.float(xacro.arg('platform_radius'))}"/>
@@ -182,16 +187,18 @@
   <xacro:property name="rho" value="${python.float(xacro.arg('link_density'))}"/>
   <xacro:property name="rho_steel" value="${python.float(xacro.arg('steel_density'))}"/>
 
-  <xacro:unless value="${python.abs(R - derived_R) &lt;= 1e-9}">
-    <xacro:property name="message"
-                    value="${'design parameter %r = %r is invalid: r + L cos(theta0) = %.12g m to 1e-09 m so that the home pose closes; drop base_radius to derive it' % ('base_radius', R, derived_R)}"/>
-    ${xacro.fatal(message)}
-  </xacro:unless>
-  <xacro:check_less name="bit_length" limit="${drill_offset}" text="drill_offset"/>
-  <xacro:check_less name="leg_radius" limit="${L / 2}" text="leg_length / 2"/>
-  <xacro:check_less name="bit_radius" limit="${drill_body_radius}" text="drill_body_radius"/>
-  <xacro:check_less name="drill_body_radius" limit="${r}" text="platform_radius"/>
-  <xacro:check_less name="joint_radius" limit="${r / 2}" text="platform_radius / 2"/>
+  <xacro:if value="$(arg checks)">
+    <xacro:unless value="${python.abs(R - derived_R) &lt;= 1e-9}">
+      <xacro:property name="message"
+                      value="${'design parameter %r = %r is invalid: r + L cos(theta0) = %.12g m to 1e-09 m so that the home pose closes; drop base_radius to derive it' % ('base_radius', R, derived_R)}"/>
+      ${xacro.fatal(message)}
+    </xacro:unless>
+    <xacro:check_less name="bit_length" limit="${drill_offset}" text="drill_offset"/>
+    <xacro:check_less name="leg_radius" limit="${L / 2}" text="leg_length / 2"/>
+    <xacro:check_less name="bit_radius" limit="${drill_body_radius}" text="drill_body_radius"/>
+    <xacro:check_less name="drill_body_radius" limit="${r}" text="platform_radius"/>
+    <xacro:check_less name="joint_radius" limit="${r / 2}" text="platform_radius / 2"/>
+  </xacro:if>
 
   <xacro:property name="psi" value="${theta0 - pi / 2}"/>
   <xacro:property name="body_length" value="${drill_offset - bit_length}"/>

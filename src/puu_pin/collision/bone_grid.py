@@ -65,6 +65,34 @@ class DistanceGrid:
         upper = np.where(inside, value + self.slack, np.inf)
         return lower, upper
 
+    def part_bounds(self, points: np.ndarray, interior: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The smallest lower bound and smallest interior upper bound per row of points [m].
+
+        ``points`` (R, K, 3) in B; the upper minimum runs over the samples ``interior`` (K,)
+        (+inf if none). The minima of :meth:`bounds` over K, the same bits: rows whose samples are all finite
+        are looked up by :mod:`puu_pin.collision.compiled_grid`, the rest by :meth:`bounds`.
+        """
+        points = np.ascontiguousarray(points, dtype=float)
+        interior = np.ascontiguousarray(interior, dtype=np.bool_)
+        rows = points.shape[0]
+        if rows == 0 or points.shape[1] == 0:
+            return self._part_bounds_numpy(points, interior)
+        from puu_pin.collision import compiled_grid  # numba: loaded on the first lookup only
+
+        finite = np.isfinite(points).all(axis=(1, 2))
+        args = (self.sdf, self.origin, self.pitch, self.slack, self.box_lo, self.box_hi)
+        if finite.all():
+            return compiled_grid.part_bounds(*args, points, interior)
+        lower, upper = np.empty(rows), np.empty(rows)
+        lower[finite], upper[finite] = compiled_grid.part_bounds(*args, points[finite], interior)
+        lower[~finite], upper[~finite] = self._part_bounds_numpy(points[~finite], interior)
+        return lower, upper
+
+    def _part_bounds_numpy(self, points: np.ndarray, interior: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        lower, upper = self.bounds(points)
+        hi = upper[:, interior].min(axis=1) if interior.any() else np.full(points.shape[0], np.inf)
+        return lower.min(axis=1), hi
+
 
 def _surface_samples(vertices: np.ndarray, faces: np.ndarray, spacing: float) -> np.ndarray:
     """Points on every triangle, every point of the surface within ``spacing`` of one of them."""

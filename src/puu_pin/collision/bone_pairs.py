@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import coal
 import numpy as np
 
+from puu_pin.collision.bone_grid import DistanceGrid
 from puu_pin.collision.bone_model import coal_distance, distance_request
 from puu_pin.collision.moving_parts import Placements
 from puu_pin.collision.parts import DRILL_NAMES, LEG_NAMES, SHAFT_NAMES, SLIDER_NAMES
@@ -147,6 +148,16 @@ def _bone_parts(scene: Scene, pl: Placements, names: tuple[str, ...]) -> dict[st
     return parts
 
 
+def grid_bounds(part: _BonePart, grid: DistanceGrid, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper bounds (len(rows),) [m] of a part's signed distance to the bone volume.
+
+    From the distance grid at the part's samples: a lower bound less ``cover``, an upper bound
+    from the samples whose ball of ``radius`` lies in the part (+inf when none does).
+    """
+    lower, upper = grid.part_bounds(part.samples(rows), part.interior)
+    return lower - part.cover - part.radius, upper - part.radius
+
+
 def bone_distances(
     scene: Scene, pl: Placements, exact: bool, rows: np.ndarray, parts: dict[str, _BonePart] | None = None
 ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -174,17 +185,17 @@ def bone_distances(
         if not exact:
             todo = todo[part.lower[todo] <= scene.clearance]
             if todo.size:
-                if name in SLIDER_NAMES and scene.slider_table is not None:
+                lo, hi = grid_bounds(part, geom.grid, todo)
+                table = scene.slider_table if name in SLIDER_NAMES else None
+                if table is not None:
+                    # The table's bounds are tighter (0.25 mm against the grid's 2.7 mm), but an
+                    # entry costs a coal query when first read: only where the grid leaves the
+                    # verdict open.
+                    open_ = np.flatnonzero((lo <= scene.clearance) & (hi >= scene.clearance))
                     leg = SLIDER_NAMES.index(name)
-                    lo, hi = scene.slider_table.bounds(leg, pl.d[todo, leg])
-                else:
-                    lower, upper = geom.grid.bounds(part.samples(todo))
-                    lo = lower.min(axis=1) - part.cover - part.radius
-                    hi = (
-                        upper[:, part.interior].min(axis=1) - part.radius
-                        if part.interior.any()
-                        else np.full(todo.size, np.inf)
-                    )
+                    t_lo, t_hi = table.bounds(leg, pl.d[todo[open_], leg])
+                    lo[open_] = np.maximum(lo[open_], t_lo)
+                    hi[open_] = np.minimum(hi[open_], t_hi)
                 free = lo > scene.clearance
                 hit = ~free & (hi < scene.clearance)
                 dist[todo[free]] = lo[free]

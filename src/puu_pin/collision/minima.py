@@ -5,9 +5,9 @@ the smallest distance over all pairs and over the bone pairs, with where they ar
 come from the broad phase (as :func:`puu_pin.collision.queries.evaluate` with ``exact=False``,
 here with the robot pairs exact): its bone distances are exact or lower bounds. An entry whose
 lower bound is above the smallest exact value of its column set cannot be that set's minimum, so
-coal is asked only for the others, until no bound is at or below the exact minimum. The minima,
-and the entries holding them, are those of ``evaluate(..., exact=True)`` (the same coal queries;
-the tests compare them); the other entries stay bounds.
+coal is asked only for the others, smallest bound first, until no bound is at or below the exact
+minimum. The minima, and the entries holding them, are those of ``evaluate(..., exact=True)``
+(the same coal queries; the tests compare them); the other entries stay bounds.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import coal
 import numpy as np
 
 from puu_pin.collision.bone_model import coal_distance, distance_request
-from puu_pin.collision.bone_pairs import _bone_parts
+from puu_pin.collision.bone_pairs import _bone_parts, grid_bounds
 from puu_pin.collision.drill_line import DrillLine
 from puu_pin.collision.moving_parts import placements
 from puu_pin.collision.queries import assemble
@@ -61,32 +61,41 @@ def evaluate_minima(
         known[:, j] = True
     geom = scene.bone
     request, result = distance_request(), coal.DistanceResult()
+    # No pair collides and the clearance is >= 0, so every bone distance is positive: coal's
+    # surface distance is the signed distance, with no inside test.
+    assert scene.clearance >= 0.0
+    p = dist.shape[1]
+    # Where the bounding box alone proved a pair clear, the broad phase kept its bound: the
+    # grid's is tighter (fewer coal queries below), and its upper bounds cap each set's minimum.
+    upper = np.full_like(dist, np.inf)
+    for j, name in bone_col.items():
+        rows = np.flatnonzero(~known[:, j] & np.isfinite(parts[name].lower))
+        if rows.size:
+            lower, upper[rows, j] = grid_bounds(parts[name], geom.grid, rows)
+            dist[rows, j] = np.maximum(dist[rows, j], lower)
     for cols in column_sets:
-        sub = np.zeros(dist.shape[1], dtype=bool)
+        sub = np.zeros(p, dtype=bool)
         sub[cols] = True
+        exact_values = dist[:, sub][known[:, sub]]
+        # At or above the set's minimum: the smallest exact value, or an upper bound below it.
+        best = min(exact_values.min() if exact_values.size else np.inf, upper[:, sub].min())
+        # Best first: the open entry with the smallest lower bound goes to coal next, until
+        # every open bound is above ``best`` (then none of them can be the minimum; an entry
+        # whose bound equals it is still asked, so ties end as with exact=True). The entry
+        # holding the minimum is always asked, its bound being at most the minimum, so
+        # ``best`` ends as that exact value.
+        bound = np.where(~known & sub[None, :], dist, np.inf)
         while True:
-            exact_values = dist[:, sub][known[:, sub]]
-            best = exact_values.min() if exact_values.size else np.inf
-            todo = ~known & sub[None, :] & (dist <= best)
-            if not todo.any():
+            i, j = divmod(int(np.argmin(bound)), p)
+            if not bound[i, j] <= best:
                 break
-            for j in np.flatnonzero(todo.any(axis=0)):
-                part = parts[bone_col[j]]
-                rows = np.flatnonzero(todo[:, j])
-                rows = rows[np.isfinite(part.lower[rows])]  # as bone_distances: else keep the bound
-                surface = np.array(
-                    [
-                        coal_distance(part.shape, part.rot[i], part.pos[i], geom.bvh, request, result)
-                        for i in rows
-                    ]
-                )
-                outside = surface > 0.0  # a BVH is a surface: the part may be fully inside the bone
-                if outside.any():
-                    inside = np.asarray(geom.bone.mesh.contains(part.probe[rows[outside]]), dtype=bool)
-                    flip = np.flatnonzero(outside)[inside]
-                    surface[flip] = -surface[flip]
-                dist[rows, j] = surface
-            known |= todo
+            bound[i, j] = np.inf
+            known[i, j] = True
+            part = parts[bone_col[j]]
+            if not np.isfinite(part.lower[i]):
+                continue  # as bone_distances: keep the bound
+            dist[i, j] = coal_distance(part.shape, part.rot[i], part.pos[i], geom.bvh, request, result)
+            best = min(best, dist[i, j])
     return report, dist
 
 

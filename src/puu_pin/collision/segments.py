@@ -61,6 +61,10 @@ def cylinder_sdf(x: np.ndarray, y: np.ndarray, z: np.ndarray, shape: tuple[float
     return outside + np.minimum(np.maximum(qr, qz), 0.0)
 
 
+_COMPILED_KINDS = {box_sdf: 0, cylinder_sdf: 1}
+"""The SDFs the compiled search knows, by its kind number (``compiled_segments.BOX``, ``CYLINDER``)."""
+
+
 def segment_convex_sdf(
     p0: np.ndarray, p1: np.ndarray, sdf: Callable[..., np.ndarray], shape: Any, steps: int = GOLDEN_STEPS
 ) -> np.ndarray:
@@ -68,7 +72,41 @@ def segment_convex_sdf(
 
     Golden-section search over t in [0, 1] (the SDF of a convex set is convex, so this finds
     the minimum); the end points are checked too. ``sdf(x, y, z, shape)`` takes component arrays.
+    For :func:`box_sdf` and :func:`cylinder_sdf` the segments with finite end points are searched
+    by :mod:`puu_pin.collision.compiled_segments` (the same bits); the rest, and any other SDF,
+    by :func:`golden_search`, the numpy route.
     """
+    kind = _COMPILED_KINDS.get(sdf)
+    if kind is None or p0.shape[0] == 0:
+        return golden_search(p0, p1, sdf, shape, steps)
+    from puu_pin.collision import compiled_segments  # numba: loaded on the first search only
+
+    n = p0.shape[0]
+    if kind == compiled_segments.BOX:
+        table = np.broadcast_to(np.asarray(shape, dtype=float), (n, 3))
+    else:
+        radius, half_height = shape
+        table = np.column_stack([np.broadcast_to(radius, n), np.broadcast_to(half_height, n), np.zeros(n)])
+    finite = np.isfinite(p0).all(axis=1) & np.isfinite(p1).all(axis=1) & np.isfinite(table).all(axis=1)
+    if finite.all():
+        return compiled_segments.search(kind, *map(_c_order, (p0, p1, table)), steps)
+    out = np.empty(n)
+    out[finite] = compiled_segments.search(kind, *(_c_order(a[finite]) for a in (p0, p1, table)), steps)
+    rest = ~finite
+    parameters = tuple(table[rest].T) if kind == compiled_segments.BOX else tuple(table[rest, :2].T)
+    out[rest] = golden_search(p0[rest], p1[rest], sdf, parameters, steps)
+    return out
+
+
+def _c_order(a: np.ndarray) -> np.ndarray:
+    # One layout for numba: a kernel compiles once per argument layout.
+    return np.ascontiguousarray(a, dtype=float)
+
+
+def golden_search(
+    p0: np.ndarray, p1: np.ndarray, sdf: Callable[..., np.ndarray], shape: Any, steps: int = GOLDEN_STEPS
+) -> np.ndarray:
+    """:func:`segment_convex_sdf` in numpy, for any SDF (the reference of the compiled search)."""
     x0, y0, z0 = p0[:, 0], p0[:, 1], p0[:, 2]
     dx, dy, dz = p1[:, 0] - x0, p1[:, 1] - y0, p1[:, 2] - z0
 
@@ -96,11 +134,16 @@ def segment_convex_sdf(
 def frame_z_along(direction: np.ndarray) -> np.ndarray:
     """Rotations (N, 3, 3) whose z axis is the unit direction (N, 3) (for capsule transforms)."""
     z = direction / np.linalg.norm(direction, axis=1, keepdims=True)
-    helper = np.where(np.abs(z[:, 0:1]) < 0.9, np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]))
-    x = np.cross(helper, z)
+    z0, z1, z2 = z[:, 0], z[:, 1], z[:, 2]
+    # x = helper x z, helper = e_x where |z_x| < 0.9, else e_y; np.cross's arithmetic written
+    # out (the same bits, signed zeros included), which costs tens of microseconds less a call.
+    h0 = np.where(np.abs(z0) < 0.9, 1.0, 0.0)
+    h1 = 1.0 - h0
+    x = np.stack([h1 * z2 - 0.0 * z1, 0.0 * z0 - h0 * z2, h0 * z1 - h1 * z0], axis=1)
     x /= np.linalg.norm(x, axis=1, keepdims=True)
-    y = np.cross(z, x)
+    x0, x1, x2 = x[:, 0], x[:, 1], x[:, 2]
+    y = np.stack([z1 * x2 - z2 * x1, z2 * x0 - z0 * x2, z0 * x1 - z1 * x0], axis=1)
     return np.stack([x, y, z], axis=2)
 
 
-__all__ = ["GOLDEN_STEPS", "segment_convex_sdf", "segment_segment_distance"]
+__all__ = ["GOLDEN_STEPS", "golden_search", "segment_convex_sdf", "segment_segment_distance"]

@@ -46,7 +46,9 @@ def _render(arguments: tuple[tuple[str, str], ...]) -> str:
     saved = xacro.root_dir
     xacro.root_dir = str(xacro_path().parent.parent)
     try:
-        document = xacro.process_file(XACRO_RELATIVE, mappings=dict(arguments))
+        # checks:=false: a Design has checked every argument by the xacro's own rules (the
+        # tests compare the two on every invalid value); the checks are a third of the time.
+        document = xacro.process_file(XACRO_RELATIVE, mappings={**dict(arguments), "checks": "false"})
     finally:
         xacro.root_dir = saved
     return document.toprettyxml(indent="  ")
