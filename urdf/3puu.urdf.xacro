@@ -8,7 +8,7 @@
   platform_radius + leg_length * cos(theta0) unless given (then it must equal that to 1e-9 m).
   An invalid value stops xacro with one message naming the argument, its value and the valid
   range. xacro ignores an argument it does not declare: check the spelling of the names below.
-  checks:=false skips those checks (about a third of the rendering time); puu_pin passes it when
+  checks:=false skips those checks (about 40 % of the rendering time); puu_pin passes it when
   it renders a puu_pin.Design, which has checked every value by the same rules already.
   Frames and names follow docs/conventions.md.
 

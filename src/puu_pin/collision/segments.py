@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from puu_pin.kinematics.vectors import cross
+
 GOLDEN_STEPS = 40
 """Golden-section steps along a capsule axis: the interval shrinks to 0.618^40 = 4.5e-9."""
 
@@ -134,15 +136,10 @@ def golden_search(
 def frame_z_along(direction: np.ndarray) -> np.ndarray:
     """Rotations (N, 3, 3) whose z axis is the unit direction (N, 3) (for capsule transforms)."""
     z = direction / np.linalg.norm(direction, axis=1, keepdims=True)
-    z0, z1, z2 = z[:, 0], z[:, 1], z[:, 2]
-    # x = helper x z, helper = e_x where |z_x| < 0.9, else e_y; np.cross's arithmetic written
-    # out (the same bits, signed zeros included), which costs tens of microseconds less a call.
-    h0 = np.where(np.abs(z0) < 0.9, 1.0, 0.0)
-    h1 = 1.0 - h0
-    x = np.stack([h1 * z2 - 0.0 * z1, 0.0 * z0 - h0 * z2, h0 * z1 - h1 * z0], axis=1)
+    helper = np.where(np.abs(z[:, 0:1]) < 0.9, np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]))
+    x = cross(helper, z)
     x /= np.linalg.norm(x, axis=1, keepdims=True)
-    x0, x1, x2 = x[:, 0], x[:, 1], x[:, 2]
-    y = np.stack([z1 * x2 - z2 * x1, z2 * x0 - z0 * x2, z0 * x1 - z1 * x0], axis=1)
+    y = cross(z, x)
     return np.stack([x, y, z], axis=2)
 
 

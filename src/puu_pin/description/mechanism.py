@@ -6,6 +6,7 @@ needs and measures closure residuals.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -43,8 +44,8 @@ class Mechanism:
         design: The design this was built from.
         urdf: The rendered tree URDF text.
         model: Tree model, nq = nv = 15, gravity -9.81 m/s^2 along world z.
-        visual_model: Visual geometry (primitives).
-        collision_model: Collision geometry (primitives, no pairs registered).
+        visual_model: Visual geometry (primitives), built from the URDF on first use.
+        collision_model: Collision geometry (primitives, no pairs registered), likewise.
         constraint_models: The two 6D loop closures, ``StdVec_RigidConstraintModel`` of
             ``CONTACT_6D`` in the LOCAL frame of the platform anchor (frame 1).
         data: A data of ``model``.
@@ -58,8 +59,6 @@ class Mechanism:
     design: Design
     urdf: str
     model: pin.Model
-    visual_model: pin.GeometryModel
-    collision_model: pin.GeometryModel
     constraint_models: pin.StdVec_RigidConstraintModel
     data: pin.Data = field(init=False)
     constraint_datas: pin.StdVec_RigidConstraintData = field(init=False)
@@ -77,6 +76,16 @@ class Mechanism:
         self.leg_q = np.array([[model.joints[model.getJointId(n)].idx_q for n in leg] for leg in LEG_JOINTS])
         assert self.leg_q.shape == (len(LEGS), 5)
 
+    @functools.cached_property
+    def visual_model(self) -> pin.GeometryModel:
+        """Visual geometry model (primitives), built on first use (most computations need none)."""
+        return _geometry(self.model, self.urdf, pin.GeometryType.VISUAL)
+
+    @functools.cached_property
+    def collision_model(self) -> pin.GeometryModel:
+        """Collision geometry model (primitives, no pairs registered), built on first use."""
+        return _geometry(self.model, self.urdf, pin.GeometryType.COLLISION)
+
     def new_datas(self) -> tuple[pin.Data, pin.StdVec_RigidConstraintData]:
         """A fresh data of the model and fresh constraint datas, for a solver that keeps its own."""
         constraint_datas = pin.StdVec_RigidConstraintData()
@@ -93,17 +102,17 @@ class Mechanism:
 
 
 def build_mechanism(design: Design) -> Mechanism:
-    """Build the Pinocchio tree model, geometry and loop closures of a design."""
+    """Build the Pinocchio tree model and loop closures of a design (the geometry on first use)."""
     urdf = render_urdf(design)
     model = pin.buildModelFromXML(urdf)
     model.gravity.linear = GRAVITY
-    visual_model = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.VISUAL)
-    collision_model = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.COLLISION)
-    _rename_geometry(visual_model)
-    _rename_geometry(collision_model)
+    return Mechanism(design, urdf, model, closure_constraints(model))
 
-    constraint_models = closure_constraints(model)
-    return Mechanism(design, urdf, model, visual_model, collision_model, constraint_models)
+
+def _geometry(model: pin.Model, urdf: str, kind: pin.GeometryType) -> pin.GeometryModel:
+    geometry = pin.buildGeomFromUrdfString(model, urdf, kind)
+    _rename_geometry(geometry)
+    return geometry
 
 
 def closure_constraints(model: pin.Model) -> pin.StdVec_RigidConstraintModel:

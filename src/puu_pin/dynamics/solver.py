@@ -20,9 +20,10 @@ import numpy as np
 import pinocchio as pin
 
 from puu_pin.description import PLATFORM_FRAME, TOOL_FRAME, Mechanism
-from puu_pin.dynamics.spatial import cross, motion_action, motion_cross, mv
+from puu_pin.dynamics.spatial import motion_action, motion_cross, mv
 from puu_pin.exceptions import KinematicsError, SingularPoseError
 from puu_pin.kinematics import CLOSURE_TOLERANCE
+from puu_pin.kinematics.vectors import cross
 
 MAX_CONDITION = 1e8
 """Largest accepted 1-norm condition number of the scaled passive closure block Jc_p.

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from puu_pin.kinematics.vectors import cross
+
 
 def mv(A: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Batched matrix-vector products A @ x for (N, m, k) and (N, k)."""
@@ -36,13 +38,6 @@ def skew(p: np.ndarray) -> np.ndarray:
     out[..., 1, 0], out[..., 1, 2] = p[..., 2], -p[..., 0]
     out[..., 2, 0], out[..., 2, 1] = -p[..., 1], p[..., 0]
     return out
-
-
-def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product of (..., 3) arrays; np.cross costs tens of microseconds of axis handling."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 def motion_cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -28,10 +28,11 @@ from puu_pin.dynamics.solver import (
     platform_motion,
     solver_cache,
 )
-from puu_pin.dynamics.spatial import cross, mv
+from puu_pin.dynamics.spatial import mv
 from puu_pin.dynamics.trajectory import Trajectory
 from puu_pin.exceptions import SingularPoseError
 from puu_pin.kinematics import configuration_from_pose, full_pose, solve
+from puu_pin.kinematics.vectors import cross
 
 
 def configurations_of_coordinates(
