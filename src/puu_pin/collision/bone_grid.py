@@ -69,8 +69,9 @@ class DistanceGrid:
         """The smallest lower bound and smallest interior upper bound per row of points [m].
 
         ``points`` (R, K, 3) in B; the upper minimum runs over the samples ``interior`` (K,)
-        (+inf if none). The minima of :meth:`bounds` over K, the same bits: rows whose samples are all finite
-        are looked up by :mod:`puu_pin.collision.compiled_grid`, the rest by :meth:`bounds`.
+        (+inf if none). These are the minima of :meth:`bounds` over K, the same bits: rows whose
+        samples are all finite are looked up by :mod:`puu_pin.collision.compiled_grid`, the rest
+        by :meth:`bounds`.
         """
         points = np.ascontiguousarray(points, dtype=float)
         interior = np.ascontiguousarray(interior, dtype=np.bool_)

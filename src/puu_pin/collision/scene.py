@@ -190,10 +190,10 @@ def _check_bone_clear_of_base(scene: Scene) -> None:
     # centre lies outside the bone (no inside test), and when it also exceeds the shape's
     # bounding radius no point of the shape reaches the bone (no coal query either). A drilling
     # plan tries a dozen placements.
-    centres, _ = geometry.grid.bounds(np.array([(p.translation - tb) @ Rb for _, p in shapes.values()]))
-    for (name, (shape, placement)), centre in zip(shapes.items(), centres, strict=True):
+    at_centres, _ = geometry.grid.bounds(np.array([(p.translation - tb) @ Rb for _, p in shapes.values()]))
+    for (name, (shape, placement)), lower in zip(shapes.items(), at_centres, strict=True):
         shape.computeLocalAABB()
-        if centre - shape.aabb_radius > 1e-9:
+        if lower - shape.aabb_radius > 1e-9:
             continue
         result.clear()  # a reused DistanceResult keeps an old, smaller distance otherwise
         distance = coal.distance(
@@ -204,7 +204,7 @@ def _check_bone_clear_of_base(scene: Scene) -> None:
             request,
             result,
         )
-        inside = centre <= 0.0 and geometry.bone.contains(placement.translation[None, :])[0]
+        inside = lower <= 0.0 and geometry.bone.contains(placement.translation[None, :])[0]
         if distance <= 0.0 or inside:
             where = "lies inside the bone" if inside and distance > 0 else "intersects the bone"
             raise BoneError(

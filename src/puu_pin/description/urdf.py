@@ -47,7 +47,7 @@ def _render(arguments: tuple[tuple[str, str], ...]) -> str:
     xacro.root_dir = str(xacro_path().parent.parent)
     try:
         # checks:=false: a Design has checked every argument by the xacro's own rules (the
-        # tests compare the two on every invalid value); the checks are a third of the time.
+        # tests compare the two on every invalid value); the checks are about 40 % of the time.
         document = xacro.process_file(XACRO_RELATIVE, mappings={**dict(arguments), "checks": "false"})
     finally:
         xacro.root_dir = saved

@@ -1,4 +1,4 @@
-"""Batched spatial algebra in numpy: matrix-vector products, motion actions and cross products.
+"""Batched spatial algebra in numpy: matrix-vector products, motion actions, motion cross products.
 
 Motions are (linear; angular) 6-vectors, Pinocchio's order; every function works on stacks
 (leading axes) so that one numpy call serves all the samples of a trajectory.
