@@ -24,9 +24,8 @@ from puu_pin.dynamics import (
     FeedDynamics,
     ToolLoad,
     Trajectory,
-    drilling_feed,
-    envelope,
 )
+from puu_pin.dynamics.feed import run_feed
 from puu_pin.kinematics import tool_pose
 
 
@@ -69,16 +68,13 @@ def feed_dynamics(
         ValueError: A malformed feed. UnreachablePoseError: The feed leaves the as-built reach
             or limits. KinematicsError: A pose that does not close.
     """
-    design = mechanism.design
-    load = load or DrillingLoad()
-    trajectory = drilling_feed(design, feed, rate=rate_hz)
-    tool = tool_load(mechanism, trajectory, load)
-    result = inverse_dynamics_pose(
+    return run_feed(
         mechanism,
-        trajectory.coords,
-        trajectory.coords_dot,
-        trajectory.coords_ddot,
-        tool.wrench if apply_load else None,
-        reactions=reactions,
+        feed,
+        rate_hz,
+        load,
+        apply_load,
+        reactions,
+        tool_load=tool_load,
+        inverse_dynamics=inverse_dynamics_pose,
     )
-    return FeedDynamics(trajectory, tool, result, envelope(result, trajectory.t), load, apply_load)

@@ -32,6 +32,7 @@ from puu_pin.description import Mechanism, closure_residual, constraint_jacobian
 from puu_pin.design import Design
 from puu_pin.exceptions import KinematicsError, UnreachablePoseError
 from puu_pin.kinematics import REACH, REASONS, STROKE, U_JOINT, IKResult, Pose, angles_xyz, rotation_xyz
+from puu_pin.kinematics.manifold import checked_rates
 
 ITERATIONS = 30
 FD_STEP = 1e-7
@@ -169,7 +170,8 @@ def states(
         SingularPoseError: Where the actuators do not fix the motion.
     """
     shape = np.shape(d)
-    rates = [_rates("d_dot", d_dot, shape)] + ([] if d_ddot is None else [_rates("d_ddot", d_ddot, shape)])
+    rates = [checked_rates("d_dot", d_dot, shape)]
+    rates += [] if d_ddot is None else [checked_rates("d_ddot", d_ddot, shape)]
     q = np.atleast_2d(configuration(mechanism, d))
     v = np.array(
         [kinematics.velocity(mechanism, qk, vk) for qk, vk in zip(q, np.atleast_2d(rates[0]), strict=True)]
@@ -179,15 +181,6 @@ def states(
         a = np.atleast_2d(rates[1])
         out.append(np.array([kinematics.acceleration(mechanism, *x) for x in zip(q, v, a, strict=True)]))
     return tuple(x[0] for x in out) if len(shape) == 1 else tuple(out)
-
-
-def _rates(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
-    a = np.asarray(value, dtype=float)
-    if a.shape != shape:
-        raise ValueError(f"{name} must have the shape of d, {shape}; got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite; got {a.tolist()}")
-    return a
 
 
 # -- inverse --------------------------------------------------------------------------------------

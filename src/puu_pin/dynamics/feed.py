@@ -11,6 +11,7 @@ default magnitudes are labelled assumptions there), the inverse dynamics of ever
 from __future__ import annotations
 
 import csv
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -83,11 +84,40 @@ def feed_dynamics(
             # The solver cache reads the model's gravity once: a fresh model, set before its first use.
             mechanism = build_mechanism(mechanism.design)
             mechanism.model.gravity.linear = g
-    design = mechanism.design
+    return run_feed(
+        mechanism,
+        feed,
+        rate_hz,
+        load,
+        apply_load,
+        reactions,
+        tool_load=lambda m, trajectory, drilling: along(m.design, trajectory, drilling),
+        inverse_dynamics=inverse_dynamics_pose,
+    )
+
+
+def run_feed(
+    mechanism: Mechanism,
+    feed: Feed | None,
+    rate_hz: float,
+    load: DrillingLoad | None,
+    apply_load: bool,
+    reactions: bool,
+    *,
+    tool_load: Callable[[Mechanism, Trajectory, DrillingLoad], ToolLoad],
+    inverse_dynamics: Callable[..., InverseDynamicsResult],
+) -> FeedDynamics:
+    """The feed's samples, its tool load and the inverse dynamics along it, for a robot model.
+
+    The steps every feed shares; ``tool_load(mechanism, trajectory, load)`` and
+    ``inverse_dynamics(mechanism, coords, coords_dot, coords_ddot, wrench, reactions=...)`` are
+    the nominal closed forms (:func:`feed_dynamics`) or the as-built ones
+    (:func:`puu_pin.accuracy.as_built_feed.feed_dynamics`).
+    """
     load = load or DrillingLoad()
-    trajectory = drilling_feed(design, feed, rate=rate_hz)
-    tool = along(design, trajectory, load)
-    result = inverse_dynamics_pose(
+    trajectory = drilling_feed(mechanism.design, feed, rate=rate_hz)
+    tool = tool_load(mechanism, trajectory, load)
+    result = inverse_dynamics(
         mechanism,
         trajectory.coords,
         trajectory.coords_dot,

@@ -13,6 +13,8 @@ frames (LOCAL frame of frame 1), the same convention as Pinocchio's Jc = J1 - 1X
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pinocchio as pin
 
@@ -203,7 +205,12 @@ def acceleration(mechanism: Mechanism, q: np.ndarray, q_dot: np.ndarray, d_ddot:
     return np.linalg.solve(K, rhs)
 
 
-def _rates(name: str, value: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+def checked_rates(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
+    """``value`` as a float array of the actuators' ``shape``, finite (rates [m/s], [m/s^2]).
+
+    Raises:
+        ValueError: Naming ``name``, for another shape or a non-finite entry.
+    """
     a = np.asarray(value, dtype=float)
     if a.shape != shape:
         raise ValueError(f"{name} must have the shape of d, {shape}; got {a.shape}")
@@ -223,8 +230,8 @@ def manifold_states(
         SingularPoseError: Where the actuators do not fix the motion, naming the sample.
     """
     shape = np.shape(d)
-    d_dot = _rates("d_dot", d_dot, shape)
-    d_ddot = None if d_ddot is None else _rates("d_ddot", d_ddot, shape)
+    d_dot = checked_rates("d_dot", d_dot, shape)
+    d_ddot = None if d_ddot is None else checked_rates("d_ddot", d_ddot, shape)
     q = configuration(mechanism, d)
     if len(shape) == 1:
         q_dot = velocity(mechanism, q, d_dot)
