@@ -25,7 +25,9 @@ import os
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -34,18 +36,13 @@ import puu_pin
 from puu_pin.accuracy import as_built_tip, close_as_built
 from puu_pin.calibration import identify, plan_calibration_poses
 from puu_pin.description import closure_residual
-from puu_pin.design import PARAMETER_NAMES, Deviations
 from puu_pin.kinematics import angles_xyz
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from support import random_deviations
 
 NOISE = 10e-6
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
-
-def random_deviations(rng: np.random.Generator) -> Deviations:
-    v = rng.uniform(-5e-4, 5e-4, len(PARAMETER_NAMES))
-    rail = np.array(["rail" in n for n in PARAMETER_NAMES])
-    v[rail] = rng.uniform(-np.radians(0.5), np.radians(0.5), rail.sum())
-    return Deviations.from_vector(v)
 
 
 def best(call, repeat: int = 5) -> float:

@@ -1,14 +1,16 @@
-"""Shared helpers of the tests: random valid designs and closed configurations by plain Newton."""
+"""Shared helpers of the tests: random valid designs and deviations, closed configurations by plain Newton."""
 
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pinocchio as pin
 
 from puu_pin import Design
 from puu_pin.description.mechanism import Mechanism, closure_residual, constraint_jacobian
+from puu_pin.design import PARAMETER_NAMES, Deviations
 
 MOBILITIES = ("2R1T", "3T")
 
@@ -75,6 +77,39 @@ def newton_close(
     raise AssertionError(f"Newton on the closure did not converge: {np.max(np.abs(residual)):.3e}")
 
 
+def newton_close_fd(mechanism: Mechanism, q0: np.ndarray) -> np.ndarray:
+    """Close the loops from q0 with the actuators held, by Newton with a central-difference Jacobian.
+
+    Independent of Pinocchio's constraint Jacobian (:func:`newton_close` uses it): the Jacobian of
+    log6 of both welds is differenced in each passive joint (step 1e-7). Asserts a residual below
+    1e-12.
+    """
+    q = q0.copy()
+    passive = np.setdiff1d(np.arange(mechanism.model.nq), mechanism.actuated_q)
+    for _ in range(30):
+        r = closure_residual(mechanism, q)
+        if np.abs(r).max() < 1e-14:
+            break
+        J = np.empty((12, passive.size))
+        for c, j in enumerate(passive):
+            e = np.zeros_like(q)
+            e[j] = 1e-7
+            J[:, c] = (closure_residual(mechanism, q + e) - closure_residual(mechanism, q - e)) / 2e-7
+        q[passive] -= np.linalg.lstsq(J, r, rcond=None)[0]
+    assert np.abs(closure_residual(mechanism, q)).max() < 1e-12
+    return q
+
+
+def random_deviations(
+    rng: np.random.Generator, offset: float = 5e-4, tilt: float = math.radians(0.5)
+) -> Deviations:
+    """As-built deviations drawn uniformly: lengths within +-offset [m], rail tilts within +-tilt [rad]."""
+    v = rng.uniform(-offset, offset, len(PARAMETER_NAMES))
+    rail = np.array(["rail" in n for n in PARAMETER_NAMES])
+    v[rail] = rng.uniform(-tilt, tilt, rail.sum())
+    return Deviations.from_vector(v)
+
+
 def random_closed_configuration(
     mechanism: Mechanism, rng: np.random.Generator, spread: float = 0.3
 ) -> np.ndarray:
@@ -86,3 +121,26 @@ def random_closed_configuration(
     passive = np.setdiff1d(np.arange(model.nv), mechanism.actuated_v)
     q[passive] += rng.normal(0.0, 0.01, passive.size)
     return newton_close(mechanism, q, passive)
+
+
+def process_alive(pid: int) -> bool:
+    """Whether a process exists and is not a zombie (Linux /proc)."""
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def child_processes(pid: int) -> list[int]:
+    """The direct children of a process (Linux /proc)."""
+    out = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as stat:
+                    if int(stat.read().rsplit(")", 1)[1].split()[1]) == pid:
+                        out.append(int(entry))
+            except OSError:
+                continue
+    return out

@@ -4,6 +4,7 @@ as-built model (built from the URDF that the xacro renders with the deviations),
 import numpy as np
 import pinocchio as pin
 import pytest
+from support import newton_close_fd, random_deviations
 
 import puu_pin
 from puu_pin.accuracy import (
@@ -14,45 +15,19 @@ from puu_pin.accuracy import (
     nominal_geometry,
 )
 from puu_pin.accuracy.as_built import as_built_geometry
-from puu_pin.description import closure_residual
 from puu_pin.design import PARAMETER_NAMES, Deviations
 from puu_pin.exceptions import AccuracyError
 
 
-def random_deviations(rng, offset=5e-4, tilt=0.0087):
-    v = rng.uniform(-offset, offset, len(PARAMETER_NAMES))
-    rail = np.array(["rail" in n for n in PARAMETER_NAMES])
-    v[rail] = rng.uniform(-tilt, tilt, rail.sum())
-    return Deviations.from_vector(v)
-
-
-def pinocchio_closed(mechanism, q0):
-    """Newton on the Pinocchio closure (log6 of both welds), actuators fixed, FD Jacobian."""
-    q = q0.copy()
-    passive = np.setdiff1d(np.arange(mechanism.model.nq), mechanism.actuated_q)
-    for _ in range(30):
-        r = closure_residual(mechanism, q)
-        if np.abs(r).max() < 1e-14:
-            break
-        J = np.zeros((12, passive.size))
-        for c, j in enumerate(passive):
-            e = np.zeros_like(q)
-            e[j] = 1e-7
-            J[:, c] = (closure_residual(mechanism, q + e) - closure_residual(mechanism, q - e)) / 2e-7
-        q[passive] -= np.linalg.lstsq(J, r, rcond=None)[0]
-    assert np.abs(closure_residual(mechanism, q)).max() < 1e-12
-    return q
-
-
 def test_as_built_tip_matches_the_pinocchio_closure(robot):
     rng = np.random.default_rng(11)
-    dev = random_deviations(rng)
+    dev = random_deviations(rng, tilt=0.0087)
     mech = puu_pin.load(robot.design, deviations=dev).mechanism
     d = rng.uniform(-0.006, 0.006, (4, 3))
     tip, axis = as_built_tip(robot.design, dev, d)
     fid = mech.model.getFrameId("drill_tip")
     for k in range(len(d)):
-        q = pinocchio_closed(mech, robot.configuration(d[k] - dev.zero))
+        q = newton_close_fd(mech, robot.configuration(d[k] - dev.zero))
         np.testing.assert_allclose(q[mech.actuated_q], d[k] - dev.zero, atol=0)
         pin.framesForwardKinematics(mech.model, mech.data, q)
         M = mech.data.oMf[fid]
@@ -75,7 +50,7 @@ def test_zero_deviations_are_the_nominal_robot(robot):
 
 def test_readings_invert_the_forward_map(robot):
     rng = np.random.default_rng(13)
-    dev = random_deviations(rng)
+    dev = random_deviations(rng, tilt=0.0087)
     d = rng.uniform(-0.01, 0.01, (50, 3))
     P, R, res = as_built_platform(robot.design, dev, d)
     assert res.max() < 1e-12
@@ -133,7 +108,7 @@ def test_as_built_compliance_matches_spring_equilibrium_on_the_pinocchio_closure
     # the as-built Pinocchio model, its closure solved by Newton; slider springs balance the tip
     # wrench by virtual work, k (d - d0) = J(d)^T w, J by central differences of the closed tip
     rng = np.random.default_rng(17)
-    dev = random_deviations(rng)
+    dev = random_deviations(rng, tilt=0.0087)
     mech = puu_pin.load(robot.design, deviations=dev).mechanism
     fid = mech.model.getFrameId("drill_tip")
     k = np.array([1e7, 2e7, 1.5e7])
@@ -144,7 +119,7 @@ def test_as_built_compliance_matches_spring_equilibrium_on_the_pinocchio_closure
     def tip(d_true):
         q = seed.copy()
         q[mech.actuated_q] = d_true
-        q = pinocchio_closed(mech, q)
+        q = newton_close_fd(mech, q)
         pin.framesForwardKinematics(mech.model, mech.data, q)
         M = mech.data.oMf[fid]
         return M.translation.copy(), M.rotation.copy()

@@ -12,20 +12,13 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from support import random_deviations
 
 import puu_pin
 from puu_pin.accuracy import as_built_placements, as_built_scene
 from puu_pin.collision import PAIRS, build_scene, geometry_model, load_bone
 from puu_pin.description import closure_residual
-from puu_pin.design import PARAMETER_NAMES, Deviations
 from puu_pin.exceptions import AccuracyError, UnreachablePoseError
-
-
-def random_deviations(rng: np.random.Generator) -> Deviations:
-    v = rng.uniform(-5e-4, 5e-4, len(PARAMETER_NAMES))
-    rail = np.array(["rail" in n for n in PARAMETER_NAMES])
-    v[rail] = rng.uniform(-np.radians(0.5), np.radians(0.5), rail.sum())
-    return Deviations.from_vector(v)
 
 
 @pytest.fixture(scope="module", params=["2R1T", "3T"])

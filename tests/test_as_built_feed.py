@@ -14,20 +14,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import random_deviations
 
 import puu_pin
 from puu_pin.accuracy import as_built_feed_dynamics
-from puu_pin.design import PARAMETER_NAMES, Deviations
 from puu_pin.dynamics import Feed, feed_dynamics
 
 FEED = Feed(approach=0.004, depth=0.002, feed_rate=0.004, approach_time=0.2, retract_time=0.2)
-
-
-def random_deviations(rng: np.random.Generator) -> Deviations:
-    v = rng.uniform(-5e-4, 5e-4, len(PARAMETER_NAMES))
-    rail = np.array(["rail" in n for n in PARAMETER_NAMES])
-    v[rail] = rng.uniform(-np.radians(0.5), np.radians(0.5), rail.sum())
-    return Deviations.from_vector(v)
 
 
 @pytest.mark.parametrize("mobility", ["2R1T", "3T"])

@@ -9,22 +9,15 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from support import newton_close_fd, random_deviations
 
 import puu_pin
 from puu_pin.accuracy import as_built_tip, as_built_velocity_maps, tip_compliance
 from puu_pin.description import closure_residual, constraint_jacobian
-from puu_pin.design import PARAMETER_NAMES, Deviations
 from puu_pin.exceptions import AsBuiltUnsupportedError, UnreachablePoseError
 from puu_pin.kinematics import angles_xyz, drill_axis, velocity_maps
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
-
-def random_deviations(rng: np.random.Generator) -> Deviations:
-    v = rng.uniform(-5e-4, 5e-4, len(PARAMETER_NAMES))
-    rail = np.array(["rail" in n for n in PARAMETER_NAMES])
-    v[rail] = rng.uniform(-np.radians(0.5), np.radians(0.5), rail.sum())
-    return Deviations.from_vector(v)
 
 
 @pytest.fixture(scope="module", params=["2R1T", "3T"])
@@ -35,22 +28,8 @@ def as_built(request):
 
 
 def closed(robot, d_true: np.ndarray, seed_robot) -> np.ndarray:
-    """The test's own closure: Newton with a central-difference Jacobian of log6 of both welds."""
-    mech = robot.mechanism
-    q = seed_robot.configuration(d_true).copy()  # nominal closed form at the true displacements
-    passive = np.setdiff1d(np.arange(mech.model.nq), mech.actuated_q)
-    for _ in range(30):
-        r = closure_residual(mech, q)
-        if np.abs(r).max() < 1e-14:
-            break
-        J = np.empty((12, passive.size))
-        for c, j in enumerate(passive):
-            e = np.zeros_like(q)
-            e[j] = 1e-7
-            J[:, c] = (closure_residual(mech, q + e) - closure_residual(mech, q - e)) / 2e-7
-        q[passive] -= np.linalg.lstsq(J, r, rcond=None)[0]
-    assert np.abs(closure_residual(mech, q)).max() < 1e-12
-    return q
+    """The test's own closure from the nominal closed form at the true displacements."""
+    return newton_close_fd(robot.mechanism, seed_robot.configuration(d_true))
 
 
 def frame(robot, q: np.ndarray, name: str) -> pin.SE3:

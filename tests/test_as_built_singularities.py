@@ -11,21 +11,14 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from support import random_deviations
 
 import puu_pin
 from puu_pin.accuracy import as_built_singularity, as_built_wrench_matrices
-from puu_pin.design import PARAMETER_NAMES, Deviations
 from puu_pin.exceptions import UnreachablePoseError
 from puu_pin.kinematics import singularity
 
 FIELDS = ("det_A", "det_B", "condition", "wrench_sigma_min", "constraint_sigma_min")
-
-
-def random_deviations(rng: np.random.Generator) -> Deviations:
-    v = rng.uniform(-5e-4, 5e-4, len(PARAMETER_NAMES))
-    rail = np.array(["rail" in n for n in PARAMETER_NAMES])
-    v[rail] = rng.uniform(-np.radians(0.5), np.radians(0.5), rail.sum())
-    return Deviations.from_vector(v)
 
 
 def random_coords(mobility: str, rng: np.random.Generator, n: int) -> np.ndarray:

@@ -15,22 +15,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import random_deviations
 
 import puu_pin
 from puu_pin.analysis.workspace_result import COLLISION, SINGULAR
-from puu_pin.design import PARAMETER_NAMES, Deviations
 from puu_pin.exceptions import KinematicsError, UnreachablePoseError
 from puu_pin.kinematics import REACH, REASONS
 
 MARGIN = {"2R1T": 0.35, "3T": 0.24}
 """Singularity margins that leave both singular and regular samples among the reachable ones."""
-
-
-def random_deviations(rng: np.random.Generator) -> Deviations:
-    v = rng.uniform(-5e-4, 5e-4, len(PARAMETER_NAMES))
-    rail = np.array(["rail" in n for n in PARAMETER_NAMES])
-    v[rail] = rng.uniform(-np.radians(0.5), np.radians(0.5), rail.sum())
-    return Deviations.from_vector(v)
 
 
 @pytest.mark.parametrize("mobility", ["2R1T", "3T"])

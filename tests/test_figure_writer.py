@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from matplotlib.ticker import FuncFormatter
+from support import child_processes, process_alive
 
 import puu_pin
 from puu_pin.report import study
@@ -21,32 +22,11 @@ from puu_pin.report.figure_writer import FigureWriter
 from puu_pin.report.plots.canvas import new_figure
 
 
-def _alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as stat:
-            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
-
-
-def _children(pid: int) -> list[int]:
-    found = []
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                with open(f"/proc/{entry}/stat") as stat:
-                    if int(stat.read().rsplit(")", 1)[1].split()[1]) == pid:
-                        found.append(int(entry))
-            except OSError:
-                continue
-    return found
-
-
 def _gone_within(pids: list[int], seconds: float) -> bool:
     deadline = time.monotonic() + seconds
-    while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+    while any(process_alive(p) for p in pids) and time.monotonic() < deadline:
         time.sleep(0.1)
-    return not any(_alive(p) for p in pids)
+    return not any(process_alive(p) for p in pids)
 
 
 def _figure(seed: int, layout: str | None = "constrained"):
@@ -100,7 +80,7 @@ def test_what_the_worker_cannot_do_is_drawn_here(tmp_path):
         # a worker that dies: what it did not confirm is drawn here by finish()
         later = [writer.submit(_figure(s), tmp_path / f"late{s}.png", 80, None) for s in range(4)]
         writer.abort()
-        assert not _alive(writer.worker_pid)
+        assert not process_alive(writer.worker_pid)
         for s, index in enumerate(later):
             writer.finish(index)
             _figure(s).savefig(tmp_path / f"late_reference{s}.png", dpi=80)
@@ -130,7 +110,7 @@ def test_the_worker_ignores_sigint_and_ends_with_its_parent_even_after_sigkill(t
         assert (tmp_path / "first.png").read_bytes()[:4] == b"\x89PNG"
         os.kill(worker, signal.SIGINT)
         time.sleep(0.5)
-        assert _alive(worker), "a Ctrl-C must reach the study, not end its figure process"
+        assert process_alive(worker), "a Ctrl-C must reach the study, not end its figure process"
         parent.kill()
         parent.wait()
         assert _gone_within([worker], 10), "the figure process outlived a SIGKILL of its parent"
@@ -178,7 +158,7 @@ def test_a_signal_during_a_study_leaves_no_process_and_a_complete_interrupted_re
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and len(list((out / "figures").glob("*.png"))) < 2:
             time.sleep(0.1)
-        children = _children(process.pid)
+        children = child_processes(process.pid)
         assert process.poll() is None and children, "the study should be running with its figure process"
         os.killpg(process.pid, signum)
         _, err = process.communicate(timeout=120)

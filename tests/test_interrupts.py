@@ -12,6 +12,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 from cli_fuzz_table import BASE
+from support import child_processes
 
 from puu_pin.cli.command import Command
 from puu_pin.cli.main import COMMANDS, main
@@ -189,7 +190,7 @@ def test_sigterm_during_an_optimization_on_a_cluster_is_one_line(tmp_path):
     try:
         deadline = time.monotonic() + 90
         while time.monotonic() < deadline and process.poll() is None:
-            workers = [p for p in _children(process.pid) if _cpu_seconds(p) > 2.0]
+            workers = [p for p in child_processes(process.pid) if _cpu_seconds(p) > 2.0]
             if len(workers) >= 2:  # both workers have been busy for a while: generations run
                 break
             time.sleep(0.2)
@@ -202,17 +203,3 @@ def test_sigterm_during_an_optimization_on_a_cluster_is_one_line(tmp_path):
     lines = [line for line in err.strip().splitlines() if line.strip()]
     assert process.returncode == 143, err
     assert lines == ["puu-pin optimize: interrupted"], err
-
-
-def _children(pid: int) -> list[int]:
-    """The direct children of a process (/proc)."""
-    out = []
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                with open(f"/proc/{entry}/stat") as stat:
-                    if int(stat.read().rsplit(")", 1)[1].split()[1]) == pid:
-                        out.append(int(entry))
-            except OSError:
-                continue
-    return out

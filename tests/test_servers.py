@@ -13,6 +13,7 @@ import sys
 import time
 
 import pytest
+from support import process_alive
 
 
 def _listening() -> dict[int, tuple[str, int]]:
@@ -79,14 +80,6 @@ def _sockets_of(pids: list[int]) -> list[tuple[int, str, int]]:
     return found
 
 
-def _alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as stat:
-            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
-
-
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_view_listens_on_localhost_only_and_leaves_nothing_after_a_signal(signum):
     process = subprocess.Popen(
@@ -110,9 +103,9 @@ def test_view_listens_on_localhost_only_and_leaves_nothing_after_a_signal(signum
         assert status == 128 + signum, err  # like every command: 130 for SIGINT, 143 for SIGTERM
         assert err.strip().splitlines() == ["puu-pin view: interrupted"], err
         deadline = time.monotonic() + 5
-        while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+        while any(process_alive(p) for p in pids) and time.monotonic() < deadline:
             time.sleep(0.1)
-        assert not [p for p in pids if _alive(p)], "a process outlived the viewer"
+        assert not [p for p in pids if process_alive(p)], "a process outlived the viewer"
         left = {port for _, port in _listening().values()} & ports
         assert not left, f"ports still listening after {signal.Signals(signum).name}: {left}"
     finally:
@@ -136,9 +129,9 @@ def test_meshcat_server_dies_with_its_parent_even_after_sigkill():
         parent.kill()
         parent.wait()
         deadline = time.monotonic() + 5
-        while _alive(server) and time.monotonic() < deadline:
+        while process_alive(server) and time.monotonic() < deadline:
             time.sleep(0.1)
-        assert not _alive(server), "the meshcat server outlived a SIGKILL of its parent"
+        assert not process_alive(server), "the meshcat server outlived a SIGKILL of its parent"
     finally:
         if parent.poll() is None:
             parent.kill()
@@ -249,9 +242,9 @@ def test_a_sweep_stopped_by_a_signal_leaves_no_dask_process_and_no_port(tmp_path
         status = process.wait(timeout=60)
         assert status == 128 + signum, process.stderr.read()
         deadline = time.monotonic() + 10
-        while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+        while any(process_alive(p) for p in pids) and time.monotonic() < deadline:
             time.sleep(0.1)
-        assert not [p for p in pids if _alive(p)], "a Dask process outlived the sweep"
+        assert not [p for p in pids if process_alive(p)], "a Dask process outlived the sweep"
         left = {port for _, port in _listening().values()} & ports
         assert not left, f"ports still listening after {signal.Signals(signum).name}: {left}"
     finally:
