@@ -29,7 +29,7 @@ from puu_pin.accuracy.elements import (
     actuator_stiffnesses,
 )
 from puu_pin.accuracy.geometry import LegGeometry, as_built_geometry, nominal_geometry
-from puu_pin.accuracy.maps import THRUST, TipErrorMap, thrust_wrench, tilt_grid, tip_error_map
+from puu_pin.accuracy.maps import TipErrorMap, thrust_wrench, tilt_grid, tip_error_map
 from puu_pin.accuracy.sensitivity import reading_jacobian, tip_jacobian, tip_jacobian_fd
 
 __all__ = [
@@ -38,7 +38,6 @@ __all__ = [
     "LEG_MODELS",
     "POISSON_RATIO",
     "SOURCES",
-    "THRUST",
     "TILT_TOLERANCE",
     "TOLERANCE",
     "YOUNGS_MODULUS",

@@ -1,8 +1,10 @@
 """The tip error over many poses under a drilling thrust: over the drill tilts, along a feed.
 
 The thrust acts on the bit along -k (k the drill axis, away from the platform): the bone pushes
-the bit back. Every pose gets the error budget (:func:`~puu_pin.accuracy.error_budget`) and the
-deflection under that thrust (elastic legs by default: leg bending dominates away from home).
+the bit back. Without a thrust, the default load's (:meth:`puu_pin.dynamics.DrillingLoad.default`:
+the process model in human cortical bone at the default feed, 1000 rpm and the design's bit).
+Every pose gets the error budget (:func:`~puu_pin.accuracy.error_budget`) and the deflection under
+that thrust (elastic legs by default: leg bending dominates away from home).
 """
 
 from __future__ import annotations
@@ -13,15 +15,17 @@ import numpy as np
 
 from puu_pin import kinematics
 from puu_pin.accuracy.budget import ACTUATOR_ERROR, TILT_TOLERANCE, TOLERANCE, ErrorBudget, error_budget
-from puu_pin.dynamics import DEFAULT_THRUST, MAX_THRUST
+from puu_pin.dynamics import MAX_THRUST, DrillingLoad
 from puu_pin.exceptions import AccuracyError
 
-THRUST = DEFAULT_THRUST
-"""Default drilling thrust [N]: the drilling-load model's (an assumption, see puu_pin.dynamics.loads)."""
 
+def thrust_wrench(robot, d: np.ndarray, thrust: float | None = None) -> np.ndarray:
+    """(N, 6) tip wrench of a thrust [N] along -k at readings d (N, 3): (force, zero torque), world.
 
-def thrust_wrench(robot, d: np.ndarray, thrust: float = THRUST) -> np.ndarray:
-    """(N, 6) tip wrench of a thrust [N] along -k at readings d (N, 3): (force, zero torque), world."""
+    ``thrust`` None: the default load's (:meth:`~puu_pin.dynamics.DrillingLoad.default`).
+    """
+    if thrust is None:
+        thrust = DrillingLoad.default(robot.design).thrust
     if not (isinstance(thrust, (int, float)) and np.isfinite(thrust) and 0 <= thrust <= MAX_THRUST):
         raise AccuracyError(
             "thrust", thrust, f"a number in [0, {MAX_THRUST:g}] N (the drilling-load model's range)"
@@ -54,14 +58,17 @@ class TipErrorMap:
 def tip_error_map(
     robot,
     d: np.ndarray,
-    thrust: float = THRUST,
+    thrust: float | None = None,
     actuator_error: float = ACTUATOR_ERROR,
     tolerance: float = TOLERANCE,
     tilt_tolerance: float = TILT_TOLERANCE,
     legs: str = "elastic",
     **compliance: object,
 ) -> TipErrorMap:
-    """Budget and deflection at readings d (N, 3) [m]; NaN rows of d are skipped."""
+    """Budget and deflection at readings d (N, 3) [m]; NaN rows of d are skipped.
+
+    ``thrust`` [N], None for the default load's (:func:`thrust_wrench`).
+    """
     dd = np.atleast_2d(np.asarray(d, dtype=float))
     ok = np.all(np.isfinite(dd), axis=1)
     good = dd[ok]

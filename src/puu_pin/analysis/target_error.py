@@ -9,7 +9,8 @@ Three terms, at the plan's last feed sample (the tip at the target), in the scen
 - robot: the first-order error budget of the actuators and the geometric tolerances
   (:func:`puu_pin.accuracy.error_budget`), turned from the placed base into the world;
 - deflection: the tip's displacement under the drilling thrust along the drill
-  (:func:`puu_pin.accuracy.thrust_wrench`, elastic legs), a systematic offset, not a spread.
+  (:func:`puu_pin.accuracy.thrust_wrench`, elastic legs; by default the process model's thrust,
+  :meth:`puu_pin.dynamics.DrillingLoad.default`), a systematic offset, not a spread.
 
 Combined: the two random terms are independent, so their covariances add; the RMS distance of
 the tip from the target is sqrt(trace(cov) + |deflection|^2). The 95 % ellipsoid is the region
@@ -26,8 +27,9 @@ from typing import Any
 
 import numpy as np
 
-from puu_pin.accuracy import THRUST, error_budget, thrust_wrench
+from puu_pin.accuracy import error_budget, thrust_wrench
 from puu_pin.analysis.drilling_plan import DrillingError, DrillingPlan
+from puu_pin.dynamics import DrillingLoad
 from puu_pin.registration import Registration, tre_covariance
 
 CHI2_3_95 = 7.814727903251178
@@ -113,7 +115,7 @@ def target_error(
     registration: Registration | None = None,
     fiducials: np.ndarray | None = None,
     fle: float = math.nan,
-    thrust: float = THRUST,
+    thrust: float | None = None,
     **budget: object,
 ) -> TargetError:
     """The error at a feasible plan's target: registration TRE, robot budget, deflection (module doc).
@@ -125,7 +127,9 @@ def target_error(
         registration: The image -> robot registration that placed the bone (None: no scan).
         fiducials: (N, 3) the image-frame fiducials of the registration [m].
         fle: Their RMS localisation error [m].
-        thrust: Drilling thrust for the deflection [N].
+        thrust: Drilling thrust for the deflection [N]; None = the default load's
+            (:meth:`puu_pin.dynamics.DrillingLoad.default`: the process model in human cortical
+            bone at the default feed, 1000 rpm and the design's bit).
         **budget: Options of :func:`puu_pin.accuracy.error_budget` (tolerances; compliance options).
 
     Raises:
@@ -136,6 +140,8 @@ def target_error(
     if not plan.feasible or plan.base is None or plan.scene is None:
         raise DrillingError(f"the target error needs a feasible plan; this one is not: {plan.reason}")
     d = plan.d[-1:]
+    if thrust is None:
+        thrust = DrillingLoad.default(robot.design).thrust
     budget.setdefault("legs", "elastic")
     result = error_budget(robot, d, wrench=thrust_wrench(robot, d, thrust), **budget)
     R_base = plan.base.rotation

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from puu_pin.exceptions import InvalidValueError
-from puu_pin.process import DensityRelation, forces, materials
+from puu_pin.process import DEFAULT_BONE, DensityRelation, forces, materials
 
 DEFAULT_CORTICAL_THICKNESS = 2.5e-3
 """ASSUMPTION: cortical wall thickness for a solid mesh [m] (an ovine/human femoral shaft's cortex is
@@ -152,7 +152,7 @@ def line_from_mesh(
     entry,
     target,
     cortical_thickness: float = DEFAULT_CORTICAL_THICKNESS,
-    material: str = "human_cortical",
+    material: str = DEFAULT_BONE,
     inner: str | None = None,
 ) -> BoneLine:
     """The bone along the line from the crossings of a watertight mesh (same frame as the points).

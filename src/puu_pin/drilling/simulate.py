@@ -37,7 +37,7 @@ from puu_pin.dynamics import simulate as simulate_dynamics
 from puu_pin.exceptions import InvalidValueError
 from puu_pin.kinematics import acceleration as closure_acceleration
 from puu_pin.kinematics import ik
-from puu_pin.process import forces, materials
+from puu_pin.process import DEFAULT_BONE, DEFAULT_SPEED_RPM, forces, materials
 
 DEFAULT_PLATE = 3e-3
 """Thickness of the default hole's plate of bone [m] (a femoral shaft's cortex is of this order)."""
@@ -113,9 +113,9 @@ def simulate(
     entry,
     target,
     feed: float = 2e-3,
-    speed_rpm: float = 1000.0,
+    speed_rpm: float = DEFAULT_SPEED_RPM,
     diameter: float | None = None,
-    bone="human_cortical",
+    bone=DEFAULT_BONE,
     detector: Detector | str | None = None,
     latency: float = 0.02,
     deceleration: float = 0.5,
@@ -139,9 +139,10 @@ def simulate(
         target: (3,) point straight below it (the platform feeds along -z): for a named bone the
             far surface of a plate of that bone; with a :class:`BoneLine` the line's own target.
         feed: Commanded feed speed [m/s].
-        speed_rpm: Spindle speed [rpm].
+        speed_rpm: Spindle speed [rpm] (default :data:`puu_pin.process.DEFAULT_SPEED_RPM`).
         diameter: Drill diameter [m] (default the design's bit, 2 * bit_radius).
-        bone: Material name, CT number [HU], or a :class:`BoneLine` (from a mesh or a CT).
+        bone: Material name, CT number [HU], or a :class:`BoneLine` (from a mesh or a CT); default
+            :data:`puu_pin.process.DEFAULT_BONE`.
         detector: A detector, ``"threshold"``, ``"cusum"`` or None (a :class:`ThresholdDetector`).
         latency: From the alarm to the start of the deceleration [s].
         deceleration: Of the feed once stopping [m/s^2].

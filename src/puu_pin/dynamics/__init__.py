@@ -15,10 +15,11 @@ from puu_pin.dynamics.joint_space import (
     inverse_dynamics_state,
 )
 from puu_pin.dynamics.loads import (
+    CONSTANT_THRUST,
+    CONSTANT_TORQUE,
     DEFAULT_POINT_ANGLE,
-    DEFAULT_THRUST,
-    DEFAULT_TORQUE,
     MAX_THRUST,
+    CuttingConditions,
     DrillingLoad,
     ToolLoad,
     along,
@@ -52,14 +53,15 @@ def __getattr__(name: str):
 
 
 __all__ = [
+    "CONSTANT_THRUST",
+    "CONSTANT_TORQUE",
     "DEFAULT_POINT_ANGLE",
     "DEFAULT_RATE",
-    "DEFAULT_THRUST",
-    "DEFAULT_TORQUE",
     "MAX_CONDITION",
     "MAX_THRUST",
     "PHASES",
     "ComputedTorque",
+    "CuttingConditions",
     "DrillingLoad",
     "Envelope",
     "Feed",

@@ -1,9 +1,10 @@
 """The drilling feed under the drilling load: one pipeline for the CLI, the study and the sweeps.
 
 The feed of :func:`~puu_pin.dynamics.trajectory.drilling_feed` (approach, constant feed along the
-drill axis, retract), the drilling wrench along it (:func:`~puu_pin.dynamics.loads.along`; the
-default magnitudes are labelled assumptions there), the inverse dynamics of every sample
-(:func:`~puu_pin.dynamics.task_space.inverse_dynamics_pose`) and its force and power envelope.
+drill axis, retract), the drilling wrench along it (:func:`~puu_pin.dynamics.loads.along`; by
+default the process model's forces at the feed's rate, :meth:`~puu_pin.dynamics.DrillingLoad.default`),
+the inverse dynamics of every sample (:func:`~puu_pin.dynamics.task_space.inverse_dynamics_pose`)
+and its force and power envelope.
 ``puu-pin dynamics``, the study's dynamics and drilling-plan sections and the sweeps'
 ``peak_force_N`` criterion all call :func:`feed_dynamics`.
 """
@@ -48,8 +49,8 @@ class FeedDynamics:
     applied: bool
 
     def load_dict(self) -> dict[str, object]:
-        """The load as shown and saved: thrust, torque (SI, units in the keys) and whether applied."""
-        return {"thrust_N": self.load.thrust, "torque_Nm": self.load.torque, "applied": self.applied}
+        """The load as shown and saved: thrust, torque, their source (SI, units in the keys), applied."""
+        return {**self.load.as_dict(), "applied": self.applied}
 
 
 def feed_dynamics(
@@ -67,7 +68,9 @@ def feed_dynamics(
         mechanism: The Pinocchio model of the design.
         feed: The feed (default :class:`~puu_pin.dynamics.trajectory.Feed`).
         rate_hz: Samples per second [Hz].
-        load: The drilling-load model (default :class:`~puu_pin.dynamics.loads.DrillingLoad`).
+        load: The drilling-load model (default :meth:`~puu_pin.dynamics.loads.DrillingLoad.default`:
+            the process model's forces in human cortical bone at the feed's rate, 1000 rpm and the
+            design's bit).
         apply_load: Apply the drilling wrench (False: inertia and gravity only).
         gravity: (3,) gravity in the robot's base frame [m/s^2]; default the model's, (0, 0, -9.81).
             A base tilted to drill an oblique hole sees gravity tilted by the inverse of its
@@ -116,8 +119,8 @@ def run_feed(
     :func:`feed_dynamics`' (the mechanism's kinematic model: the closed forms, or the as-built
     closure for a design with deviations).
     """
-    load = load or DrillingLoad()
-    trajectory = drilling_feed(mechanism.design, feed, rate=rate_hz)
+    trajectory = drilling_feed(mechanism.design, feed, rate=rate_hz)  # checks the feed first
+    load = load or DrillingLoad.default(mechanism.design, trajectory.meta["feed_rate_m_s"])
     tool = tool_load(mechanism, trajectory, load)
     result = inverse_dynamics(
         mechanism,

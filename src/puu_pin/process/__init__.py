@@ -10,12 +10,15 @@ from puu_pin.process.density import CANCELLOUS_DENSITY, CORTICAL_HU, DensityRela
 from puu_pin.process.dose import BREAKPOINT_C, NECROSIS_CEM43, cem43, dose_rate
 from puu_pin.process.fit_report import FitReport, FitRow, fit_report
 from puu_pin.process.forces import (
+    DEFAULT_BONE,
+    DEFAULT_SPEED_RPM,
     THRUST_DIAMETER_EXPONENT,
     TORQUE_DIAMETER_EXPONENT,
     ForceFit,
     fits,
     forces,
     materials,
+    table_of,
 )
 from puu_pin.process.properties import BODY_TEMPERATURE_C, CORTICAL_DENSITY, BoneThermal
 from puu_pin.process.tables import ForceTable, parse_table, tables
@@ -27,6 +30,8 @@ __all__ = [
     "CANCELLOUS_DENSITY",
     "CORTICAL_DENSITY",
     "CORTICAL_HU",
+    "DEFAULT_BONE",
+    "DEFAULT_SPEED_RPM",
     "NECROSIS_CEM43",
     "THRUST_DIAMETER_EXPONENT",
     "TORQUE_DIAMETER_EXPONENT",
@@ -48,5 +53,6 @@ __all__ = [
     "materials",
     "parse_table",
     "strength_scale",
+    "table_of",
     "tables",
 ]

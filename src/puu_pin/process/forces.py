@@ -39,6 +39,16 @@ THRUST_DIAMETER_EXPONENT = 0.8
 TORQUE_DIAMETER_EXPONENT = 1.8
 """ASSUMPTION: torque ~ D^1.8 (Shaw & Oxford 1957, metals)."""
 
+DEFAULT_BONE = "human_cortical"
+"""The bone of every default load: the robot drills human femoral and long bones (the paper's
+purpose), whose femoral shaft is MacAvelia et al. 2012's human cortical table."""
+
+DEFAULT_SPEED_RPM = 1000.0
+"""Spindle speed of every default load and run [rpm]: the lowest speed of both shipped tables
+(MacAvelia et al. 2012: 1000, 1250, 1500 rpm; Orelaja et al. 2020: 1000, 1500 rpm), so the default
+needs no extrapolation in speed, and the one of the three with the largest measured thrust and
+torque (the forces fall with speed), the conservative choice for the robot's loads."""
+
 DERIVED = {"cancellous": ("human_cortical", CANCELLOUS_DENSITY)}
 """Materials defined through the density relation: name -> (fitted material, density [kg/m^3])."""
 
@@ -108,6 +118,24 @@ def materials() -> tuple[str, ...]:
     return (*fits(), *DERIVED)
 
 
+def table_of(bone=DEFAULT_BONE) -> str:
+    """The shipped table (file stem, e.g. ``macavelia2012``) :func:`forces` fits ``bone``'s forces to.
+
+    A material defined by density (:data:`DERIVED`) or a CT number [HU] scales another material's
+    fit: its table, with ``"scaled by density"``.
+
+    Raises:
+        InvalidValueError: An unknown material.
+    """
+    if not isinstance(bone, str):
+        return f"{fits()['human_cortical'].table}, scaled by density"
+    if bone in DERIVED:
+        return f"{fits()[DERIVED[bone][0]].table}, scaled by density"
+    if bone not in fits():
+        raise InvalidValueError("bone", bone, f"one of {', '.join(materials())}, or CT numbers [HU]")
+    return fits()[bone].table
+
+
 def _check(name: str, value) -> np.ndarray:
     low, high, unit = LIMITS[name]
     a = np.asarray(value, dtype=float)
@@ -120,7 +148,7 @@ def forces(
     feed,
     speed_rpm,
     diameter,
-    bone="human_cortical",
+    bone=DEFAULT_BONE,
     density_relation: DensityRelation | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Thrust [N] and torque [N m] of a twist drill in bone.

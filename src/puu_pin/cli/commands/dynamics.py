@@ -1,8 +1,10 @@
 """``puu-pin dynamics``: actuator force and power envelope over the drilling feed.
 
 It builds the drilling feed (:class:`puu_pin.dynamics.Feed`, options in mm, mm/s and s), the
-drilling wrench (:class:`puu_pin.dynamics.DrillingLoad`, thrust in N, torque in N m; the defaults
-are labelled assumptions there), runs the inverse dynamics over every sample
+drilling wrench (:class:`puu_pin.dynamics.DrillingLoad`: by default the process model's thrust and
+torque in human cortical bone at the feed, 1000 rpm and the design's bit; ``--bone``/``--rpm``
+change them, ``--constant-load`` or ``--thrust-n``/``--torque-nm`` give a constant,
+:mod:`puu_pin.cli.drilling_load`), runs the inverse dynamics over every sample
 (:func:`puu_pin.dynamics.feed_dynamics`) and prints per leg max |f| [N], RMS f [N], peak power
 [W], the net work [J], and the error of the paper's eqs 11-13 (:func:`puu_pin.paper.compare`).
 With ``--out DIR`` it writes ``dynamics.csv`` (one row per sample, SI units in the column names)
@@ -19,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from puu_pin.cli.command import Command
+from puu_pin.cli.drilling_load import add_load_options, load_from_args
 from puu_pin.design import Design
 from puu_pin.output_files import make_folder
 
@@ -30,27 +33,17 @@ PNG_NAME = "dynamics.png"
 
 
 def add_options(parser: argparse.ArgumentParser) -> None:
-    """The options of ``puu-pin dynamics``: the feed (mm, mm/s, s), the load (N, N m) and the output."""
+    """The options of ``puu-pin dynamics``: the feed (mm, mm/s, s), the load and the output."""
     parser.add_argument("--approach-mm", type=float, default=10.0, help="approach distance [mm] (10)")
     parser.add_argument("--depth-mm", type=float, default=3.0, help="hole depth [mm] (3)")
     parser.add_argument("--feed-mm-s", type=float, default=3.0, help="feed speed [mm/s] (3)")
     parser.add_argument("--approach-s", type=float, default=0.5, help="approach time [s] (0.5)")
     parser.add_argument("--retract-s", type=float, default=0.5, help="retract time [s] (0.5)")
     parser.add_argument("--rate-hz", type=float, default=1000.0, help="samples per second [Hz] (1000)")
-    parser.add_argument("--thrust-n", type=float, default=None, help="full thrust force [N] (assumed 30)")
-    parser.add_argument(
-        "--torque-nm", type=float, default=None, help="full drilling torque [N m] (assumed 0.03)"
-    )
+    add_load_options(parser)
     parser.add_argument(
         "--no-load", action="store_true", help="no drilling wrench (inertia and gravity only)"
     )
-    parser.add_argument(
-        "--bone",
-        default=None,
-        help="take thrust and torque from the process model for this bone (human_cortical, "
-        "bovine_cortical, synthetic_femur, cancellous) at --feed-mm-s and --rpm instead of the constants",
-    )
-    parser.add_argument("--rpm", type=float, default=1000.0, help="spindle speed with --bone [rpm] (1000)")
     parser.add_argument("--out", type=Path, metavar="DIR", help=f"write {CSV_NAME} and {PNG_NAME} here")
     parser.add_argument("--json", action="store_true", help="print one JSON object (SI units in key names)")
 
@@ -58,7 +51,7 @@ def add_options(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace, design: Design) -> int:
     """Run ``puu-pin dynamics`` on ``design``; returns the exit status."""
     from puu_pin.description import build_mechanism
-    from puu_pin.dynamics import DrillingLoad, Feed, feed_dynamics, write_feed_csv
+    from puu_pin.dynamics import Feed, feed_dynamics, write_feed_csv
     from puu_pin.paper import compare
     from puu_pin.report.plots.dynamics import plot_feed
 
@@ -69,17 +62,7 @@ def run(args: argparse.Namespace, design: Design) -> int:
         approach_time=args.approach_s,
         retract_time=args.retract_s,
     )
-    defaults = DrillingLoad()
-    if args.bone is not None:
-        if args.thrust_n is not None or args.torque_nm is not None:
-            message = "--bone takes thrust and torque from the process model: drop --thrust-n, --torque-nm"
-            raise ValueError(message)
-        load = DrillingLoad.from_process(plan.feed_rate, args.rpm, 2 * design.bit_radius, args.bone)
-    else:
-        load = DrillingLoad(
-            thrust=defaults.thrust if args.thrust_n is None else args.thrust_n,
-            torque=defaults.torque if args.torque_nm is None else args.torque_nm,
-        )
+    load = load_from_args(args, design, plan.feed_rate)
     mechanism = build_mechanism(design)  # as built: its kinematic model is the closure
     feed = feed_dynamics(mechanism, plan, rate_hz=args.rate_hz, load=load, apply_load=not args.no_load)
     # the paper's equations 11-13 are of the CAD robot: no comparison for an as-built one
@@ -104,8 +87,8 @@ def format_text(feed, paper: dict | None) -> str:
     lines = [
         f"drilling feed: {len(traj)} samples over {traj.duration:.3f} s, depth "
         f"{traj.meta['depth_m'] * 1e3:.3g} mm at {traj.meta['feed_rate_m_s'] * 1e3:.3g} mm/s",
-        f"tool load: thrust {load['thrust_N']:g} N, torque {load['torque_Nm']:g} N m "
-        f"({'applied' if load['applied'] else 'not applied'}; defaults are assumptions, see drilling_loads)",
+        f"tool load: thrust {load['thrust_N']:.4g} N, torque {load['torque_Nm']:.4g} N m "
+        f"({'applied' if load['applied'] else 'not applied'}); from the {feed.load.source}",
         "",
         f"{'actuator':<10}{'max |f| [N]':>14}{'RMS f [N]':>14}{'peak |P| [W]':>16}",
     ]

@@ -32,7 +32,7 @@ def deflection_figure(
         left.bar_label(bars, fmt="%.3f", fontsize=7)
     left.set_xticks(np.arange(3), [f"tip {c}" for c in _COMPONENTS])
     left.set_ylabel("displacement [um]")
-    left.set_title(f"{thrust:g} N thrust at home")
+    left.set_title(f"{thrust:.4g} N thrust at home")
     left.axhline(0.0, color="0.5", lw=0.8)
     left.legend(fontsize=8)
     for name, dx in deflections.items():
