@@ -17,6 +17,7 @@ max_tilt_y_rad       rad           largest |beta| at alpha = 0 over all heights
 drilling_coverage    1             fraction of ``holes`` (default :data:`puu_pin.analysis.COVERAGE_HOLES`)
                                    that :func:`~puu_pin.analysis.plan_drilling` finds feasible
 peak_force_N         N             largest |f_i| of the three actuators along the default drilling feed
+                                   under the default load (the process model's, human cortical bone)
 overdrill_mm         mm            plunge past the far surface of the default hole
                                    (:func:`puu_pin.drilling.default_hole`, human cortical bone, 2 mm/s,
                                    1000 rpm, the threshold detector; :func:`puu_pin.drilling.simulate`)
@@ -276,7 +277,9 @@ def peak_force_N(case: Case) -> float:  # noqa: N802 - the unit is part of the n
     """Largest actuator force |f_i| [N] along the default drilling feed, loaded.
 
     The default feed (10 mm approach, 3 mm at 3 mm/s, retract; sampled at ``force_rate_hz``)
-    under the default drilling wrench, by :func:`puu_pin.dynamics.feed_dynamics`: the
+    under the default drilling load (:meth:`puu_pin.dynamics.DrillingLoad.default`: the process
+    model in human cortical bone at 3 mm/s, 1000 rpm and the design's bit, so a design with
+    another bit radius is loaded by its own drill), by :func:`puu_pin.dynamics.feed_dynamics`: the
     largest entry of its ``envelope.max_abs_force``, as ``puu-pin dynamics`` prints it.
 
     Raises:

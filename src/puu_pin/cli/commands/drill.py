@@ -27,6 +27,7 @@ from puu_pin.cli.command import Command
 from puu_pin.cli.scan import add_scan_arguments, scan_from_args
 from puu_pin.cli.values import parse_triplet
 from puu_pin.design import Design
+from puu_pin.process import DEFAULT_BONE, DEFAULT_SPEED_RPM
 
 # run() imports puu_pin.drilling (scipy, pinocchio's dynamics) and matplotlib inside: `puu-pin --help`
 # must not wait for them.
@@ -37,7 +38,9 @@ def add_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--entry-mm", metavar="X,Y,Z", help="entry point, robot frame [mm] (default hole)")
     parser.add_argument("--target-mm", metavar="X,Y,Z", help="far surface, straight below the entry [mm]")
     parser.add_argument("--feed-mm-s", type=float, default=2.0, help="feed speed [mm/s] (2)")
-    parser.add_argument("--rpm", type=float, default=1000.0, help="spindle speed [rpm] (1000)")
+    parser.add_argument(
+        "--rpm", type=float, default=DEFAULT_SPEED_RPM, help=f"spindle speed [rpm] ({DEFAULT_SPEED_RPM:g})"
+    )
     parser.add_argument(
         "--diameter-mm", type=float, default=None, help="drill diameter [mm] (the design's bit)"
     )
@@ -45,7 +48,7 @@ def add_options(parser: argparse.ArgumentParser) -> None:
         "--bone",
         default=None,
         help="human_cortical, bovine_cortical, synthetic_femur, cancellous, or a CT number [HU] "
-        "(human_cortical)",
+        f"({DEFAULT_BONE})",
     )
     parser.add_argument("--detector", choices=("threshold", "cusum"), default="threshold", help="(threshold)")
     parser.add_argument("--latency-ms", type=float, default=20.0, help="alarm to deceleration [ms] (20)")
@@ -81,7 +84,7 @@ def run(args: argparse.Namespace, design: Design) -> int:
     if (args.entry_mm is None) != (args.target_mm is None):
         raise ValueError("--entry-mm and --target-mm go together (or neither, for the default hole)")
     scan = scan_from_args(args)
-    bone = "human_cortical" if args.bone is None else _bone(args.bone)
+    bone = DEFAULT_BONE if args.bone is None else _bone(args.bone)
     if scan is not None:
         if args.entry_mm is None:
             raise ValueError("--ct needs --entry-mm and --target-mm: the hole in image coordinates (LPS, mm)")

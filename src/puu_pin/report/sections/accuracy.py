@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import html
+
 import numpy as np
 
 from puu_pin.accuracy import (
-    THRUST,
     thrust_wrench,
     tilt_grid,
     tip_error_map,
@@ -14,6 +15,7 @@ from puu_pin.analysis import plan_drilling
 from puu_pin.analysis.holes import STUDY_HOLE
 from puu_pin.calibration import identify, plan_calibration_poses
 from puu_pin.design import PARAMETER_NAMES, Deviations
+from puu_pin.dynamics import DrillingLoad
 from puu_pin.kinematics import as_built_tip
 from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section
@@ -32,38 +34,54 @@ def simulated_deviations(seed: int = 5) -> Deviations:
     return Deviations.from_vector(v)
 
 
-def _deflection(ctx: StudyContext) -> str:
+def _deflection(ctx: StudyContext, load: DrillingLoad) -> str:
     robot = ctx.robot
     home = np.zeros(3)
-    w = thrust_wrench(robot, home)[0]
+    w = thrust_wrench(robot, home, load.thrust)[0]
     rows, at_home = [], {}
     for legs in ("rigid", "elastic"):
         dx = robot.tip_deflection(home, w, legs=legs)
         at_home[legs] = dx
         rows.append([legs, float(np.linalg.norm(dx[:3])), float(np.linalg.norm(dx[3:]))])
-        ctx.results[f"tip_deflection_30N_home_{legs}_m"] = float(np.linalg.norm(dx[:3]))
+        ctx.results[f"tip_deflection_home_{legs}_m"] = float(np.linalg.norm(dx[:3]))
+    ctx.results["tip_deflection_thrust_N"] = float(load.thrust)
     tilts = np.linspace(-0.5, 0.5, 21 if ctx.quick else 41) if robot.design.mobility == "2R1T" else None
-    body = ctx.table(
-        "deflection", ["legs", "|displacement| [m]", "|rotation| [rad]"], rows, number_format="{:.4g}"
+    body = (
+        f"<p>Thrust {load.thrust:.4g} N along the drill, from the {html.escape(load.source)}.</p>"
+        + ctx.table(
+            "deflection", ["legs", "|displacement| [m]", "|rotation| [rad]"], rows, number_format="{:.4g}"
+        )
     )
     if tilts is not None:
         tip, _ = robot.drill_tip(home)
         d = robot.tool_ik(np.full(tilts.shape, tip[2]), alpha=tilts, beta=np.zeros_like(tilts))
-        ws = thrust_wrench(robot, d)
-        curves = {legs: robot.tip_deflection(d, ws, legs=legs) for legs in ("rigid", "elastic")}
+        ws = thrust_wrench(robot, d, load.thrust)
+        # Tilted, leg bending can take the tip past the small-deflection model: NaN (a gap) there.
+        curves = {
+            legs: robot.tip_deflection(d, ws, legs=legs, on_large="nan") for legs in ("rigid", "elastic")
+        }
+        inside = np.isfinite(curves["elastic"][:, 0])
+        within = float(np.abs(tilts[inside]).max()) if inside.any() else 0.0
+        ctx.results["tip_deflection_elastic_max_tilt_rad"] = within
+        beyond = (
+            ""
+            if inside.all()
+            else f" Elastic legs past |alpha| = {within:.3g} rad: outside the small-deflection model "
+            "(the tip would move more than 1 % of the leg length), not drawn."
+        )
         body += ctx.figure(
-            deflection_figure(tilts, curves, at_home, THRUST),
+            deflection_figure(tilts, curves, at_home, load.thrust),
             "accuracy_deflection",
-            f"Tip deflection under a {THRUST:g} N thrust along the drill (actuators 1e7 N/m, aluminium legs: "
-            "assumptions).",
+            f"Tip deflection under the {load.thrust:.4g} N thrust along the drill (actuators 1e7 N/m, "
+            f"aluminium legs: assumptions).{beyond}",
         )
     return body
 
 
-def _budget(ctx: StudyContext) -> str:
+def _budget(ctx: StudyContext, load: DrillingLoad) -> str:
     robot = ctx.robot
     plan = ctx.cache.get("plan") or plan_drilling(robot, *STUDY_HOLE)
-    along = tip_error_map(robot, plan.d) if len(plan.d) else None
+    along = tip_error_map(robot, plan.d, load.thrust) if len(plan.d) else None
     body = ""
     if along is not None:
         name, value = along.budget.largest()
@@ -82,7 +100,7 @@ def _budget(ctx: StudyContext) -> str:
         body += f"<p>Largest term: {name}, {value * 1e6:.1f} um.</p>"
     if robot.design.mobility == "2R1T" and along is not None:
         alpha, beta, d = tilt_grid(robot, 11 if ctx.quick else 21)
-        grid = tip_error_map(robot, d)
+        grid = tip_error_map(robot, d, load.thrust)
         body += ctx.figure(
             budget_figure(
                 alpha,
@@ -90,10 +108,12 @@ def _budget(ctx: StudyContext) -> str:
                 grid,
                 plan.tip_depth,
                 along,
-                "30 N thrust, +-10 um actuators, +-0.1 mm offsets/lengths/zeros, +-1 mrad rail tilts",
+                f"{load.thrust:.4g} N thrust, +-10 um actuators, +-0.1 mm offsets/lengths/zeros, "
+                "+-1 mrad rail tilts",
             ),
             "accuracy_budget",
-            "First-order tip error budget over the drill tilts and along the study's hole.",
+            "First-order tip error budget over the drill tilts and along the study's hole; the deflection "
+            "map is blank where the thrust takes the tip outside the small-deflection model.",
         )
     return body
 
@@ -144,14 +164,17 @@ def _calibration(ctx: StudyContext) -> str:
 def accuracy_section(ctx: StudyContext) -> Section:
     """Tip deflection under the drilling thrust, the first-order error budget and a calibration.
 
-    Publishes ``tip_deflection_30N_home_{rigid,elastic}_m``, ``error_budget_rms_along_plan_m``,
-    ``error_budget_largest_term_m``, ``calibration_rms_{before,after}_m`` and
-    ``calibration_validation_rms_m``.
+    The thrust is the default load's (:meth:`puu_pin.dynamics.DrillingLoad.default`, at the default
+    feed). Publishes ``tip_deflection_home_{rigid,elastic}_m`` and ``tip_deflection_thrust_N``
+    (2R1T: ``tip_deflection_elastic_max_tilt_rad``, the largest tilt inside the model),
+    ``error_budget_rms_along_plan_m``, ``error_budget_largest_term_m``,
+    ``calibration_rms_{before,after}_m`` and ``calibration_validation_rms_m``.
     """
+    load = DrillingLoad.default(ctx.robot.design)
     body = (
         "<p>Compliance of the drill tip (actuator springs; legs rigid or elastic round aluminium bars), "
         "the first-order error budget of the tolerances and actuators, and a simulated calibration "
-        "(see docs/accuracy.md).</p>" + _deflection(ctx) + _budget(ctx) + _calibration(ctx)
+        "(see docs/accuracy.md).</p>" + _deflection(ctx, load) + _budget(ctx, load) + _calibration(ctx)
     )
     return Section("Drill-tip accuracy", body)
 

@@ -9,6 +9,7 @@ from puu_pin.collision import DEFAULT_POSE
 from puu_pin.description import GRAVITY
 from puu_pin.dynamics import DEFAULT_POINT_ANGLE, DrillingLoad, Feed
 from puu_pin.kinematics import THRESHOLD
+from puu_pin.process import THRUST_DIAMETER_EXPONENT, TORQUE_DIAMETER_EXPONENT, table_of
 from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section
 
@@ -16,19 +17,42 @@ from puu_pin.report.html import Section
 def assumptions_section(ctx: StudyContext) -> Section:
     """Every assumption the numbers of this report rest on, with where it comes from."""
     design = ctx.robot.design
-    load, feed = DrillingLoad(), Feed()
+    feed = Feed()
+    load = DrillingLoad.default(design, feed.feed_rate)
+    cut = load.conditions
     bone_row = ["bone", "procedural femur", "a parametric femur mesh (puu_pin.collision.bone), no CT data"]
     if ctx.scan is not None:  # puu-pin study --ct: the drilling plan and the scene use the scan's bone
         where = f"the surface of {ctx.scan.ct.source} at {ctx.scan.threshold_hu:g} HU"
         bone_row = ["bone", "CT scan", f"{where}, placed by the fiducial registration (CT scan section)"]
     rows = [
         [
+            "drilling load",
+            "process model",
+            f"puu_pin.process.forces: thrust and torque fitted to {table_of(cut.bone)}.csv (MacAvelia et al. "
+            "2012, J. Biomech. Eng. 134(12): human femoral shafts, 3.2 mm drill, 2 mm/s, 1000-1500 rpm), at "
+            "the bone, feed, speed and diameter below; the former constant 30 N / 0.03 N m is "
+            "DrillingLoad.constant()",
+        ],
+        ["drilling load: bone", cut.bone, "the robot's purpose: human femoral and long-bone drilling"],
+        ["drilling load: feed rate [m/s]", cut.feed, "the default feed's (below)"],
+        [
+            "drilling load: spindle speed [rpm]",
+            cut.speed_rpm,
+            "puu_pin.process.DEFAULT_SPEED_RPM: the lowest speed of both shipped tables, where they "
+            "measured the largest forces",
+        ],
+        ["drilling load: drill diameter [m]", cut.diameter, "the design's bit, 2 x bit_radius"],
+        [
             "drilling thrust [N]",
             load.thrust,
-            "ASSUMPTION: order of magnitude for a 3.5 mm drill in cortical bone "
-            "(Lee et al. 2012; Sui & Sugita 2019), puu_pin.dynamics.loads",
+            "the process model at these conditions (extrapolated from the table's 2 mm/s and 3.2 mm)",
         ],
-        ["drilling torque [N m]", load.torque, "ASSUMPTION: as the thrust"],
+        ["drilling torque [N m]", load.torque, "the process model, as the thrust"],
+        [
+            "thrust and torque diameter exponents",
+            f"{THRUST_DIAMETER_EXPONENT:g}, {TORQUE_DIAMETER_EXPONENT:g}",
+            "ASSUMPTION: Shaw & Oxford 1957 for twist drills in metals; no shipped table varies the diameter",
+        ],
         [
             "drill point angle [deg]",
             math.degrees(DEFAULT_POINT_ANGLE),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import json
 from pathlib import Path
 
@@ -50,7 +51,7 @@ def _plan_dynamics(ctx: StudyContext, plan: DrillingPlan, files: list[Path]) -> 
     )
     write_feed_csv(ctx.out / "drilling_dynamics.csv", dynamics)
     files.append(ctx.out / "drilling_dynamics.csv")
-    result, env = dynamics.result, dynamics.envelope
+    result, env, load = dynamics.result, dynamics.envelope, dynamics.load
     names = result.joint_names
     reaction = np.linalg.norm(result.joint_reactions[:, :, :3], axis=-1)  # (N, 15) force magnitude [N]
     u_joints = {n: reaction[:, k] for k, n in enumerate(names) if n.startswith(("proximal", "distal"))}
@@ -65,8 +66,9 @@ def _plan_dynamics(ctx: StudyContext, plan: DrillingPlan, files: list[Path]) -> 
     return (
         "<h3>Dynamics along the plan (the paper's Fig. 7)</h3>"
         f"<p>Approach {approach * 1e3:g} mm, feed {feed.depth * 1e3:g} mm at {feed.feed_rate * 1e3:g} mm/s, "
-        f"retract; the drilling thrust and torque act on the tool while it cuts. Gravity in the placed "
-        f"base frame: ({g_text}) m/s^2. Reactions: LOCAL joint frames (docs/dynamics.md).</p>"
+        f"retract; the drilling thrust and torque act on the tool while it cuts: {load.thrust:.4g} N and "
+        f"{load.torque:.4g} N m from the {html.escape(load.source)}. Gravity in the placed base frame"
+        f": ({g_text}) m/s^2. Reactions: LOCAL joint frames (docs/dynamics.md).</p>"
         + ctx.table("plan_envelope", ENVELOPE_COLUMNS, envelope_rows(env), number_format="{:.4g}")
         + ctx.figure(
             plan_dynamics_figure(dynamics, u_joints),

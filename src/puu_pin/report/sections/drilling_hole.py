@@ -14,13 +14,14 @@ import numpy as np
 from puu_pin.analysis import STUDY_HOLE
 from puu_pin.collision import load_bone
 from puu_pin.drilling import HeatOptions, default_hole, fit_report, line_from_mesh, simulate, write_run
+from puu_pin.process import DEFAULT_SPEED_RPM
 from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section
 from puu_pin.report.plots.drilling_process import fits_figure, run_figures
 
 SCENARIO_FEEDS = (1e-3, 2e-3, 4e-3)
 """Feeds of the scenario grid [m/s]."""
-SCENARIO_SPEEDS = (1000.0, 1500.0)
+SCENARIO_SPEEDS = (DEFAULT_SPEED_RPM, 1500.0)
 """Spindle speeds of the scenario grid [rpm] (MacAvelia et al.'s lowest and highest)."""
 THROUGH = 0.030
 """Length of the study's hole line through the femur [m] (past the far cortex)."""
