@@ -62,6 +62,7 @@ def test_dynamics_takes_the_process_forces(capsys):
         float(torque)
     )
     assert DrillingLoad.from_process(3e-3, 1250, 3.5e-3).thrust == pytest.approx(float(thrust))
-    assert DrillingLoad().thrust == 30.0  # the constant stays the default
+    assert DrillingLoad.constant().thrust == 30.0  # the former constant stays available
+    assert DrillingLoad.default(Design()).thrust == pytest.approx(float(forces(3e-3, 1000, 3.5e-3)[0]))
     assert main(["dynamics", "--bone", "human_cortical", "--thrust-n", "20"]) == 2
     assert main(["dynamics", "--bone", "granite"]) == 2

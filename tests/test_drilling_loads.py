@@ -60,11 +60,62 @@ def test_thrust_and_torque_map_to_actuators_by_virtual_power(robot_2r1t):
 
 def test_spin_reverses_the_torque_and_validation():
     design = Design()
-    w = dl.DrillingLoad(spin=-1).wrench(design, [1.0], [True], [0.0, 0.0, -1.0])
-    assert w[0, 5] == pytest.approx(-dl.DEFAULT_TORQUE)
+    w = dl.DrillingLoad.constant(spin=-1).wrench(design, [1.0], [True], [0.0, 0.0, -1.0])
+    assert w[0, 5] == pytest.approx(-dl.CONSTANT_TORQUE)
     with pytest.raises(ValueError, match="thrust"):
-        dl.DrillingLoad(thrust=-1.0)
+        dl.DrillingLoad(thrust=-1.0, torque=0.0)
     with pytest.raises(ValueError, match="spin"):
-        dl.DrillingLoad(spin=0)
+        dl.DrillingLoad.constant(spin=0)
+    with pytest.raises(TypeError):  # no silent constant: magnitudes are given, or come from default()
+        dl.DrillingLoad()
     with pytest.raises(ValueError, match="entry"):
         dl.along(design, minimum_jerk([0, 0, 0.06], [0, 0, 0.05], 1.0, rate=10))
+
+
+def test_the_default_load_is_the_process_model_at_the_feed_in_use():
+    from puu_pin.process import DEFAULT_BONE, DEFAULT_SPEED_RPM, forces
+
+    design = Design()
+    diameter = 2 * design.bit_radius
+    for rate in (None, 1e-3, 5e-3):
+        load = dl.DrillingLoad.default(design, rate)
+        feed = Feed().feed_rate if rate is None else rate
+        thrust, torque = forces(feed, DEFAULT_SPEED_RPM, diameter, DEFAULT_BONE)
+        assert (load.thrust, load.torque) == (pytest.approx(float(thrust)), pytest.approx(float(torque)))
+        assert load.conditions == dl.CuttingConditions(DEFAULT_BONE, feed, DEFAULT_SPEED_RPM, diameter)
+        assert "process model" in load.source and "macavelia2012" in load.source
+    assert DEFAULT_BONE == "human_cortical" and DEFAULT_SPEED_RPM == 1000.0
+    # the design's own bit: a thicker drill pushes harder
+    assert dl.DrillingLoad.default(Design(bit_radius=2.5e-3)).thrust > dl.DrillingLoad.default(design).thrust
+    # without a load, along() takes the trajectory's feed rate
+    slow = Feed(feed_rate=1e-3)
+    tool = dl.along(design, drilling_feed(design, slow))
+    full = float(forces(1e-3, DEFAULT_SPEED_RPM, diameter)[0])
+    assert tool.wrench[:, 2].max() == pytest.approx(full, rel=1e-12)
+    # the former constant stays available, with its numbers
+    constant = dl.DrillingLoad.constant()
+    assert (constant.thrust, constant.torque, constant.conditions) == (30.0, 0.03, None)
+    assert constant.as_dict() == {"thrust_N": 30.0, "torque_Nm": 0.03, "source": "constant"}
+    assert "ASSUMPTION" in constant.source
+
+
+def test_feed_dynamics_balances_the_process_thrust_by_the_statics(robot):
+    # At constant feed (no acceleration) the rails carry nothing along z: the three actuators hold
+    # the weight and the bone's push on the bit, whose size comes from the process model directly.
+    import pinocchio as pin
+
+    from puu_pin.process import forces
+
+    plan = Feed(feed_rate=2e-3)
+    feed = dy.feed_dynamics(robot.mechanism, plan, rate_hz=500.0)
+    thrust = float(forces(2e-3, 1000.0, 2 * robot.design.bit_radius, "human_cortical")[0])
+    assert (
+        feed.load_dict()["thrust_N"] == pytest.approx(thrust)
+        and feed.load_dict()["source"] == "process model"
+    )
+    full = feed.trajectory.in_phase("drill") & (feed.tool.depth >= feed.load.engagement(robot.design))
+    assert full.sum() > 100
+    weight = pin.computeTotalMass(robot.mechanism.model) * 9.81
+    np.testing.assert_allclose(feed.result.force[full].sum(axis=1), weight - thrust, rtol=1e-9)
+    old = dy.feed_dynamics(robot.mechanism, plan, rate_hz=500.0, load=dl.DrillingLoad.constant())
+    np.testing.assert_allclose(old.result.force[full].sum(axis=1), weight - 30.0, rtol=1e-9)
