@@ -103,12 +103,23 @@ def test_error_map_over_tilts_skips_unreachable_and_matches_the_budget(robot_2r1
     k = int(np.flatnonzero(m.reachable)[0])
     single = error_budget(robot_2r1t, d[k], wrench=None)
     assert m.position_rms[k] == pytest.approx(single.position_rms[0], rel=1e-12)
-    # the deflection is the thrust along -k through the elastic compliance
+    # the deflection is the default thrust (the process model's) along -k through the elastic
+    # compliance; where that leaves the small-deflection model the map has NaN, the direct call raises
     from puu_pin.accuracy import thrust_wrench
+    from puu_pin.exceptions import DeflectionRangeError
+    from puu_pin.process import forces
 
-    w = thrust_wrench(robot_2r1t, d[k])
-    dx = robot_2r1t.tip_deflection(d[k], w[0], legs="elastic")
-    assert m.deflection[k] == pytest.approx(np.linalg.norm(dx[:3]), rel=1e-12)
+    thrust = float(forces(3e-3, 1000.0, 2 * robot_2r1t.design.bit_radius, "human_cortical")[0])
+    w = thrust_wrench(robot_2r1t, d[m.reachable])
+    np.testing.assert_allclose(np.linalg.norm(w[:, :3], axis=1), thrust, rtol=1e-12)
+    inside = m.reachable & np.isfinite(m.deflection)
+    assert inside.any() and (m.reachable & ~inside).any()
+    for k in (int(np.flatnonzero(inside)[0]), int(np.flatnonzero(inside)[-1])):
+        dx = robot_2r1t.tip_deflection(d[k], thrust_wrench(robot_2r1t, d[k])[0], legs="elastic")
+        assert m.deflection[k] == pytest.approx(np.linalg.norm(dx[:3]), rel=1e-12)
+    k = int(np.flatnonzero(m.reachable & ~inside)[0])
+    with pytest.raises(DeflectionRangeError):
+        robot_2r1t.tip_deflection(d[k], thrust_wrench(robot_2r1t, d[k])[0], legs="elastic")
     for bad in (float("inf"), -1.0, 1e30):
         with pytest.raises(AccuracyError, match="thrust"):
             thrust_wrench(robot_2r1t, d[k], bad)

@@ -193,9 +193,17 @@ def test_a_deflection_outside_the_small_deflection_model_is_refused():
 
 def test_the_cli_refuses_a_stiffness_that_leaves_the_model_with_the_valid_range(tmp_path, capsys):
     """Before: --actuator-stiffness 1e-300 printed "tip moves inf um", exit 0."""
+    from puu_pin.accuracy.compliance import MAX_DEFLECTION_RATIO
     from puu_pin.cli.main import main
+    from puu_pin.process import forces
 
     assert main(["accuracy", "--actuator-stiffness", "1e-300", "--out", str(tmp_path / "a")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--actuator-stiffness" in err[0] and "at least 1.43e+04 N/m" in err[0], err
+    # rigid legs at home: F / (3 k) reaches the bound at k = F / (3 limit), F the default thrust
+    design = puu_pin.Design()
+    thrust = float(forces(3e-3, 1000.0, 2 * design.bit_radius, "human_cortical")[0])
+    least = thrust / (3 * MAX_DEFLECTION_RATIO * design.leg_length)
+    assert len(err) == 1 and "--actuator-stiffness" in err[0] and f"at least {least:.3g} N/m" in err[0], err
+    assert main(["accuracy", "--constant-load", "--actuator-stiffness", "1e-300"]) == 2
+    assert "at least 1.43e+04 N/m" in capsys.readouterr().err  # the former 30 N
     assert not (tmp_path / "a").exists()

@@ -68,7 +68,7 @@ def test_dynamics_section_forces_balance_weight_and_thrust_while_feeding(tmp_pat
 
     import numpy as np
 
-    from puu_pin.dynamics.loads import DrillingLoad
+    from puu_pin.process import forces
 
     _report, (section,) = study.run_study(
         puu_pin.Design(), tmp_path, quick=True, progress=False, only=["dynamics"]
@@ -76,7 +76,8 @@ def test_dynamics_section_forces_balance_weight_and_thrust_while_feeding(tmp_pat
     assert section.error is None and "max |f| [N]" in section.body
     rows = list(csv.DictReader((tmp_path / "dynamics.csv").open()))
     weight = pin.computeTotalMass(puu_pin.load().model) * 9.81
-    thrust = DrillingLoad().thrust
+    # the default load: the process model in human cortical bone at the 3 mm/s feed, 1000 rpm, the bit
+    thrust = float(forces(3e-3, 1000.0, 2 * puu_pin.Design().bit_radius, "human_cortical")[0])
     feeding = [r for r in rows if r["phase"] == "drill" and float(r["thrust_N"]) == pytest.approx(thrust)]
     assert feeding, "the feed reaches full thrust"
     # Constant feed, no acceleration: the rails take no vertical load, so the actuators carry the
@@ -260,7 +261,7 @@ def test_the_plots_carry_the_computed_curves(tmp_path):
 def test_the_plan_dynamics_balance_tilted_gravity_and_the_thrust(quick_study):
     import csv
 
-    from puu_pin.dynamics.loads import DrillingLoad
+    from puu_pin.process import forces
 
     out, _report, _ = quick_study
     plan = json.loads((out / "drilling_plan.json").read_text())
@@ -268,7 +269,8 @@ def test_the_plan_dynamics_balance_tilted_gravity_and_the_thrust(quick_study):
     assert abs(math.degrees(math.acos(rotation[2, 2])) - STUDY_HOLE_TILT_DEG) < 1e-6  # base on the hole
     g_base = rotation.T @ np.array([0.0, 0.0, -9.81])
     rows = list(csv.DictReader((out / "drilling_dynamics.csv").open()))
-    thrust = DrillingLoad().thrust
+    # the default load: the process model in human cortical bone at the 3 mm/s feed, 1000 rpm, the bit
+    thrust = float(forces(3e-3, 1000.0, 2 * puu_pin.Design().bit_radius, "human_cortical")[0])
     feeding = [r for r in rows if r["phase"] == "drill" and float(r["thrust_N"]) == pytest.approx(thrust)]
     assert len(feeding) > 100
     # At constant feed the rails carry nothing along their axis (base z): the sliders hold the
