@@ -1,8 +1,10 @@
 """Draw docs/accuracy_budget.png: the tip error budget over the drill tilts and along the study's hole.
 
-Run: python docs/accuracy_budget_figure.py. 30 N thrust, +-10 um actuator error, +-0.1 mm on every
-offset, length and zero, +-1 mrad rail tilts; elastic aluminium legs, 1e7 N/m actuators (the
-documented ASSUMPTIONS).
+Run: python docs/accuracy_budget_figure.py. The default load's thrust (the process model in human
+cortical bone at 3 mm/s, 1000 rpm, the design's bit: DrillingLoad.default), +-10 um actuator error,
++-0.1 mm on every offset, length and zero, +-1 mrad rail tilts; elastic aluminium legs, 1e7 N/m
+actuators (the documented ASSUMPTIONS). The deflection map is blank where the thrust takes the tip
+past the small-deflection model.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import puu_pin
 from puu_pin.accuracy.maps import tilt_grid, tip_error_map
 from puu_pin.analysis import plan_drilling
 from puu_pin.analysis.holes import STUDY_HOLE
+from puu_pin.dynamics import DrillingLoad
 from puu_pin.report.plots.accuracy import budget_figure
 from puu_pin.report.plots.canvas import save
 
@@ -33,6 +36,8 @@ def main() -> None:
         f"{np.nanmax(grid.position_rms) * 1e6:.0f} um"
     )
     print(f"tilt grid: deflection up to {np.nanmax(grid.deflection) * 1e6:.0f} um")
+    outside = grid.reachable & ~np.isfinite(grid.deflection)
+    print(f"tilt grid: {outside.sum()} of {grid.reachable.sum()} reachable cells past the linear model")
     print(
         f"plan: RMS {along.position_rms.max() * 1e6:.0f} um, deflection {along.deflection.max() * 1e6:.1f} um"
     )
@@ -40,9 +45,10 @@ def main() -> None:
         f"plan: worst case {along.budget.position_worst.max() * 1e6:.0f} um; "
         f"largest term {along.budget.largest()}"
     )
+    thrust = DrillingLoad.default(robot.design).thrust
     caption = (
-        "30 N thrust, +-10 um actuators, +-0.1 mm offsets/lengths/zeros, +-1 mrad rail tilts "
-        "(uniform); elastic Al legs, 1e7 N/m actuators"
+        f"{thrust:.4g} N thrust (process model), +-10 um actuators, +-0.1 mm offsets/lengths/zeros, "
+        "+-1 mrad rail tilts (uniform); elastic Al legs, 1e7 N/m actuators"
     )
     fig = budget_figure(alpha, beta, grid, plan.tip_depth, along, caption)
     save(fig, OUT)
