@@ -119,3 +119,14 @@ def test_feed_dynamics_balances_the_process_thrust_by_the_statics(robot):
     np.testing.assert_allclose(feed.result.force[full].sum(axis=1), weight - thrust, rtol=1e-9)
     old = dy.feed_dynamics(robot.mechanism, plan, rate_hz=500.0, load=dl.DrillingLoad.constant())
     np.testing.assert_allclose(old.result.force[full].sum(axis=1), weight - 30.0, rtol=1e-9)
+
+
+def test_a_bit_too_wide_for_the_load_model_is_a_typed_error():
+    # A sweep records a PuuPinError as a failed design; a plain ValueError would stop the sweep.
+    from puu_pin.exceptions import PuuPinError
+
+    assert dl.DrillingLoad.default(Design(bit_radius=4e-3)).thrust < dl.MAX_THRUST
+    with pytest.raises(PuuPinError, match=r"drilling load .* at most 500 N"):
+        dl.DrillingLoad.default(Design(bit_radius=5e-3))  # 552 N in human cortical bone at 3 mm/s
+    with pytest.raises(PuuPinError, match="diameter"):
+        dl.DrillingLoad.default(Design(bit_radius=7e-3))  # past the process model's 12 mm

@@ -48,6 +48,7 @@ import numpy as np
 
 from puu_pin.design import Design
 from puu_pin.dynamics.trajectory import Feed, Trajectory
+from puu_pin.exceptions import InvalidValueError
 from puu_pin.kinematics import KinematicModel, full_pose, velocity_maps
 from puu_pin.process import DEFAULT_BONE, DEFAULT_SPEED_RPM, forces, table_of
 
@@ -165,12 +166,20 @@ class DrillingLoad:
             **options: The other fields (point_angle, engage_depth, spin).
 
         Raises:
-            InvalidValueError: Inputs outside the process model's ranges, an unknown bone.
-            ValueError: Forces above :data:`MAX_THRUST` or :data:`MAX_TORQUE`.
+            InvalidValueError: Inputs outside the process model's ranges, an unknown bone, forces
+                above :data:`MAX_THRUST` or :data:`MAX_TORQUE`.
         """
         thrust, torque = forces(feed, speed_rpm, diameter, bone)
         bone = bone if isinstance(bone, str) else float(bone)
         conditions = CuttingConditions(bone, float(feed), float(speed_rpm), float(diameter))
+        if not (thrust <= MAX_THRUST and torque <= MAX_TORQUE):
+            # typed (a sweep records it as a failed design): a wide bit or a fast feed, not a bug
+            raise InvalidValueError(
+                "drilling load",
+                f"{float(thrust):.4g} N, {float(torque):.4g} N m ({conditions.text()})",
+                f"at most {MAX_THRUST:g} N and {MAX_TORQUE:g} N m, the most the load model accepts: "
+                "a slower feed or a smaller drill",
+            )
         return cls(thrust=float(thrust), torque=float(torque), conditions=conditions, **options)
 
     @classmethod
@@ -193,7 +202,8 @@ class DrillingLoad:
             **options: The other fields (point_angle, engage_depth, spin).
 
         Raises:
-            InvalidValueError: A feed, speed or bone outside the process model's ranges.
+            InvalidValueError: A feed, speed, bone or bit outside the process model's ranges, or
+                forces above the load's bounds (see :meth:`from_process`).
         """
         feed = Feed().feed_rate if feed_rate is None else feed_rate
         return cls.from_process(feed, speed_rpm, 2.0 * design.bit_radius, bone, **options)
