@@ -217,7 +217,7 @@ def print_target_error(document: dict) -> None:
         "target error [mm]: registration TRE "
         + (f"{tre:.3f} (FLE {error['fle_mm']:.3f})" if tre is not None else "- (no scan)")
         + f", robot budget {error['robot_budget_mm']:.3f}, deflection {error['deflection_mm']:.4f} "
-        f"at {error['thrust_N']:g} N; combined RMS {error['combined_rms_mm']:.3f}, 95 % ellipsoid "
+        f"at {error['thrust_N']:.4g} N; combined RMS {error['combined_rms_mm']:.3f}, 95 % ellipsoid "
         f"semi-axes {', '.join(f'{a:.3f}' for a in axes)}"
     )
 
