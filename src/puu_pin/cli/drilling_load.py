@@ -79,9 +79,10 @@ def load_from_args(args: argparse.Namespace, design: Design, feed_rate: float):
         if given
     ]
     if process and constant:
+        verb = "sets" if len(process) == 1 else "set"
         raise ValueError(
-            f"{' and '.join(process)} set the process model's load, {' and '.join(constant)} a constant "
-            "one: give one or the other"
+            f"{' and '.join(process)} {verb} the process model's load, {' and '.join(constant)} a "
+            "constant one: give one or the other"
         )
     if constant:
         return DrillingLoad(
