@@ -130,3 +130,12 @@ def test_a_bit_too_wide_for_the_load_model_is_a_typed_error():
         dl.DrillingLoad.default(Design(bit_radius=5e-3))  # 552 N in human cortical bone at 3 mm/s
     with pytest.raises(PuuPinError, match="diameter"):
         dl.DrillingLoad.default(Design(bit_radius=7e-3))  # past the process model's 12 mm
+
+
+def test_a_load_names_the_table_its_forces_come_from():
+    from puu_pin.process import table_of
+
+    assert table_of("human_cortical") == "macavelia2012" and table_of("bovine_cortical") == "orelaja2020"
+    assert table_of("cancellous") == table_of(900.0) == "macavelia2012, scaled by density"
+    load = dl.DrillingLoad.default(Design(), bone="bovine_cortical")
+    assert load.as_dict()["table"] == "orelaja2020" and "orelaja2020" in load.source
