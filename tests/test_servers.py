@@ -250,3 +250,46 @@ def test_a_sweep_stopped_by_a_signal_leaves_no_dask_process_and_no_port(tmp_path
     finally:
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGKILL)
+
+
+def _launched_servers(monkeypatch):
+    """Record every meshcat server the study launches (the study's own launch_server, wrapped)."""
+    from puu_pin.report import study
+    from puu_pin.viz import server
+
+    launched = []
+
+    def launch():
+        launched.append(server.launch_server())
+        return launched[-1]
+
+    monkeypatch.setattr(study, "launch_server", launch)
+    return launched
+
+
+def test_the_study_launches_the_scene_server_early_and_stops_it(tmp_path, monkeypatch):
+    from puu_pin.design import Design
+    from puu_pin.report.study import run_study
+
+    launched = _launched_servers(monkeypatch)
+    run_study(Design(), tmp_path / "no_scene", quick=True, progress=False, only=["design"])
+    assert launched == []  # no scene, no server
+    _, sections = run_study(Design(), tmp_path / "scene", quick=True, progress=False, only=["design", "scene"])
+    assert [s.error for s in sections] == [None, None]
+    assert len(launched) == 1 and launched[0].poll() is not None  # the scene used it, and it is gone
+    assert (tmp_path / "scene" / "scene.html").stat().st_size > 0
+
+
+def test_a_failed_scene_does_not_leave_the_early_server_running(tmp_path, monkeypatch):
+    from puu_pin.design import Design
+    from puu_pin.report import study
+    from puu_pin.report.study import run_study
+
+    def broken(ctx):
+        raise RuntimeError("the scene failed (test)")
+
+    launched = _launched_servers(monkeypatch)
+    monkeypatch.setattr(study, "SECTIONS", [(n, broken if n == "scene" else f) for n, f in study.SECTIONS])
+    _, sections = run_study(Design(), tmp_path, quick=True, progress=False, only=["scene"])
+    assert "the scene failed (test)" in sections[0].error
+    assert len(launched) == 1 and launched[0].poll() is not None

@@ -26,6 +26,7 @@ from puu_pin.report.context import StudyContext
 from puu_pin.report.figure_writer import FigureWriter
 from puu_pin.report.html import Section, write
 from puu_pin.report.sections import (
+    SCENE_SERVER,
     accuracy_section,
     assumptions_section,
     claims_section,
@@ -42,6 +43,7 @@ from puu_pin.report.sections import (
 )
 from puu_pin.robot import Robot
 from puu_pin.version import __version__, dependency_versions
+from puu_pin.viz import launch_server, stop_server
 
 SECTIONS: list[tuple[str, Callable[[StudyContext], Section]]] = [
     ("design", design_section),
@@ -110,6 +112,10 @@ def _run_sections(
 ) -> tuple[Path, list[Section]]:
     """:func:`run_study`'s loop over the sections, with its figures handed to ``writer``."""
     ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick, writer=writer, scan=scan)
+    if any(name == "scene" for name, _ in selected):
+        # The meshcat server takes about a second to start: launched now, it is ready when the
+        # scene (the last section) needs it, instead of the study waiting for it there.
+        ctx.cache[SCENE_SERVER] = launch_server()
     versions = dependency_versions()  # 35 ms of metadata; results.json is rewritten after each section
     sections: list[Section] = []
     title = f"3-PUU study ({design.mobility})"
@@ -150,6 +156,10 @@ def _run_sections(
         write(out_dir / "report.html", f"{title}: INTERRUPTED", [note, *ctx.embedded(sections, wait=True)])
         _write_results(out_dir / "results.json", design, ctx, quick, versions, "interrupted", reason, done)
         raise
+    finally:
+        server = ctx.cache.pop(SCENE_SERVER, None)  # not taken by the scene: it failed or was not run
+        if server is not None:
+            stop_server(server)
     _write_results(out_dir / "results.json", design, ctx, quick, versions, "complete")
     return out_dir / "report.html", sections
 

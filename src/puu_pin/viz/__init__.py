@@ -20,7 +20,7 @@ from puu_pin.viz.overlays import (
 )
 from puu_pin.viz.paths import actuator_path, tilt_sweep
 from puu_pin.viz.placements import configurations, geometry_placements, placements_along
-from puu_pin.viz.server import start_server, stop_server
+from puu_pin.viz.server import launch_server, server_addresses, start_server, stop_server
 from puu_pin.viz.shortcuts import export_html, play, show
 from puu_pin.viz.viewer import CLOSURE_FRAMES, LOCALHOST, Viewer
 
@@ -39,8 +39,10 @@ __all__ = [
     "drill_line",
     "export_html",
     "geometry_placements",
+    "launch_server",
     "placements_along",
     "play",
+    "server_addresses",
     "show",
     "start_server",
     "stop_server",

@@ -63,21 +63,32 @@ def serve() -> None:
         pass
 
 
-def start_server() -> tuple[subprocess.Popen, str, str]:
-    """Start :func:`serve` in a child process; returns the process, its zmq and web addresses.
+def launch_server() -> subprocess.Popen:
+    """Start :func:`serve` in a child process and return at once; :func:`server_addresses` waits.
 
-    Raises:
-        RuntimeError: If the server exits or stays silent before printing its addresses.
+    The child takes about a second to import meshcat and bind its sockets; a caller that has other
+    work first (the study, whose scene is its last section) launches it early and reads its
+    addresses when it needs them. The process is stopped at exit if nobody stopped it before.
     """
-    env = dict(os.environ)
     proc = subprocess.Popen(
         [sys.executable, "-u", "-m", "puu_pin.viz.server", str(os.getpid())],
         stdout=subprocess.PIPE,
         stderr=subprocess.DEVNULL,
         stdin=subprocess.DEVNULL,
-        env=env,
+        env=dict(os.environ),
         start_new_session=True,  # Ctrl-C reaches the parent, which stops the server itself
     )
+    atexit.register(stop_server, proc)
+    return proc
+
+
+def server_addresses(proc: subprocess.Popen) -> tuple[str, str]:
+    """The zmq and web addresses a launched server prints, waiting for them (once per server).
+
+    Raises:
+        RuntimeError: If the server exits or stays silent before printing its addresses (it is
+            stopped then).
+    """
     urls: dict[str, str] = {}
     deadline = time.monotonic() + START_TIMEOUT
     assert proc.stdout is not None
@@ -89,12 +100,22 @@ def start_server() -> tuple[subprocess.Popen, str, str]:
         elif not line and (proc.poll() is not None or time.monotonic() > deadline):
             stop_server(proc)
             raise RuntimeError(f"the meshcat server did not start (exit status {proc.poll()})")
-    atexit.register(stop_server, proc)
-    return proc, urls["zmq_url"], urls["web_url"]
+    return urls["zmq_url"], urls["web_url"]
+
+
+def start_server() -> tuple[subprocess.Popen, str, str]:
+    """Start :func:`serve` in a child process; returns the process, its zmq and web addresses.
+
+    Raises:
+        RuntimeError: If the server exits or stays silent before printing its addresses.
+    """
+    proc = launch_server()
+    zmq_url, web_url = server_addresses(proc)
+    return proc, zmq_url, web_url
 
 
 def stop_server(proc: subprocess.Popen) -> None:
-    """Stop the server process ``proc`` and wait for it (nothing left listening)."""
+    """Stop the server process ``proc`` and wait for it (nothing left listening; idempotent)."""
     if proc.poll() is None:
         proc.kill()
     proc.wait()

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import subprocess
 import time
 from pathlib import Path
 from typing import Any
@@ -42,7 +43,7 @@ from puu_pin.viz.overlays import (
 )
 from puu_pin.viz.paths import actuator_path
 from puu_pin.viz.placements import configurations, placements_along
-from puu_pin.viz.server import LOCALHOST, start_server, stop_server
+from puu_pin.viz.server import LOCALHOST, launch_server, server_addresses, stop_server
 
 CLOSURE_FRAMES = ("platform_anchor_2", "leg_2_tip", "platform_anchor_3", "leg_3_tip")
 """The frames each loop closure welds together (pairs), shown by :meth:`Viewer.show_closure_frames`."""
@@ -70,6 +71,9 @@ class Viewer:
         open_browser: Open the page in the system browser.
         highlight_collisions: Draw colliding bodies red in :meth:`show` and :meth:`play`.
         announce: Print the page's address (meshcat's own message is always silenced).
+        server: A server from :func:`~puu_pin.viz.server.launch_server` to use (launched
+            earlier, so that its start overlaps other work); the viewer owns it from then on and
+            stops it in :meth:`close`. None launches one.
     """
 
     def __init__(
@@ -79,6 +83,7 @@ class Viewer:
         open_browser: bool = False,
         highlight_collisions: bool = True,
         announce: bool = True,
+        server: subprocess.Popen | None = None,
     ) -> None:
         self.robot = robot
         self.mechanism: Mechanism = robot.mechanism
@@ -87,7 +92,8 @@ class Viewer:
         self._own_scene = self.collision_scene
         self.drill: DrillLine | None = None
         # Our own server (puu_pin.viz.server): web and zmq on 127.0.0.1, ended with its parent.
-        self._server, zmq_url, _ = start_server()
+        self._server = launch_server() if server is None else server
+        zmq_url, _ = server_addresses(self._server)
         with contextlib.redirect_stdout(io.StringIO()):
             self.viewer = meshcat.Visualizer(zmq_url=zmq_url)
         if not self.viewer.url().startswith(f"http://{LOCALHOST}:"):

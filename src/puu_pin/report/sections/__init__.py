@@ -14,12 +14,13 @@ from puu_pin.report.sections.equations import paper_section
 from puu_pin.report.sections.kinematics import kinematics_section
 from puu_pin.report.sections.paper_studies import sweep_section
 from puu_pin.report.sections.scan import scan_section
-from puu_pin.report.sections.scene import scene_section
+from puu_pin.report.sections.scene import SCENE_SERVER, scene_section
 from puu_pin.report.sections.workspace import workspace_section
 
 __all__ = [
     "DIRECTION_MAP_DEPTH",
     "ENVELOPE_COLUMNS",
+    "SCENE_SERVER",
     "accuracy_section",
     "assumptions_section",
     "claims_section",

@@ -7,19 +7,24 @@ from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section, scene_html
 from puu_pin.viz import Viewer, export_html, tilt_sweep
 
+SCENE_SERVER = "scene_server"
+"""Key of ``ctx.cache`` under which the study leaves a meshcat server launched at its start."""
+
 
 def scene_section(ctx: StudyContext) -> Section:
     """The drilling plan as a 3D meshcat animation with the bone, embedded in the report.
 
     Reuses the drilling section's plan (``ctx.cache["plan"]``) when there is one. Falls back to
     a tilt sweep over the default bone when the plan is infeasible. Writes ``scene.html``;
-    publishes ``scene_frames``.
+    publishes ``scene_frames``. Uses the meshcat server in ``ctx.cache[SCENE_SERVER]`` if the
+    study launched one.
     """
     robot = ctx.robot
     plan = ctx.cache.get("plan")
     if plan is None:
         plan = plan_drilling(robot, *STUDY_HOLE)
-    with Viewer(robot, announce=False) as viewer:
+    # the server the study launched at its start, when there is one (the viewer then owns it)
+    with Viewer(robot, announce=False, server=ctx.cache.pop(SCENE_SERVER, None)) as viewer:
         viewer.show_closure_frames(axis_length=0.015)
         if plan.feasible:
             viewer.show_plan(plan)
@@ -41,4 +46,4 @@ def scene_section(ctx: StudyContext) -> Section:
     return Section("3D scene", body, [page_path])
 
 
-__all__ = ["scene_section"]
+__all__ = ["SCENE_SERVER", "scene_section"]
