@@ -118,3 +118,30 @@ def test_other_inputs_take_the_general_route():
         robot.fk(d, on_failure="ignore")
     with pytest.raises(ValueError, match="on_failure"):
         robot.configuration(d, on_failure="ignore")
+
+
+@pytest.mark.parametrize("mobility", ["2R1T", "3T"])
+def test_clearly_closed_only_accepts_what_closure_error_accepts(mobility):
+    """The isIdentity test against the log6 residual: closed, slightly open and open q, NaN."""
+    robot = puu_pin.load(mobility=mobility)
+    mech = robot.mechanism
+    rng = np.random.default_rng(11)
+    accepted = refused = 0
+    for _ in range(150):
+        d = rng.uniform(-0.5, 0.5, 3) * robot.design.stroke
+        q = robot.configuration(d, verify=False, on_failure="nan")
+        if np.isnan(q).any():
+            continue
+        # perturbations from 1e-13 to 1e-8 rad: the residual straddles the tolerance 1e-10
+        q = q + rng.normal(0.0, 1.0, q.size) * 10.0 ** rng.uniform(-13.0, -8.0)
+        fast = manifold.clearly_closed(mech, q)
+        residual = manifold.closure_error(mech, q)
+        if fast:
+            accepted += 1
+            assert residual < manifold.CLOSURE_TOLERANCE
+        else:
+            refused += 1
+            assert not residual < 0.3 * manifold.CLOSURE_TOLERANCE  # it refuses only near or above
+    assert accepted > 20 and refused > 20
+    q[0] = np.nan
+    assert not manifold.clearly_closed(mech, q)
