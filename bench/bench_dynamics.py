@@ -43,6 +43,19 @@ def best(fn, repeat=5, number=1):
     return min(timeit.repeat(fn, repeat=repeat, number=number)) / number
 
 
+def interleaved(a, b, rounds=7, number=5000):
+    """Seconds per call of a and of b, each the best of ``rounds`` runs, the runs alternating.
+
+    On a shared machine the load changes within seconds; alternating keeps a ratio of the two
+    from comparing a quiet second with a busy one.
+    """
+    ta, tb = [], []
+    for _ in range(rounds):
+        ta.append(timeit.timeit(a, number=number) / number)
+        tb.append(timeit.timeit(b, number=number) / number)
+    return min(ta), min(tb)
+
+
 def row(label: str, value: float, unit: str, extra: str = "") -> None:
     print(f"  {label:<44}{value:9.3f} {unit:<3} {extra}")
 
@@ -63,7 +76,7 @@ def main() -> None:
     t_rnea = best(lambda: pin.rnea(model, data, q, q_dot, q_ddot), number=20000)
     t_sample = best(lambda: dynamics.inverse_dynamics_sample(ws, q, q_dot, q_ddot), number=20000)
     t_state = best(lambda: dynamics.inverse_dynamics_state(mech, q, q_dot, q_ddot), number=2000)
-    t_robot = best(lambda: robot.inverse_dynamics(d, d_dot, d_ddot), number=200)
+    t_robot = best(lambda: robot.inverse_dynamics(d, d_dot, d_ddot), number=5000)
     print("one inverse-dynamics sample (2R1T, default design)")
     row("pin.rnea (15-DOF tree)", t_rnea * 1e6, "us")
     row(
@@ -99,12 +112,15 @@ def main() -> None:
         m = mujoco.MjModel.from_xml_string(robot.mjcf())
         mdata = mujoco.MjData(m)
         mdata.qpos[:], mdata.qvel[:], mdata.qacc[:] = q, q_dot, q_ddot
-        t_mj = best(lambda: mujoco.mj_inverse(m, mdata), number=20000)
+        t_id, t_mj = interleaved(
+            lambda: robot.inverse_dynamics(d, d_dot, d_ddot), lambda: mujoco.mj_inverse(m, mdata)
+        )
         row(
             "mujoco.mj_inverse (exported MJCF)",
             t_mj * 1e6,
             "us",
-            f"Robot.inverse_dynamics / mj_inverse {t_robot / t_mj:.2f}",
+            f"Robot.inverse_dynamics / mj_inverse {t_id / t_mj:.2f} (target <= 2; "
+            f"{t_id * 1e6:.1f} us, the two timed alternately)",
         )
 
     plan = Feed()
@@ -118,7 +134,12 @@ def main() -> None:
     )
     t_load = best(lambda: drilling_loads.along(robot.design, traj), repeat=5)
     print("10 000 trajectory samples (drilling feed with the drilling wrench)")
-    row("inverse_dynamics_pose", t_traj, "s", f"({t_traj / 1e4 * 1e6:.1f} us a sample)")
+    row(
+        "inverse_dynamics_pose",
+        t_traj,
+        "s",
+        f"({t_traj / 1e4 * 1e6:.1f} us a sample = {t_traj / 1e4 / t_rnea:.1f}x rnea; target <= 6)",
+    )
     row("drilling wrench along the trajectory", t_load, "s")
 
     cds = pin.StdVec_RigidConstraintData()

@@ -7,7 +7,7 @@ import pytest
 
 import puu_pin
 from puu_pin import dynamics
-from puu_pin.dynamics import compiled_joint_space, sample_forces
+from puu_pin.dynamics import compiled_joint_space, one_sample, sample_forces
 from puu_pin.exceptions import KinematicsError, SingularPoseError, UnreachablePoseError
 
 
@@ -25,7 +25,7 @@ def robot(request):
 
 @pytest.mark.parametrize("tool", [False, True])
 def test_one_sample_is_the_batched_route(robot, tool):
-    """Random states in and beyond the stroke: same forces to 1e-9 relative, same errors."""
+    """Random states in and beyond the stroke: same forces to 1e-12 relative, same errors."""
     rng = np.random.default_rng(9)
     stroke = robot.design.stroke
     done = failed = 0
@@ -43,7 +43,7 @@ def test_one_sample_is_the_batched_route(robot, tool):
             continue
         done += 1
         assert fast.shape == (3,)
-        np.testing.assert_allclose(fast, ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
+        np.testing.assert_allclose(fast, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
     assert done > 15 and failed > 5
 
 
@@ -85,27 +85,69 @@ def test_the_kernels_hand_back_what_they_cannot_answer():
     assert sample_forces(mech, d.tolist(), d_dot, d_ddot) is None
     assert sample_forces(mech, np.array([1.0, 0.0, 0.0]), d_dot, d_ddot) is None  # beyond the stroke
     assert sample_forces(mech, d, d_dot, d_ddot, np.full(6, np.inf)) is None
-    # the weld check of the kernel: an open closure is refused
-    X = np.eye(4)
-    X[0, 3] = 1e-6
-    Jc = np.zeros((12, 15))
+    # Type II in the kernel: a singular passive block is refused, whatever max_condition
     ws = dynamics.solver_cache(mech)
-    status = compiled_joint_space.velocity_kernel(
-        Jc,
-        X,
-        np.eye(4),
-        ws.row_scale,
-        ws.act,
-        ws.pas,
-        np.zeros((2, 3)),
-        1e-10,
-        1e8,
-        np.empty((12, 12)),
-        np.empty(15),
-    )
-    assert status == compiled_joint_space.NOT_CLOSED
-    flipped = np.diag([-1.0, -1.0, 1.0, 1.0])
-    assert compiled_joint_space._weld_residual(flipped) == np.inf
+    ci = compiled_joint_space.packed_indices(ws.act, ws.pas, ws.joints1, ws.joints2, np.zeros((16, 15), int))
+    W = np.zeros((15, 15))
+    W[14, :12] = ws.row_scale
+    Jc, zero = np.zeros((12, 15)), np.zeros(3)
+    status = compiled_joint_space.velocity_kernel(Jc, zero, zero, ci, 1e300, W)
+    assert status == compiled_joint_space.SINGULAR
+    status = compiled_joint_space.velocity_kernel(Jc, zero, np.full(3, np.nan), ci, 1e8, W)
+    assert status == compiled_joint_space.NOT_FINITE
+
+
+def test_an_open_weld_takes_the_batched_route(monkeypatch):
+    """A configuration that does not close (here: the FK kernel's q moved) is the batched route's."""
+    robot = puu_pin.load()
+    mech = robot.mechanism
+    d, d_dot, d_ddot = np.array([0.01, -0.005, 0.003]), np.zeros(3), np.zeros(3)
+    assert sample_forces(mech, d, d_dot, d_ddot) is not None
+    w = one_sample._workspace(mech)
+    kernel, *rest = w.fk
+
+    def opened(p, d, leg_q, pose, q, *args):
+        status = kernel(p, d, leg_q, pose, q, *args)
+        q[leg_q[1, 1]] += 1e-6  # leg 2's proximal angle: its weld opens by about 1e-7
+        return status
+
+    monkeypatch.setattr(w, "fk", (opened, *rest))
+    assert sample_forces(mech, d, d_dot, d_ddot) is None
+
+
+def test_the_kernel_inverse_is_the_inverse():
+    """Gauss-Jordan with partial pivoting against LAPACK, on well and badly scaled matrices."""
+    rng = np.random.default_rng(5)
+    out = np.empty((12, 12))
+    for scale in (1.0, 1e-4, 1e4):
+        for _ in range(20):
+            a = rng.normal(0.0, 1.0, (12, 12)) * scale ** rng.uniform(0.0, 1.0, 12)[:, None]
+            assert compiled_joint_space._invert(a, out)
+            ref = np.linalg.inv(a)
+            cond = np.linalg.cond(a, 1)
+            np.testing.assert_allclose(out, ref, rtol=0, atol=1e-13 * cond * np.abs(ref).max())
+    assert not compiled_joint_space._invert(np.zeros((12, 12)), out)
+
+
+def test_the_drift_from_dj_is_the_joint_motion_drift():
+    """The kernels' q_ddot (drift from data.dJ) against the batched route's (from the joint motions)."""
+    robot = puu_pin.load()
+    mech = robot.mechanism
+    rng = np.random.default_rng(2)
+    done = 0
+    for _ in range(40):
+        d = rng.uniform(-0.5, 0.5, 3) * robot.design.stroke
+        d_dot, d_ddot = rng.normal(0.0, 0.1, 3), rng.normal(0.0, 2.0, 3)
+        try:
+            ref = dynamics.inverse_dynamics(mech, d, d_dot, d_ddot)
+        except (UnreachablePoseError, KinematicsError):
+            continue
+        assert sample_forces(mech, d, d_dot, d_ddot) is not None
+        w = one_sample._workspace(mech)
+        np.testing.assert_allclose(w.v, ref.q_dot[0], rtol=0, atol=1e-13 * np.abs(ref.q_dot).max())
+        np.testing.assert_allclose(w.a, ref.q_ddot[0], rtol=0, atol=1e-12 * np.abs(ref.q_ddot).max())
+        done += 1
+    assert done > 15
 
 
 @pytest.mark.parametrize(

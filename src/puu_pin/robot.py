@@ -10,6 +10,7 @@ no method asks which.
 
 from __future__ import annotations
 
+import functools
 from operator import attrgetter
 from typing import Any
 
@@ -26,6 +27,18 @@ from puu_pin.kinematics import Jacobians, KinematicModel, Pose, Singularity
 def _batched(coords: dict[str, Any]) -> bool:
     """Whether keyword coordinates hold arrays (a batch) rather than one number each."""
     return any(np.ndim(v) > 0 for v in coords.values())
+
+
+@functools.cache
+def _sample_forces():
+    """:func:`puu_pin.dynamics.sample_forces`, imported on first use and then kept.
+
+    Lazy: the dynamics layer loads scipy.linalg (~0.15 s), kept out of ``import puu_pin``; an
+    import statement on every call would cost 0.5 us of the 20 of one inverse-dynamics sample.
+    """
+    from puu_pin.dynamics import sample_forces
+
+    return sample_forces
 
 
 def _mechanism_attribute(name: str) -> property:
@@ -217,13 +230,13 @@ class Robot:
         :class:`~puu_pin.dynamics.InverseDynamicsResult` (closure wrenches, joint reactions).
         See :func:`puu_pin.dynamics.joint_space.inverse_dynamics`.
         """
-        # lazy: the dynamics layer loads scipy.linalg (~0.15 s), kept out of ``import puu_pin``
-        from puu_pin.dynamics import inverse_dynamics, sample_forces
-
         if not (details or reactions):  # one (3,) sample: the compiled path, else None
-            force = sample_forces(self.mechanism, d, d_dot, d_ddot, tool_wrench)
+            force = _sample_forces()(self.mechanism, d, d_dot, d_ddot, tool_wrench)
             if force is not None:
                 return force
+        # lazy: the dynamics layer loads scipy.linalg (~0.15 s), kept out of ``import puu_pin``
+        from puu_pin.dynamics import inverse_dynamics
+
         result = inverse_dynamics(self.mechanism, d, d_dot, d_ddot, tool_wrench, reactions=reactions)
         if details or reactions:
             return result

@@ -2,19 +2,27 @@
 
 The batched route (:mod:`puu_pin.dynamics.joint_space`) handles a sample as a batch of one:
 some forty small numpy calls of a microsecond each. For one sample these kernels do the same
-steps on the arrays Pinocchio returns:
+steps on the arrays Pinocchio returns, with few arguments (each costs numba's dispatch about
+0.2 us): the actuated and passive columns and the weld signs packed in one integer array
+``ci`` (see :func:`packed_indices`), the work in one float array ``W`` (nr + 3, nv): Jc_p^-1
+in its first nr rows and columns, then the rows q_dot, q_ddot and the row scaling D.
 
-- :func:`velocity_kernel`: the weld residual (as :func:`~puu_pin.dynamics.solver.weld_residual`),
-  the inverse of the scaled passive closure block and its 1-norm condition (as
-  :func:`~puu_pin.dynamics.solver.passive_inverse`, by Gauss-Jordan elimination with partial
-  pivoting instead of LAPACK), and q_dot;
-- :func:`acceleration_kernel`: the closure drift (as :func:`~puu_pin.dynamics.solver.closure_drift`)
-  and q_ddot;
+- :func:`velocity_kernel`: the inverse of the scaled passive closure block and its 1-norm
+  condition (as :func:`~puu_pin.dynamics.solver.passive_inverse`, by Gauss-Jordan elimination
+  with partial pivoting instead of LAPACK), and q_dot;
+- :func:`acceleration_kernel`: the closure drift and q_ddot. The drift is read from Pinocchio's
+  world-frame Jacobian time variation ``dJ`` (``computeJointJacobiansTimeVariation`` at q,
+  q_dot): the world spatial velocity of the weld's two bodies differs by (J1 - J2) q_dot, zero
+  on the closure, so its rate (dJ1 - dJ2) q_dot + (J1 - J2) q_ddot is zero too, and the
+  drift in the LOCAL frame of frame 1 is that rate's bias (dJ1 - dJ2) q_dot seen from
+  oMc1. It equals :func:`~puu_pin.dynamics.solver.closure_drift` (a1 - X a2 + (v1 - X v2) x
+  X v2, from the joint motions) on the closure, where the last term is zero; one array
+  from Pinocchio instead of six joint motions read one by one (7 us);
 - :func:`forces_kernel`: the closure multipliers and the actuator forces (as
   :func:`~puu_pin.dynamics.joint_space.actuator_forces`).
 
-A kernel that finds something to report (a non-finite rate, an open closure, a Type II pose)
-returns a status, and the caller takes the batched route, which raises the typed error.
+A kernel that finds something to report (a non-finite rate, a Type II pose) returns a status,
+and the caller takes the batched route, which raises the typed error.
 
 numba is imported here only; :mod:`puu_pin.kinematics.compiled_inverse` explains the cache.
 """
@@ -26,8 +34,19 @@ import math
 import numpy as np
 from numba import njit
 
-OK, NOT_FINITE, NOT_CLOSED, SINGULAR = 0, 1, 2, 3
+OK, NOT_FINITE, SINGULAR = 0, 1, 3
 """Statuses of :func:`velocity_kernel`."""
+
+
+def packed_indices(act: np.ndarray, pas: np.ndarray, joints1, joints2, support: np.ndarray) -> np.ndarray:
+    """``ci`` of the kernels: act (na,), pas (nr,), then the weld signs (2, nv), int64.
+
+    The sign of column k for weld c is +1 where k moves the weld's joint 1 and not its joint 2,
+    -1 for the reverse, 0 else: (J1 - J2) of the world Jacobian over the supports.
+    ``support`` (njoints, nv) is Pinocchio's ``data.supports`` as a 0/1 matrix.
+    """
+    signs = np.array([support[j1] - support[j2] for j1, j2 in zip(joints1, joints2, strict=True)])
+    return np.ascontiguousarray(np.concatenate([act, pas, signs.ravel()]), dtype=np.int64)
 
 
 @njit(cache=True, error_model="numpy")
@@ -45,20 +64,25 @@ def _invert(a, out):
                 piv = r
         if not abs(m[piv, col]) > 0.0:
             return False
+        # m's columns left of col are never read again: its updates start at col + 1 (the
+        # same operations on every entry that is read, so the same bits in out)
         if piv != col:
-            for k in range(n):
+            for k in range(col, n):
                 m[col, k], m[piv, k] = m[piv, k], m[col, k]
+            for k in range(n):
                 out[col, k], out[piv, k] = out[piv, k], out[col, k]
         inv_p = 1.0 / m[col, col]
-        for k in range(n):
+        for k in range(col + 1, n):
             m[col, k] *= inv_p
+        for k in range(n):
             out[col, k] *= inv_p
         for r in range(n):
             if r != col:
                 f = m[r, col]
                 if f != 0.0:
-                    for k in range(n):
+                    for k in range(col + 1, n):
                         m[r, k] -= f * m[col, k]
+                    for k in range(n):
                         out[r, k] -= f * out[col, k]
     return True
 
@@ -77,48 +101,32 @@ def _norm1(a):
 
 
 @njit(cache=True, error_model="numpy")
-def _weld_residual(X):
-    """solver.weld_residual of one relative placement c1Mc2 (4, 4)."""
-    w0 = 0.5 * (X[2, 1] - X[1, 2])
-    w1 = 0.5 * (X[0, 2] - X[2, 0])
-    w2 = 0.5 * (X[1, 0] - X[0, 1])
-    out = max(abs(X[0, 3]), abs(X[1, 3]), abs(X[2, 3]), abs(w0), abs(w1), abs(w2))
-    if X[0, 0] + X[1, 1] + X[2, 2] < 1.0 or not math.isfinite(out):
-        return math.inf
-    return out
-
-
-@njit(cache=True, error_model="numpy")
-def velocity_kernel(Jc, X0, X1, row_scale, act, pas, rates, tolerance, max_condition, jp_inv, v):
-    """Check the sample, invert the passive block, fill jp_inv (12, 12) and v (nv,).
+def velocity_kernel(Jc, d_dot, d_ddot, ci, max_condition, W):
+    """Check the rates, invert the passive block, fill Jc_p^-1 and the row q_dot of ``W``.
 
     Args:
-        Jc: (12, nv) closure Jacobian (Pinocchio's, LOCAL frame of each platform anchor).
-        X0: (4, 4) c1Mc2 of the first weld.
-        X1: (4, 4) c1Mc2 of the second weld.
-        row_scale: (12,) row scaling D of the condition figure (1/L on the linear rows).
-        act: (3,) actuated columns.
-        pas: (12,) passive columns.
-        rates: (2, 3) rows d_dot [m/s] and d_ddot [m/s^2] (checked finite).
-        tolerance: Largest weld residual of a closed configuration.
+        Jc: (nr, nv) closure Jacobian (Pinocchio's, LOCAL frame of each platform anchor).
+        d_dot: (na,) actuator rates [m/s] (checked finite).
+        d_ddot: (na,) actuator accelerations [m/s^2] (checked finite).
+        ci: :func:`packed_indices`.
         max_condition: Largest accepted condition of D Jc_p.
-        jp_inv: Out, Jc_p^-1 = inv(D Jc_p) D.
-        v: Out, q_dot: d_dot on the actuators, -Jc_p^-1 Jc_a d_dot on the passive joints.
+        W: The work array (module docstring): reads D (1/L on the linear rows, row nr + 2);
+            fills Jc_p^-1 = inv(D Jc_p) D and q_dot (row nr): d_dot on the actuators,
+            -Jc_p^-1 Jc_a d_dot on the passive joints.
 
     Returns:
-        OK, NOT_FINITE, NOT_CLOSED or SINGULAR.
+        OK, NOT_FINITE or SINGULAR.
     """
-    for i in range(rates.shape[0]):
-        for j in range(rates.shape[1]):
-            if not math.isfinite(rates[i, j]):
-                return NOT_FINITE
-    if not max(_weld_residual(X0), _weld_residual(X1)) < tolerance:
-        return NOT_CLOSED
-    n = pas.shape[0]
+    n, nv = Jc.shape
+    na = nv - n
+    for k in range(na):
+        if not (math.isfinite(d_dot[k]) and math.isfinite(d_ddot[k])):
+            return NOT_FINITE
+    row_scale = W[n + 2]
     scaled = np.empty((n, n))
     for i in range(n):
         for j in range(n):
-            scaled[i, j] = Jc[i, pas[j]] * row_scale[i]
+            scaled[i, j] = Jc[i, ci[na + j]] * row_scale[i]
     inv = np.empty((n, n))
     if not _invert(scaled, inv):
         return SINGULAR
@@ -126,122 +134,84 @@ def velocity_kernel(Jc, X0, X1, row_scale, act, pas, rates, tolerance, max_condi
         return SINGULAR
     for i in range(n):
         for j in range(n):
-            jp_inv[i, j] = inv[i, j] * row_scale[j]
-    for k in range(act.shape[0]):
-        v[act[k]] = rates[0, k]
+            W[i, j] = inv[i, j] * row_scale[j]
+    for k in range(na):
+        W[n, ci[k]] = d_dot[k]
     for i in range(n):
         s = 0.0
         for j in range(n):
             t = 0.0
-            for k in range(act.shape[0]):
-                t += Jc[j, act[k]] * rates[0, k]
-            s += jp_inv[i, j] * t
-        v[pas[i]] = -s
+            for k in range(na):
+                t += Jc[j, ci[k]] * d_dot[k]
+            s += W[i, j] * t
+        W[n, ci[na + i]] = -s
     return OK
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _act(M, x, out):
-    for i in range(6):
-        s = 0.0
-        for j in range(6):
-            s += M[i, j] * x[j]
-        out[i] = s
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _motion_action(X, M):
-    """M (6, 6) = the motion action [[R, [p]x R], [0, R]] of a homogeneous transform X (4, 4)."""
-    M[:, :] = 0.0
-    px, py, pz = X[0, 3], X[1, 3], X[2, 3]
-    for i in range(3):
-        for j in range(3):
-            M[i, j] = X[i, j]
-            M[i + 3, j + 3] = X[i, j]
-        M[0, i + 3] = -pz * X[1, i] + py * X[2, i]
-        M[1, i + 3] = pz * X[0, i] - px * X[2, i]
-        M[2, i + 3] = -py * X[0, i] + px * X[1, i]
-
-
 @njit(cache=True, error_model="numpy")
-def acceleration_kernel(motions, joints, x1_inv, x2_inv, X0, X1, Jc, jp_inv, act, pas, rates, drift, a):
-    """Fill drift (12,) and a (nv,) = q_ddot on the closure.
+def acceleration_kernel(dJ, O0, O1, Jc, d_ddot, ci, W):
+    """Fill the row q_ddot of ``W`` on the closure from the drift (see the module docstring).
 
     Args:
-        motions: (J, 2, 6) the spatial velocity and acceleration (at q_ddot = 0) of the J joints
-            the welds attach to, each in its joint's LOCAL frame.
-        joints: (2, 2) the rows of ``motions`` of joint 1 and joint 2 of each weld.
-        x1_inv: (2, 6, 6) motion actions of the inverse joint-1 placements of the welds.
-        x2_inv: (2, 6, 6) the same for joint 2.
-        X0: (4, 4) c1Mc2 of the first weld.
-        X1: (4, 4) c1Mc2 of the second weld.
-        Jc: (12, nv) closure Jacobian.
-        jp_inv: (12, 12) Jc_p^-1 from :func:`velocity_kernel`.
-        act: (3,) actuated columns.
-        pas: (12,) passive columns.
-        rates: (2, 3), row 1 is d_ddot [m/s^2].
-        drift: Out, the relative acceleration of the welded frames, LOCAL frame of frame 1.
-        a: Out, q_ddot: d_ddot on the actuators, -Jc_p^-1 (drift + Jc_a d_ddot) on the others.
+        dJ: (6, nv) Pinocchio's ``data.dJ`` at (q, q_dot), world frame.
+        O0: (4, 4) oMc1 of the first weld (world placement of its frame 1).
+        O1: (4, 4) the same for the second weld.
+        Jc: (nr, nv) closure Jacobian.
+        d_ddot: (na,) actuator accelerations [m/s^2].
+        ci: :func:`packed_indices`.
+        W: The work array after :func:`velocity_kernel` (Jc_p^-1, q_dot); fills q_ddot (row
+            nr + 1): d_ddot on the actuators, -Jc_p^-1 (drift + Jc_a d_ddot) on the others.
     """
-    M = np.empty((6, 6))
-    v1, a1, v2, a2 = np.empty(6), np.empty(6), np.empty(6), np.empty(6)
-    xv2, xa2 = np.empty(6), np.empty(6)
+    n, nv = Jc.shape
+    na = nv - n
+    drift = np.empty(n)
+    rel = np.empty(6)
     for c in range(2):
-        _act(x1_inv[c], motions[joints[c, 0], 0], v1)
-        _act(x1_inv[c], motions[joints[c, 0], 1], a1)
-        _act(x2_inv[c], motions[joints[c, 1], 0], v2)
-        _act(x2_inv[c], motions[joints[c, 1], 1], a2)
-        _motion_action(X0 if c == 0 else X1, M)
-        _act(M, v2, xv2)
-        _act(M, a2, xa2)
-        # (v1 - X v2) x (X v2), the motion cross product (linear; angular)
-        ux, uy, uz = v1[0] - xv2[0], v1[1] - xv2[1], v1[2] - xv2[2]
-        wx, wy, wz = v1[3] - xv2[3], v1[4] - xv2[4], v1[5] - xv2[5]
-        bx, by, bz, ox, oy, oz = xv2[0], xv2[1], xv2[2], xv2[3], xv2[4], xv2[5]
-        cross = (
-            wy * bz - wz * by + uy * oz - uz * oy,
-            wz * bx - wx * bz + uz * ox - ux * oz,
-            wx * by - wy * bx + ux * oy - uy * ox,
-            wy * oz - wz * oy,
-            wz * ox - wx * oz,
-            wx * oy - wy * ox,
-        )
-        for i in range(6):
-            drift[6 * c + i] = a1[i] - xa2[i] + cross[i]
-    n = pas.shape[0]
-    for k in range(act.shape[0]):
-        a[act[k]] = rates[1, k]
+        rel[:] = 0.0
+        base = nv + c * nv
+        for k in range(nv):
+            sign = ci[base + k]
+            if sign != 0:
+                x = sign * W[n, k]
+                for i in range(6):
+                    rel[i] += dJ[i, k] * x
+        X = O0 if c == 0 else O1
+        # oMc1^-1 acting on the motion (linear; angular): R^T (lin - p x ang); R^T ang
+        px, py, pz = X[0, 3], X[1, 3], X[2, 3]
+        lx = rel[0] - (py * rel[5] - pz * rel[4])
+        ly = rel[1] - (pz * rel[3] - px * rel[5])
+        lz = rel[2] - (px * rel[4] - py * rel[3])
+        for i in range(3):
+            drift[6 * c + i] = X[0, i] * lx + X[1, i] * ly + X[2, i] * lz
+            drift[6 * c + 3 + i] = X[0, i] * rel[3] + X[1, i] * rel[4] + X[2, i] * rel[5]
+    for k in range(na):
+        W[n + 1, ci[k]] = d_ddot[k]
     for i in range(n):
         s = 0.0
         for j in range(n):
             t = drift[j]
-            for k in range(act.shape[0]):
-                t += Jc[j, act[k]] * rates[1, k]
-            s += jp_inv[i, j] * t
-        a[pas[i]] = -s
+            for k in range(na):
+                t += Jc[j, ci[k]] * d_ddot[k]
+            s += W[i, j] * t
+        W[n + 1, ci[na + i]] = -s
 
 
 @njit(cache=True, error_model="numpy")
-def forces_kernel(tau, Jc, jp_inv, act, pas, Jt, wrench, f):
-    """Fill f (3,) [N]: f = tau_a - Jc_a^T Jc_p^-T tau_p with tau = rnea - J_tool^T w.
+def forces_kernel(tau, Jc, ci, W):
+    """F (na,) [N]: f = tau_a - Jc_a^T Jc_p^-T tau_p, tau = rnea - J_tool^T w.
 
-    ``Jt`` (6, nv) is the tool Jacobian (LOCAL_WORLD_ALIGNED) and ``wrench`` (6,) the tool
-    wrench; a zero-row ``Jt`` means no tool load.
+    ``W`` holds Jc_p^-1 (:func:`velocity_kernel`); the caller subtracts the tool load, if any.
     """
-    nv, n = tau.shape[0], pas.shape[0]
-    t = tau.copy()
-    if Jt.shape[0]:
-        for j in range(nv):
-            s = 0.0
-            for i in range(6):
-                s += Jt[i, j] * wrench[i]
-            t[j] -= s
+    n, nv = Jc.shape
+    na = nv - n
     lam = np.zeros(n)
     for j in range(n):
         for i in range(n):
-            lam[j] += jp_inv[i, j] * t[pas[i]]
-    for k in range(act.shape[0]):
+            lam[j] += W[i, j] * tau[ci[na + i]]
+    f = np.empty(na)
+    for k in range(na):
         s = 0.0
         for j in range(n):
-            s += Jc[j, act[k]] * lam[j]
-        f[k] = t[act[k]] - s
+            s += Jc[j, ci[k]] * lam[j]
+        f[k] = tau[ci[k]] - s
+    return f

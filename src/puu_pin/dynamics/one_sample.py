@@ -1,28 +1,33 @@
 """One inverse-dynamics sample from actuator states: the fast path of ``Robot.inverse_dynamics``.
 
 The same mathematics as :func:`puu_pin.dynamics.joint_space.inverse_dynamics` for one sample
-(d, d_dot, d_ddot): the closed q from the compiled FK, Pinocchio's closure Jacobian and RNEA on
-the solver's own data, and the small linear algebra in the compiled kernels of
-:mod:`puu_pin.dynamics.compiled_joint_space`. The passive block is inverted once and serves q_dot,
-q_ddot and the multipliers. Everything constant (the closure models and datas as Python objects,
-index arrays, placements, work arrays) is built once per mechanism.
+(d, d_dot, d_ddot): the closed q from the kinematics layer's compiled FK kernel, Pinocchio's
+closure Jacobian, Jacobian time variation and RNEA on the solver's own data, and the small
+linear algebra in the compiled kernels of :mod:`puu_pin.dynamics.compiled_joint_space`. The
+passive block is inverted once and serves q_dot, q_ddot and the multipliers. Everything
+constant (the closure models and datas as Python objects, the packed indices, the FK kernel
+and its parameters, work arrays) is built once per mechanism, and a call makes no Python call
+it can do without (each costs 0.3-1 us, as much as the arithmetic).
 
 It answers only what it can answer exactly as the batched route does. For anything else (arrays
-of another shape or type, a seed, a pose that fails, a non-finite rate, an open closure, a
+of another shape or type, a pose that fails, a non-finite rate, a weld not clearly closed, a
 Type II pose) :func:`sample_forces` returns None and the caller runs the batched route, which
-gives the result or the typed error.
+gives the result or the typed error. The welds are checked with
+``c1Mc2.isIdentity(IDENTITY_PRECISION)``, which implies the batched route's weld residual below
+its tolerance (see :func:`puu_pin.kinematics.manifold.clearly_closed`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from puu_pin.description import Mechanism
 from puu_pin.dynamics.solver import LWA, MAX_CONDITION, SolverCache, solver_cache
-from puu_pin.kinematics import CLOSURE_TOLERANCE, compiled_pose
+from puu_pin.kinematics import IDENTITY_PRECISION, compiled_pose_kernel
 
 FLOAT = np.dtype(float)
 
@@ -32,52 +37,55 @@ class _Workspace:
     """The constant parts of the one-sample path of one mechanism."""
 
     ws: SolverCache
+    kernels: Any  # the module compiled_joint_space (numba, imported on first use)
+    fk: tuple  # compiled_pose_kernel(design): (kernel, p, tol, iterations, angle_step)
     closures: tuple  # ((cm, cd), (cm, cd)) as Python objects
-    joints: tuple[int, ...]  # the joints the welds attach to, each once
-    weld_rows: np.ndarray  # (2, 2) rows of joint 1 and joint 2 of each weld in ``joints``
+    ci: np.ndarray  # compiled_joint_space.packed_indices
     leg_q: np.ndarray
-    zero: np.ndarray  # (nv,) zeros
-    no_tool: np.ndarray  # (0, nv): no tool Jacobian
     # work arrays, overwritten by every call (as the solver's Pinocchio data is)
+    pose: np.ndarray
     q: np.ndarray
-    rates: np.ndarray
-    jp_inv: np.ndarray
-    v: np.ndarray
-    a: np.ndarray
-    drift: np.ndarray
-    motions: np.ndarray
+    W: np.ndarray  # the kernels' work array: Jc_p^-1, q_dot, q_ddot, the row scaling
+    v: np.ndarray  # its row q_dot
+    a: np.ndarray  # its row q_ddot
+
+
+def _supports(model: pin.Model) -> np.ndarray:
+    """(njoints, nv) 0/1: column k moves joint j (Pinocchio's ``model.supports``)."""
+    out = np.zeros((model.njoints, model.nv), dtype=np.int64)
+    for j in range(1, model.njoints):
+        for i in model.supports[j]:
+            if i > 0:
+                joint = model.joints[i]
+                out[j, joint.idx_v : joint.idx_v + joint.nv] = 1
+    return out
 
 
 def _workspace(mechanism: Mechanism) -> _Workspace:
     cached = mechanism.__dict__.get("_one_sample_workspace")
     if cached is None:
+        # lazy: numba (about 0.3 s to import) stays out of ``import puu_pin.dynamics``
+        from puu_pin.dynamics import compiled_joint_space as kernels
+
         ws = solver_cache(mechanism)
-        nv = ws.model.nv
-        joints = tuple(sorted(set(ws.joints1) | set(ws.joints2)))
+        nv, nr = ws.model.nv, ws.pas.size
+        W = np.zeros((nr + 3, nv))
+        W[nr + 2, :nr] = ws.row_scale
         cached = _Workspace(
             ws=ws,
+            kernels=kernels,
+            fk=compiled_pose_kernel(mechanism.design),
             closures=tuple((ws.cms[k], ws.cds[k]) for k in range(len(ws.cms))),
-            joints=joints,
-            weld_rows=np.array(
-                [[joints.index(j1), joints.index(j2)] for j1, j2 in zip(ws.joints1, ws.joints2, strict=True)]
-            ),
+            ci=kernels.packed_indices(ws.act, ws.pas, ws.joints1, ws.joints2, _supports(ws.model)),
             leg_q=np.ascontiguousarray(mechanism.leg_q, dtype=np.int64),
-            zero=np.zeros(nv),
-            no_tool=np.zeros((0, nv)),
+            pose=np.empty(6),
             q=np.empty(ws.model.nq),
-            rates=np.empty((2, 3)),
-            jp_inv=np.empty((ws.pas.size, ws.pas.size)),
-            v=np.empty(nv),
-            a=np.empty(nv),
-            drift=np.empty(ws.pas.size),
-            motions=np.empty((len(joints), 2, 6)),
+            W=W,
+            v=W[nr],
+            a=W[nr + 1],
         )
         mechanism.__dict__["_one_sample_workspace"] = cached
     return cached
-
-
-def _is_vector(a, n: int) -> bool:
-    return type(a) is np.ndarray and a.shape == (n,) and a.dtype == FLOAT
 
 
 def sample_forces(
@@ -103,44 +111,46 @@ def sample_forces(
         f, equal to ``inverse_dynamics(...).force[0]`` to rounding; None where the batched route
         must answer (see the module docstring).
     """
-    if mechanism.design.as_built or not (_is_vector(d, 3) and _is_vector(d_dot, 3) and _is_vector(d_ddot, 3)):
+    # the checks of _is_vector, written out: a call costs as much as the test
+    if (
+        not (
+            type(d) is np.ndarray
+            and type(d_dot) is np.ndarray
+            and type(d_ddot) is np.ndarray
+            and d.shape == d_dot.shape == d_ddot.shape == (3,)
+            and d.dtype == d_dot.dtype == d_ddot.dtype == FLOAT
+        )
+        or mechanism.design.as_built
+    ):
         return None  # the kernels hold the nominal closed form; the batched route takes the rest
-    # lazy: numba (about 0.3 s to import) stays out of ``import puu_pin.dynamics``
-    from puu_pin.dynamics import compiled_joint_space as kernels
-
+    w = mechanism.__dict__.get("_one_sample_workspace") or _workspace(mechanism)
     if tool_wrench is not None and not (_is_vector(tool_wrench, 6) and np.isfinite(tool_wrench).all()):
         return None
-    w = _workspace(mechanism)
-    ws = w.ws
+    ws, kernels = w.ws, w.kernels
     model, data = ws.model, ws.data
-    q, rates, jp_inv, v, a, motions = w.q, w.rates, w.jp_inv, w.v, w.a, w.motions
-    if compiled_pose(mechanism.design, d, w.leg_q, q) is None:
-        return None
+    q, W, ci = w.q, w.W, w.ci
+    solve_pose, p, tol, iterations, angle_step = w.fk
+    if solve_pose(p, d, w.leg_q, w.pose, q, tol, iterations, angle_step):
+        return None  # not OK (0): the pose needs the Python route
     (cm0, cd0), (cm1, cd1) = w.closures
     pin.computeJointJacobians(model, data, q)
     cm0.calc(model, data, cd0)
     cm1.calc(model, data, cd1)
-    Jc = pin.getConstraintsJacobian(model, data, ws.cms, ws.cds)
-    X0, X1 = cd0.c1Mc2.homogeneous, cd1.c1Mc2.homogeneous
-    Jt = w.no_tool if tool_wrench is None else pin.getFrameJacobian(model, data, ws.tool_id, LWA)
-    rates[0], rates[1] = d_dot, d_ddot
-    status = kernels.velocity_kernel(
-        Jc, X0, X1, ws.row_scale, ws.act, ws.pas, rates, CLOSURE_TOLERANCE, max_condition, jp_inv, v
-    )
-    if status != kernels.OK:
+    if not (cd0.c1Mc2.isIdentity(IDENTITY_PRECISION) and cd1.c1Mc2.isIdentity(IDENTITY_PRECISION)):
         return None
-    pin.forwardKinematics(model, data, q, v, w.zero)  # data.v, data.a at q_ddot = 0
-    # getVelocity/getAcceleration in the joint's LOCAL frame return data.v[j], data.a[j]; they are
-    # cheaper than indexing Pinocchio's vectors from Python (0.3 against 0.9 us a joint).
-    for k, j in enumerate(w.joints):
-        motions[k, 0] = pin.getVelocity(model, data, j).vector
-        motions[k, 1] = pin.getAcceleration(model, data, j).vector
-    kernels.acceleration_kernel(
-        motions, w.weld_rows, ws.x1_inv, ws.x2_inv, X0, X1, Jc, jp_inv, ws.act, ws.pas, rates, w.drift, a
-    )
-    tau = pin.rnea(model, data, q, v, a)
-    f = np.empty(3)
-    kernels.forces_kernel(
-        tau, Jc, jp_inv, ws.act, ws.pas, Jt, w.zero if tool_wrench is None else tool_wrench, f
-    )
-    return f
+    Jc = pin.getConstraintsJacobian(model, data, ws.cms, ws.cds)
+    if tool_wrench is not None:
+        Jt = pin.getFrameJacobian(model, data, ws.tool_id, LWA)
+    if kernels.velocity_kernel(Jc, d_dot, d_ddot, ci, max_condition, W):
+        return None  # not OK (0): a non-finite rate or a Type II pose
+    v = w.v
+    pin.computeJointJacobiansTimeVariation(model, data, q, v)
+    kernels.acceleration_kernel(data.dJ, cd0.oMc1.homogeneous, cd1.oMc1.homogeneous, Jc, d_ddot, ci, W)
+    tau = pin.rnea(model, data, q, v, w.a)
+    if tool_wrench is not None:
+        tau = tau - Jt.T @ tool_wrench
+    return kernels.forces_kernel(tau, Jc, ci, W)
+
+
+def _is_vector(a, n: int) -> bool:
+    return type(a) is np.ndarray and a.shape == (n,) and a.dtype == FLOAT

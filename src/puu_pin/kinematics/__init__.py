@@ -26,7 +26,14 @@ from puu_pin.kinematics.as_built_legs import (
 from puu_pin.kinematics.as_built_singularities import as_built_singularity, as_built_wrench_matrices
 from puu_pin.kinematics.coordinates import coordinate_arrays
 from puu_pin.kinematics.feasibility import feasible
-from puu_pin.kinematics.forward import check_actuators, compiled_pose, fk, home_coordinates, solve_fk
+from puu_pin.kinematics.forward import (
+    check_actuators,
+    compiled_pose,
+    compiled_pose_kernel,
+    fk,
+    home_coordinates,
+    solve_fk,
+)
 from puu_pin.kinematics.inverse import IKResult, ik, parasitic_motion, solve
 from puu_pin.kinematics.jacobians import Jacobians, full_pose, velocity_maps
 from puu_pin.kinematics.legs import (
@@ -47,6 +54,7 @@ from puu_pin.kinematics.legs import (
 )
 from puu_pin.kinematics.manifold import (
     CLOSURE_TOLERANCE,
+    IDENTITY_PRECISION,
     acceleration,
     configuration,
     configuration_from_pose,
@@ -88,6 +96,7 @@ __all__ = [
     "BRANCH",
     "CLOSURE_TOLERANCE",
     "COS",
+    "IDENTITY_PRECISION",
     "LEG_ANGLES",
     "LEG_COS",
     "LEG_DIRECTIONS",
@@ -134,6 +143,7 @@ __all__ = [
     "closed_form_joints",
     "closure_equations",
     "compiled_pose",
+    "compiled_pose_kernel",
     "configuration",
     "configuration_from_pose",
     "coordinate_arrays",

@@ -288,6 +288,25 @@ def compiled_pose(design: Design, d: np.ndarray, leg_q: np.ndarray, q: np.ndarra
     return pose if status == compiled_scalar.OK else None
 
 
+def compiled_pose_kernel(design: Design) -> tuple:
+    """What :func:`compiled_pose` calls, for a caller that calls it per pose itself.
+
+    Returns ``(kernel, p, tol, iterations, angle_step)``: ``kernel(p, d, leg_q, pose, q, tol,
+    iterations, angle_step)`` is :func:`puu_pin.kinematics.compiled_scalar.solve_pose` (status
+    0 when done), ``p`` the design's parameters and the Newton's settings of this module. It
+    saves :func:`compiled_pose`'s checks and allocation (about 1.5 us) on every call of the
+    one-sample inverse dynamics.
+
+    Raises:
+        AsBuiltUnsupportedError: A design with deviations.
+    """
+    require_nominal(design, "compiled_pose_kernel", "fk")
+    from puu_pin.kinematics import compiled_scalar  # lazy: numba, as in compiled_pose
+
+    p = compiled_scalar.fk_parameters(design, _home_inverse_jacobian(design))
+    return compiled_scalar.solve_pose, p, TOLERANCE, MAX_ITERATIONS, MAX_ANGLE_STEP
+
+
 def _fk_single(design: Design, d: np.ndarray, seed, on_failure: str, check_limits: bool) -> Pose:
     """The one-pose case of :func:`fk` in plain floats (see :mod:`puu_pin.kinematics.scalar`)."""
     return fk_single_with_angles(design, d, seed, on_failure, check_limits)[0]
