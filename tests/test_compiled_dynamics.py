@@ -87,7 +87,7 @@ def test_the_kernels_hand_back_what_they_cannot_answer():
     assert sample_forces(mech, d, d_dot, d_ddot, np.full(6, np.inf)) is None
     # Type II in the kernel: a singular passive block is refused, whatever max_condition
     ws = dynamics.solver_cache(mech)
-    ci = compiled_joint_space.packed_indices(ws.act, ws.pas, ws.joints1, ws.joints2, np.zeros((16, 15), int))
+    ci = compiled_joint_space.packed_indices(ws.act, ws.pas, np.zeros((2, 15)))
     W = np.zeros((15, 15))
     W[14, :12] = ws.row_scale
     Jc, zero = np.zeros((12, 15)), np.zeros(3)

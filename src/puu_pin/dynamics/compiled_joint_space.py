@@ -38,15 +38,13 @@ OK, NOT_FINITE, SINGULAR = 0, 1, 3
 """Statuses of :func:`velocity_kernel`."""
 
 
-def packed_indices(act: np.ndarray, pas: np.ndarray, joints1, joints2, support: np.ndarray) -> np.ndarray:
+def packed_indices(act: np.ndarray, pas: np.ndarray, weld_signs: np.ndarray) -> np.ndarray:
     """``ci`` of the kernels: act (na,), pas (nr,), then the weld signs (2, nv), int64.
 
-    The sign of column k for weld c is +1 where k moves the weld's joint 1 and not its joint 2,
-    -1 for the reverse, 0 else: (J1 - J2) of the world Jacobian over the supports.
-    ``support`` (njoints, nv) is Pinocchio's ``data.supports`` as a 0/1 matrix.
+    ``weld_signs`` is :attr:`~puu_pin.dynamics.solver.SolverCache.weld_signs`: +1 where column
+    k moves the weld's joint 1 and not its joint 2, -1 for the reverse, 0 else.
     """
-    signs = np.array([support[j1] - support[j2] for j1, j2 in zip(joints1, joints2, strict=True)])
-    return np.ascontiguousarray(np.concatenate([act, pas, signs.ravel()]), dtype=np.int64)
+    return np.ascontiguousarray(np.concatenate([act, pas, np.ravel(weld_signs)]), dtype=np.int64)
 
 
 @njit(cache=True, error_model="numpy")

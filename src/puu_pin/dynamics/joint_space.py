@@ -49,9 +49,10 @@ from puu_pin.dynamics.solver import (
     LWA,
     MAX_CONDITION,
     SolverCache,
-    bias_pass,
     closed_pass,
     closure_drift,
+    motion_pass,
+    rnea_pass,
     solver_cache,
 )
 from puu_pin.dynamics.spatial import mtv, mv
@@ -310,15 +311,14 @@ def inverse_dynamics(
         Q = model.configuration(D[0], seed=seed, verify=False)[None, :]
     else:
         Q = model.configuration(D, seed=seed, verify=False)
-    kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, True, max_condition)
+    kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, False, max_condition, anchors=True)
     Jc_a = kin["Jc"][:, :, ws.act]
     V = np.empty_like(Q)
     V[:, ws.act] = Dd
     V[:, ws.pas] = -mv(Jp_inv, mv(Jc_a, Dd))
-    bias = bias_pass(ws, Q, V)
-    drift = closure_drift(ws, kin, bias)
+    drift = closure_drift(ws, kin, V, motion_pass(ws, Q, V, platform=False))
     A = np.empty_like(Q)
     A[:, ws.act] = Ddd
     A[:, ws.pas] = -mv(Jp_inv, drift + mv(Jc_a, Ddd))
-    tau = mv(kin["M"], A) + bias["h"]
+    tau = rnea_pass(ws, Q, V, A)
     return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, (Jp_inv, cond))

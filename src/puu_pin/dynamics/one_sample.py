@@ -50,17 +50,6 @@ class _Workspace:
     a: np.ndarray  # its row q_ddot
 
 
-def _supports(model: pin.Model) -> np.ndarray:
-    """(njoints, nv) 0/1: column k moves joint j (Pinocchio's ``model.supports``)."""
-    out = np.zeros((model.njoints, model.nv), dtype=np.int64)
-    for j in range(1, model.njoints):
-        for i in model.supports[j]:
-            if i > 0:
-                joint = model.joints[i]
-                out[j, joint.idx_v : joint.idx_v + joint.nv] = 1
-    return out
-
-
 def _workspace(mechanism: Mechanism) -> _Workspace:
     cached = mechanism.__dict__.get("_one_sample_workspace")
     if cached is None:
@@ -76,7 +65,7 @@ def _workspace(mechanism: Mechanism) -> _Workspace:
             kernels=kernels,
             fk=compiled_pose_kernel(mechanism.design),
             closures=tuple((ws.cms[k], ws.cds[k]) for k in range(len(ws.cms))),
-            ci=kernels.packed_indices(ws.act, ws.pas, ws.joints1, ws.joints2, _supports(ws.model)),
+            ci=kernels.packed_indices(ws.act, ws.pas, ws.weld_signs),
             leg_q=np.ascontiguousarray(mechanism.leg_q, dtype=np.int64),
             pose=np.empty(6),
             q=np.empty(ws.model.nq),

@@ -6,10 +6,19 @@ The passes over N samples are the only Python loops of the inverse dynamics (one
 a sample); all that follows them is batched numpy:
 
 - :func:`kinematic_pass`: closure Jacobian Jc, weld residual, frame Jacobians, mass matrix;
-- :func:`bias_pass`: h(q, v) = rnea(q, v, 0) and the joint motions the drifts need;
-- :func:`closure_drift` and :func:`platform_motion`: the q_ddot = 0 accelerations from them;
+- :func:`motion_pass`: Pinocchio's Jacobian time variation dJ at (q, q_dot) (and the
+  platform frame's), from which :func:`closure_drift` and :func:`platform_motion` take the
+  q_ddot = 0 accelerations;
 - :func:`passive_inverse`: the inverse of the passive closure block Jc_p and its Type II
-  conditioning, the one 12 x 12 inverse that serves velocities, accelerations and multipliers.
+  conditioning, the one 12 x 12 inverse that serves velocities, accelerations and multipliers;
+- :func:`rnea_pass`: tau = rnea(q, q_dot, q_ddot).
+
+The drifts come from dJ, one array a sample, and not from the joint motions of an RNEA pass
+(six ``getVelocity``/``a_gf`` reads a sample, 7 us): the world spatial velocities of a weld's
+two bodies differ by (J1 - J2) q_dot, zero on the closure, so their rates differ by
+(dJ1 - dJ2) q_dot at q_ddot = 0, which the LOCAL frame of frame 1 sees through oMc1. On the
+closure this is :func:`puu_pin.kinematics.manifold.closure_drift` (a1 - X a2 + (v1 - X v2) x
+X v2, from the joint motions; its last term is zero there), the reference the tests hold it to.
 """
 
 from __future__ import annotations
@@ -20,7 +29,7 @@ import numpy as np
 import pinocchio as pin
 
 from puu_pin.description import PLATFORM_FRAME, TOOL_FRAME, Mechanism
-from puu_pin.dynamics.spatial import motion_action, motion_cross, mv
+from puu_pin.dynamics.spatial import mtv, mv
 from puu_pin.exceptions import KinematicsError, SingularPoseError
 from puu_pin.kinematics import CLOSURE_TOLERANCE
 from puu_pin.kinematics.vectors import cross
@@ -51,9 +60,7 @@ class SolverCache:
     platform_placement: pin.SE3
     joints1: tuple[int, ...]
     joints2: tuple[int, ...]
-    x1_inv: np.ndarray  # (2, 6, 6) motion action of joint1_placement^-1
-    x2_inv: np.ndarray  # (2, 6, 6) motion action of joint2_placement^-1
-    xp_inv: np.ndarray  # (6, 6) motion action of the platform frame placement^-1
+    weld_signs: np.ndarray  # (2, nv) +1 / -1 / 0: the columns of J1 - J2 of each weld
     gravity: np.ndarray
     mobility: str
     joint_names: tuple[str, ...] = ()
@@ -90,9 +97,7 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
         platform_placement=frame.placement,
         joints1=tuple(cm.joint1_id for cm in cms),
         joints2=tuple(cm.joint2_id for cm in cms),
-        x1_inv=np.stack([cm.joint1_placement.inverse().action for cm in cms]),
-        x2_inv=np.stack([cm.joint2_placement.inverse().action for cm in cms]),
-        xp_inv=frame.placement.inverse().action,
+        weld_signs=weld_signs(model, cms),
         gravity=np.array(model.gravity.linear),
         mobility=mechanism.design.mobility,
         joint_names=tuple(
@@ -106,8 +111,28 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
     return ws
 
 
-def kinematic_pass(ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool, mass: bool) -> dict:
-    """Jc, closure residual, c1Mc2 and optional frame Jacobians / mass matrix for every sample."""
+def weld_signs(model: pin.Model, cms) -> np.ndarray:
+    """(nc, nv): +1 where column k moves the weld's joint 1 and not its joint 2, -1 the reverse, else 0.
+
+    So (J1 - J2) of a weld is the world Jacobian's columns times these signs.
+    """
+    support = np.zeros((model.njoints, model.nv))
+    for j in range(1, model.njoints):
+        for i in model.supports[j]:
+            if i > 0:
+                joint = model.joints[i]
+                support[j, joint.idx_v : joint.idx_v + joint.nv] = 1.0
+    return np.array([support[cm.joint1_id] - support[cm.joint2_id] for cm in cms])
+
+
+def kinematic_pass(
+    ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool, mass: bool, anchors: bool = False
+) -> dict:
+    """Jc, closure residual, c1Mc2 and optional frame Jacobians / mass matrix for every sample.
+
+    ``anchors`` adds ``anchor`` (N, nc, 4, 4), the world placements oMc1 of the welds' frames 1 (the
+    drifts need them).
+    """
     model, data, cms, cds = ws.model, ws.data, ws.cms, ws.cds
     n, nv = Q.shape[0], model.nv
     nc = len(cms)
@@ -116,6 +141,7 @@ def kinematic_pass(ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool, m
     Jp = np.empty((n, 6, nv)) if platform else None
     Jt = np.empty((n, 6, nv)) if tool else None
     M = np.empty((n, nv, nv)) if mass else None
+    anchor = np.empty((n, nc, 4, 4)) if anchors else None
     cjj, get_cj, get_fj, crba = (
         pin.computeJointJacobians,
         pin.getConstraintsJacobian,
@@ -133,13 +159,16 @@ def kinematic_pass(ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool, m
         Jc[k] = get_cj(model, data, cms, cds)
         X[k, 0] = cd0.c1Mc2.homogeneous
         X[k, 1] = cd1.c1Mc2.homogeneous
+        if anchors:
+            anchor[k, 0] = cd0.oMc1.homogeneous
+            anchor[k, 1] = cd1.oMc1.homogeneous
         if platform:
             Jp[k] = get_fj(model, data, pid, LWA)
         if tool:
             Jt[k] = get_fj(model, data, tid, LWA)
         if mass:
             M[k] = crba(model, data, q)
-    return {"Jc": Jc, "residual": weld_residual(X), "X": X, "Jp": Jp, "Jt": Jt, "M": M}
+    return {"Jc": Jc, "residual": weld_residual(X), "X": X, "anchor": anchor, "Jp": Jp, "Jt": Jt, "M": M}
 
 
 def weld_residual(X: np.ndarray) -> np.ndarray:
@@ -210,76 +239,78 @@ def _safe_inv(a: np.ndarray) -> np.ndarray:
 
 
 def closed_pass(
-    ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool, mass: bool, max_condition: float
+    ws: SolverCache,
+    Q: np.ndarray,
+    platform: bool,
+    tool: bool,
+    mass: bool,
+    max_condition: float,
+    anchors: bool = False,
 ) -> tuple[dict, np.ndarray, np.ndarray]:
     """:func:`kinematic_pass` of closed configurations: (kin, Jc_p^-1, condition).
 
     Raises:
         KinematicsError: A configuration does not close. SingularPoseError: Type II sample.
     """
-    kin = kinematic_pass(ws, Q, platform=platform, tool=tool, mass=mass)
+    kin = kinematic_pass(ws, Q, platform=platform, tool=tool, mass=mass, anchors=anchors)
     check_closed(kin["residual"])
     Jp_inv, cond = passive_inverse(ws, kin["Jc"], max_condition)
     return kin, Jp_inv, cond
 
 
-def bias_pass(ws: SolverCache, Q: np.ndarray, V: np.ndarray) -> dict:
-    """h(q, v) = rnea(q, v, 0) and the joint velocities / accelerations the drifts need."""
+def motion_pass(ws: SolverCache, Q: np.ndarray, V: np.ndarray, platform: bool) -> dict:
+    """Pinocchio's world Jacobian time variation ``dJ`` (N, 6, nv) at (q, q_dot) of every sample.
+
+    With ``platform``, also ``dJp`` (N, 6, nv), the ``platform`` frame's (LOCAL_WORLD_ALIGNED).
+    """
     model, data = ws.model, ws.data
     n = Q.shape[0]
-    joints = sorted(set(ws.joints1) | set(ws.joints2) | {ws.platform_joint})
-    index = {j: i for i, j in enumerate(joints)}
-    h = np.empty((n, model.nv))
-    vel = np.empty((n, len(joints), 6))
-    acc = np.empty((n, len(joints), 6))
-    zero = np.zeros(model.nv)
-    rnea, velocity = pin.rnea, pin.getVelocity
-    da = data.a_gf
+    dJ = np.empty((n, 6, model.nv))
+    dJp = np.empty((n, 6, model.nv)) if platform else None
+    cjjtv, get_fjtv = pin.computeJointJacobiansTimeVariation, pin.getFrameJacobianTimeVariation
+    pid = ws.platform_id
     for k in range(n):
-        h[k] = rnea(model, data, Q[k], V[k], zero)
-        for i, j in enumerate(joints):
-            # getVelocity (LOCAL) returns data.v[j], cheaper than indexing data.v (0.3 against
-            # 0.9 us); a_gf has no getter.
-            vel[k, i] = velocity(model, data, j).vector
-            acc[k, i] = da[j].vector
-    return {"h": h, "vel": vel, "acc": acc, "index": index}
+        cjjtv(model, data, Q[k], V[k])
+        dJ[k] = data.dJ
+        if platform:
+            dJp[k] = get_fjtv(model, data, pid, LWA)
+    return {"dJ": dJ, "dJp": dJp}
 
 
-def closure_drift(ws: SolverCache, kin: dict, bias: dict) -> np.ndarray:
-    """(N, 12) relative spatial acceleration of the welded frames at q_ddot = 0.
+def rnea_pass(ws: SolverCache, Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
+    """(N, nv) tau = rnea(q, q_dot, q_ddot) of every sample (gravity of the model)."""
+    model, data = ws.model, ws.data
+    tau = np.empty_like(A)
+    rnea = pin.rnea
+    for k in range(Q.shape[0]):
+        tau[k] = rnea(model, data, Q[k], V[k], A[k])
+    return tau
 
-    Same formula as :func:`puu_pin.kinematics.manifold.closure_drift`, batched. It uses the RNEA
-    accelerations ``a_gf``, which include the base acceleration -g: a uniform acceleration field
-    is a rigid motion of the whole tree and drops out of the relative acceleration of two frames
-    that coincide (the welds are closed to 1e-10 here).
+
+def closure_drift(ws: SolverCache, kin: dict, V: np.ndarray, motion: dict) -> np.ndarray:
+    """(N, 12) relative spatial acceleration of the welded frames at q_ddot = 0, LOCAL of frame 1.
+
+    oMc1^-1 of (dJ1 - dJ2) q_dot (see the module docstring); ``kin`` from a kinematic pass with
+    ``anchors``, ``motion`` from :func:`motion_pass`. The same as
+    :func:`puu_pin.kinematics.manifold.closure_drift` on the closure.
     """
-    out = []
-    idx = bias["index"]
-    for c, (j1, j2) in enumerate(zip(ws.joints1, ws.joints2, strict=True)):
-        v1 = bias["vel"][:, idx[j1]] @ ws.x1_inv[c].T
-        a1 = bias["acc"][:, idx[j1]] @ ws.x1_inv[c].T
-        v2 = bias["vel"][:, idx[j2]] @ ws.x2_inv[c].T
-        a2 = bias["acc"][:, idx[j2]] @ ws.x2_inv[c].T
-        X = motion_action(kin["X"][:, c])
-        xv2 = mv(X, v2)
-        xa2 = mv(X, a2)
-        out.append(a1 - xa2 + motion_cross(v1 - xv2, xv2))
-    return np.concatenate(out, axis=1)
+    dJ = motion["dJ"]
+    out = np.empty((V.shape[0], 6 * len(ws.weld_signs)))
+    for c, signs in enumerate(ws.weld_signs):
+        rel = mv(dJ, V * signs)  # world spatial (linear at the origin; angular)
+        H = kin["anchor"][:, c]
+        R, p = H[:, :3, :3], H[:, :3, 3]
+        out[:, 6 * c : 6 * c + 3] = mtv(R, rel[:, :3] - cross(p, rel[:, 3:]))
+        out[:, 6 * c + 3 : 6 * c + 6] = mtv(R, rel[:, 3:])
+    return out
 
 
-def platform_motion(ws: SolverCache, Rf: np.ndarray, bias: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def platform_motion(kin: dict, V: np.ndarray, motion: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Platform angular velocity, angular and classical linear acceleration at q_ddot = 0.
 
-    World frame, each (N, 3): the bias of the task coordinates.
-
-    Rf (N, 3, 3) is the platform rotation in the world (closed form from the coordinates).
+    World frame, each (N, 3): the bias of the task coordinates, from the ``platform`` frame's
+    LOCAL_WORLD_ALIGNED Jacobian (``kin["Jp"]``) and its time variation (``motion["dJp"]``),
+    whose product with q_dot is the rate of (origin velocity; angular velocity) in the world.
     """
-    i = bias["index"][ws.platform_joint]
-    Rj = Rf @ ws.platform_placement.rotation.T  # rotation of the platform's parent joint
-    acc = bias["acc"][:, i].copy()
-    acc[:, :3] += ws.gravity @ Rj  # a_gf -> a (remove the -g base field)
-    vf = bias["vel"][:, i] @ ws.xp_inv.T
-    af = acc @ ws.xp_inv.T
-    classical = af[:, :3] + cross(vf[:, 3:], vf[:, :3])
-    omega = mv(Rf, vf[:, 3:])
-    return omega, mv(Rf, af[:, 3:]), mv(Rf, classical)
+    bias = mv(motion["dJp"], V)
+    return mv(kin["Jp"][:, 3:], V), bias[:, 3:], bias[:, :3]

@@ -22,10 +22,11 @@ from puu_pin.dynamics.joint_space import InverseDynamicsResult, actuator_forces
 from puu_pin.dynamics.solver import (
     MAX_CONDITION,
     SolverCache,
-    bias_pass,
     closed_pass,
     closure_drift,
+    motion_pass,
     platform_motion,
+    rnea_pass,
     solver_cache,
 )
 from puu_pin.dynamics.spatial import mv
@@ -140,15 +141,13 @@ def inverse_dynamics_pose(
     C, Cd, Cdd = motion_samples(("coords", "coords_dot", "coords_ddot"), (coords, coords_dot, coords_ddot), 3)
     model = model_of(mechanism)
     Q = model.coordinate_configurations(C, check_limits)
-    rotations = model.pose_at(C, model.readings(Q)).rotation()
-    return task_space_forces(mechanism, (C, Cd, Cdd), Q, rotations, tool_wrench, reactions, max_condition)
+    return task_space_forces(mechanism, (C, Cd, Cdd), Q, tool_wrench, reactions, max_condition)
 
 
 def task_space_forces(
     mechanism: Mechanism,
     motion: tuple[np.ndarray, np.ndarray, np.ndarray],
     Q: np.ndarray,
-    rotations: np.ndarray,
     tool_wrench: ArrayLike | None = None,
     reactions: bool = False,
     max_condition: float = MAX_CONDITION,
@@ -159,7 +158,6 @@ def task_space_forces(
         mechanism: The Pinocchio model.
         motion: (c, c_dot, c_ddot), each (N, 3), checked.
         Q: (N, nq) closed configurations at c (checked to 1e-10 here).
-        rotations: (N, 3, 3) the platform rotations at c, world frame.
         tool_wrench: As :func:`inverse_dynamics_pose`.
         reactions: Also compute every joint's reaction wrench.
         max_condition: Type II threshold.
@@ -167,7 +165,7 @@ def task_space_forces(
     C, Cd, Cdd = motion
     ws = solver_cache(mechanism)
     W = wrench_samples(tool_wrench, C.shape[0])
-    kin, Jp_inv, cond = closed_pass(ws, Q, True, W is not None, True, max_condition)
+    kin, Jp_inv, cond = closed_pass(ws, Q, True, W is not None, False, max_condition, anchors=True)
     G, einv = _task_rows(ws, kin, C)
     # [Jc; G] x = [b; r] by blocks: x_p = -Jc_p^-1 (b + Jc_a x_a) and S x_a = r + G_p Jc_p^-1 b,
     # S = G_a - G_p Jc_p^-1 Jc_a = dc/dd (3 x 3); one 12 x 12 inverse serves velocity,
@@ -178,12 +176,12 @@ def task_space_forces(
     V = np.empty_like(Q)
     V[:, ws.act] = _solve_task(S, Cd)
     V[:, ws.pas] = -mv(P, V[:, ws.act])
-    bias = bias_pass(ws, Q, V)
-    drift = closure_drift(ws, kin, bias)
-    omega, omega_dot, lin_acc = platform_motion(ws, rotations, bias)
+    rates = motion_pass(ws, Q, V, platform=True)
+    drift = closure_drift(ws, kin, V, rates)
+    omega, omega_dot, lin_acc = platform_motion(kin, V, rates)
     jd = mv(Jp_inv, drift)
     A = np.empty_like(Q)
     A[:, ws.act] = _solve_task(S, Cdd - _task_bias(ws, C, einv, omega, omega_dot, lin_acc) + mv(G_p, jd))
     A[:, ws.pas] = -jd - mv(P, A[:, ws.act])
-    tau = mv(kin["M"], A) + bias["h"]
+    tau = rnea_pass(ws, Q, V, A)
     return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, (Jp_inv, cond))
