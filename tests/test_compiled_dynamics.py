@@ -87,7 +87,7 @@ def test_the_kernels_hand_back_what_they_cannot_answer():
     assert sample_forces(mech, d, d_dot, d_ddot, np.full(6, np.inf)) is None
     # Type II in the kernel: a singular passive block is refused, whatever max_condition
     ws = dynamics.solver_cache(mech)
-    ci = compiled_joint_space.packed_indices(ws.act, ws.pas, np.zeros((2, 15)))
+    ci = np.concatenate([ws.act, ws.pas, np.zeros(30, int)])
     W = np.zeros((15, 15))
     W[14, :12] = ws.row_scale
     Jc, zero = np.zeros((12, 15)), np.zeros(3)
@@ -177,3 +177,27 @@ def test_batches_and_details_keep_the_batched_route():
     np.testing.assert_allclose(detailed.force[0], one, rtol=1e-12, atol=1e-12)
     batch = robot.inverse_dynamics(np.stack([d, d]), np.stack([d_dot, d_dot]), np.stack([d_ddot, d_ddot]))
     np.testing.assert_allclose(batch, np.stack([one, one]), rtol=1e-12, atol=1e-12)
+
+
+def test_the_batched_passive_inverse_is_lapacks():
+    """solver.passive_inverse (the compiled Gauss-Jordan, sample by sample) against numpy's inverse."""
+    from puu_pin.dynamics import solver
+
+    robot = puu_pin.load()
+    ws = dynamics.solver_cache(robot.mechanism)
+    rng = np.random.default_rng(8)
+    d = rng.uniform(-0.3, 0.3, (40, 3)) * robot.design.stroke
+    d = d[robot.fk(d, on_failure="nan").mask]
+    Q = robot.configuration(d)
+    kin = solver.kinematic_pass(ws, Q, platform=False, tool=False, mass=False)
+    jp_inv, cond = solver.passive_inverse(ws, kin["Jc"], 1e8)
+    scaled = kin["Jc"][:, :, ws.pas] * ws.row_scale[None, :, None]
+    ref = np.linalg.inv(scaled) * ws.row_scale[None, None, :]
+    ref_cond = np.abs(scaled).sum(axis=1).max(axis=1) * np.abs(np.linalg.inv(scaled)).sum(axis=1).max(axis=1)
+    np.testing.assert_allclose(jp_inv, ref, rtol=0, atol=1e-11 * np.abs(ref).max())
+    np.testing.assert_allclose(cond, ref_cond, rtol=1e-11)
+    Jc = kin["Jc"].copy()
+    Jc[3] = 0.0  # a singular block at sample 3
+    with pytest.raises(SingularPoseError, match="at sample 3") as error:
+        solver.passive_inverse(ws, Jc, 1e8)
+    assert error.value.index == 3 and error.value.condition == np.inf

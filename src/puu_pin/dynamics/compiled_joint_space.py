@@ -1,23 +1,21 @@
-"""Compiled linear algebra of one closed-loop inverse-dynamics sample (numba).
+"""Compiled linear algebra of closed-loop inverse-dynamics samples (numba).
 
-The batched route (:mod:`puu_pin.dynamics.joint_space`) handles a sample as a batch of one:
-some forty small numpy calls of a microsecond each. For one sample these kernels do the same
-steps on the arrays Pinocchio returns, with few arguments (each costs numba's dispatch about
-0.2 us): the actuated and passive columns and the weld signs packed in one integer array
-``ci`` (see :func:`packed_indices`), the work in one float array ``W`` (nr + 3, nv): Jc_p^-1
-in its first nr rows and columns, then the rows q_dot, q_ddot and the row scaling D.
+The one-sample route (:mod:`puu_pin.dynamics.one_sample`) does with these kernels what the
+batched route (:mod:`puu_pin.dynamics.joint_space`) does with some forty numpy calls of a
+microsecond each, on the arrays Pinocchio returns, with few arguments (each costs numba's
+dispatch about 0.2 us): the actuated and passive columns and the weld signs packed in one
+integer array ``ci`` (:attr:`~puu_pin.dynamics.solver.SolverCache.ci`: act (na,), pas (nr,),
+then the signs (2, nv)), the work in one float array ``W`` (nr + 3, nv): Jc_p^-1 in its first
+nr rows and columns, then the rows q_dot, q_ddot and the row scaling D.
 
 - :func:`velocity_kernel`: the inverse of the scaled passive closure block and its 1-norm
-  condition (as :func:`~puu_pin.dynamics.solver.passive_inverse`, by Gauss-Jordan elimination
-  with partial pivoting instead of LAPACK), and q_dot;
-- :func:`acceleration_kernel`: the closure drift and q_ddot. The drift is read from Pinocchio's
-  world-frame Jacobian time variation ``dJ`` (``computeJointJacobiansTimeVariation`` at q,
-  q_dot): the world spatial velocity of the weld's two bodies differs by (J1 - J2) q_dot, zero
-  on the closure, so its rate (dJ1 - dJ2) q_dot + (J1 - J2) q_ddot is zero too, and the
-  drift in the LOCAL frame of frame 1 is that rate's bias (dJ1 - dJ2) q_dot seen from
-  oMc1. It equals :func:`~puu_pin.dynamics.solver.closure_drift` (a1 - X a2 + (v1 - X v2) x
-  X v2, from the joint motions) on the closure, where the last term is zero; one array
-  from Pinocchio instead of six joint motions read one by one (7 us);
+  condition (Gauss-Jordan elimination with partial pivoting), and q_dot. The batched route
+  takes the same inverse from :func:`passive_inverses`, sample by sample (LAPACK's batched
+  inverse and the numpy around it cost 7 us a sample);
+- :func:`acceleration_kernel`: the closure drift and q_ddot. The drift is the one of
+  :func:`~puu_pin.dynamics.solver.closure_drift`: oMc1^-1 of (dJ1 - dJ2) q_dot, from
+  Pinocchio's world Jacobian time variation ``dJ`` at (q, q_dot) (the module docstring of
+  :mod:`~puu_pin.dynamics.solver` says why it is the drift);
 - :func:`forces_kernel`: the closure multipliers and the actuator forces (as
   :func:`~puu_pin.dynamics.joint_space.actuator_forces`).
 
@@ -36,15 +34,6 @@ from numba import njit
 
 OK, NOT_FINITE, SINGULAR = 0, 1, 3
 """Statuses of :func:`velocity_kernel`."""
-
-
-def packed_indices(act: np.ndarray, pas: np.ndarray, weld_signs: np.ndarray) -> np.ndarray:
-    """``ci`` of the kernels: act (na,), pas (nr,), then the weld signs (2, nv), int64.
-
-    ``weld_signs`` is :attr:`~puu_pin.dynamics.solver.SolverCache.weld_signs`: +1 where column
-    k moves the weld's joint 1 and not its joint 2, -1 for the reverse, 0 else.
-    """
-    return np.ascontiguousarray(np.concatenate([act, pas, np.ravel(weld_signs)]), dtype=np.int64)
 
 
 @njit(cache=True, error_model="numpy")
@@ -99,6 +88,31 @@ def _norm1(a):
 
 
 @njit(cache=True, error_model="numpy")
+def _passive_inverse(Jc, ci, row_scale, out):
+    """out[:nr, :nr] = Jc_p^-1 = inv(D Jc_p) D; returns the 1-norm condition of D Jc_p (inf if singular)."""
+    n, nv = Jc.shape
+    na = nv - n
+    scaled = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            scaled[i, j] = Jc[i, ci[na + j]] * row_scale[i]
+    inv = np.empty((n, n))
+    if not _invert(scaled, inv):
+        return math.inf
+    for i in range(n):
+        for j in range(n):
+            out[i, j] = inv[i, j] * row_scale[j]
+    return _norm1(scaled) * _norm1(inv)
+
+
+@njit(cache=True, error_model="numpy")
+def passive_inverses(Jc, ci, row_scale, out, cond):
+    """Fill out (N, nr, nr) with Jc_p^-1 and cond (N,) with the condition of D Jc_p, for Jc (N, nr, nv)."""
+    for k in range(Jc.shape[0]):
+        cond[k] = _passive_inverse(Jc[k], ci, row_scale, out[k])
+
+
+@njit(cache=True, error_model="numpy")
 def velocity_kernel(Jc, d_dot, d_ddot, ci, max_condition, W):
     """Check the rates, invert the passive block, fill Jc_p^-1 and the row q_dot of ``W``.
 
@@ -106,7 +120,7 @@ def velocity_kernel(Jc, d_dot, d_ddot, ci, max_condition, W):
         Jc: (nr, nv) closure Jacobian (Pinocchio's, LOCAL frame of each platform anchor).
         d_dot: (na,) actuator rates [m/s] (checked finite).
         d_ddot: (na,) actuator accelerations [m/s^2] (checked finite).
-        ci: :func:`packed_indices`.
+        ci: The packed indices (module docstring).
         max_condition: Largest accepted condition of D Jc_p.
         W: The work array (module docstring): reads D (1/L on the linear rows, row nr + 2);
             fills Jc_p^-1 = inv(D Jc_p) D and q_dot (row nr): d_dot on the actuators,
@@ -120,19 +134,8 @@ def velocity_kernel(Jc, d_dot, d_ddot, ci, max_condition, W):
     for k in range(na):
         if not (math.isfinite(d_dot[k]) and math.isfinite(d_ddot[k])):
             return NOT_FINITE
-    row_scale = W[n + 2]
-    scaled = np.empty((n, n))
-    for i in range(n):
-        for j in range(n):
-            scaled[i, j] = Jc[i, ci[na + j]] * row_scale[i]
-    inv = np.empty((n, n))
-    if not _invert(scaled, inv):
+    if not _passive_inverse(Jc, ci, W[n + 2], W) <= max_condition:
         return SINGULAR
-    if not _norm1(scaled) * _norm1(inv) <= max_condition:
-        return SINGULAR
-    for i in range(n):
-        for j in range(n):
-            W[i, j] = inv[i, j] * row_scale[j]
     for k in range(na):
         W[n, ci[k]] = d_dot[k]
     for i in range(n):
@@ -156,7 +159,7 @@ def acceleration_kernel(dJ, O0, O1, Jc, d_ddot, ci, W):
         O1: (4, 4) the same for the second weld.
         Jc: (nr, nv) closure Jacobian.
         d_ddot: (na,) actuator accelerations [m/s^2].
-        ci: :func:`packed_indices`.
+        ci: The packed indices (module docstring).
         W: The work array after :func:`velocity_kernel` (Jc_p^-1, q_dot); fills q_ddot (row
             nr + 1): d_ddot on the actuators, -Jc_p^-1 (drift + Jc_a d_ddot) on the others.
     """

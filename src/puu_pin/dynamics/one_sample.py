@@ -40,7 +40,7 @@ class _Workspace:
     kernels: Any  # the module compiled_joint_space (numba, imported on first use)
     fk: tuple  # compiled_pose_kernel(design): (kernel, p, tol, iterations, angle_step)
     closures: tuple  # ((cm, cd), (cm, cd)) as Python objects
-    ci: np.ndarray  # compiled_joint_space.packed_indices
+    ci: np.ndarray  # SolverCache.ci
     leg_q: np.ndarray
     # work arrays, overwritten by every call (as the solver's Pinocchio data is)
     pose: np.ndarray
@@ -65,7 +65,7 @@ def _workspace(mechanism: Mechanism) -> _Workspace:
             kernels=kernels,
             fk=compiled_pose_kernel(mechanism.design),
             closures=tuple((ws.cms[k], ws.cds[k]) for k in range(len(ws.cms))),
-            ci=kernels.packed_indices(ws.act, ws.pas, ws.weld_signs),
+            ci=ws.ci,
             leg_q=np.ascontiguousarray(mechanism.leg_q, dtype=np.int64),
             pose=np.empty(6),
             q=np.empty(ws.model.nq),

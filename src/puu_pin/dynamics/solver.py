@@ -31,7 +31,7 @@ import pinocchio as pin
 from puu_pin.description import PLATFORM_FRAME, TOOL_FRAME, Mechanism
 from puu_pin.dynamics.spatial import mtv, mv
 from puu_pin.exceptions import KinematicsError, SingularPoseError
-from puu_pin.kinematics import CLOSURE_TOLERANCE
+from puu_pin.kinematics import CLOSURE_TOLERANCE, IDENTITY_PRECISION
 from puu_pin.kinematics.vectors import cross
 
 MAX_CONDITION = 1e8
@@ -61,6 +61,8 @@ class SolverCache:
     joints1: tuple[int, ...]
     joints2: tuple[int, ...]
     weld_signs: np.ndarray  # (2, nv) +1 / -1 / 0: the columns of J1 - J2 of each weld
+    ci: np.ndarray  # int64: act, pas, weld_signs, packed for the compiled kernels
+    anchor_offset: np.ndarray | None  # (4, 4) c1 of weld 0 -> c1 of weld 1, both on one joint
     gravity: np.ndarray
     mobility: str
     joint_names: tuple[str, ...] = ()
@@ -83,6 +85,7 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
     row_scale = np.tile(np.r_[np.full(3, 1.0 / mechanism.design.leg_length), np.ones(3)], len(cms))
     platform_id = mechanism.frame_id(PLATFORM_FRAME)
     frame = model.frames[platform_id]
+    signs = weld_signs(model, cms)
     ws = SolverCache(
         model=model,
         data=data,
@@ -97,7 +100,13 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
         platform_placement=frame.placement,
         joints1=tuple(cm.joint1_id for cm in cms),
         joints2=tuple(cm.joint2_id for cm in cms),
-        weld_signs=weld_signs(model, cms),
+        weld_signs=signs,
+        ci=np.concatenate([act, pas, signs.ravel()]).astype(np.int64),
+        anchor_offset=(
+            (cms[0].joint1_placement.inverse() * cms[1].joint1_placement).homogeneous
+            if len(cms) == 2 and cms[0].joint1_id == cms[1].joint1_id
+            else None
+        ),
         gravity=np.array(model.gravity.linear),
         mobility=mechanism.design.mobility,
         joint_names=tuple(
@@ -128,16 +137,20 @@ def weld_signs(model: pin.Model, cms) -> np.ndarray:
 def kinematic_pass(
     ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool, mass: bool, anchors: bool = False
 ) -> dict:
-    """Jc, closure residual, c1Mc2 and optional frame Jacobians / mass matrix for every sample.
+    """Jc, closure residual and optional frame Jacobians / mass matrix for every sample.
 
-    ``anchors`` adds ``anchor`` (N, nc, 4, 4), the world placements oMc1 of the welds' frames 1 (the
-    drifts need them).
+    ``residual`` is :func:`weld_residual` of the sample, or IDENTITY_PRECISION (half the
+    tolerance) where ``c1Mc2.isIdentity(IDENTITY_PRECISION)`` already shows each weld closed:
+    every entry of p and of R - I within it bounds the residual by it (two Pinocchio calls
+    instead of reading two 4 x 4 arrays). ``anchors`` adds ``anchor`` (N, nc, 4, 4), the world
+    placements oMc1 of the welds' frames 1 (the drifts need them); when every weld's frame 1 is
+    on the same joint (the platform), the others follow from the first by a constant placement.
     """
     model, data, cms, cds = ws.model, ws.data, ws.cms, ws.cds
     n, nv = Q.shape[0], model.nv
     nc = len(cms)
     Jc = np.empty((n, 6 * nc, nv))
-    X = np.empty((n, nc, 4, 4))
+    residual = np.empty(n)
     Jp = np.empty((n, 6, nv)) if platform else None
     Jt = np.empty((n, 6, nv)) if tool else None
     M = np.empty((n, nv, nv)) if mass else None
@@ -151,24 +164,32 @@ def kinematic_pass(
     cm0, cm1 = cms[0], cms[1]
     cd0, cd1 = cds[0], cds[1]
     pid, tid = ws.platform_id, ws.tool_id
+    prec = IDENTITY_PRECISION
+    offset = ws.anchor_offset
     for k in range(n):
         q = Q[k]
         cjj(model, data, q)
         cm0.calc(model, data, cd0)
         cm1.calc(model, data, cd1)
         Jc[k] = get_cj(model, data, cms, cds)
-        X[k, 0] = cd0.c1Mc2.homogeneous
-        X[k, 1] = cd1.c1Mc2.homogeneous
+        x0, x1 = cd0.c1Mc2, cd1.c1Mc2
+        if x0.isIdentity(prec) and x1.isIdentity(prec):
+            residual[k] = prec
+        else:
+            residual[k] = weld_residual(np.array([[x0.homogeneous, x1.homogeneous]]))[0]
         if anchors:
             anchor[k, 0] = cd0.oMc1.homogeneous
-            anchor[k, 1] = cd1.oMc1.homogeneous
+            if offset is None:
+                anchor[k, 1] = cd1.oMc1.homogeneous
         if platform:
             Jp[k] = get_fj(model, data, pid, LWA)
         if tool:
             Jt[k] = get_fj(model, data, tid, LWA)
         if mass:
             M[k] = crba(model, data, q)
-    return {"Jc": Jc, "residual": weld_residual(X), "X": X, "anchor": anchor, "Jp": Jp, "Jt": Jt, "M": M}
+    if anchors and offset is not None:
+        anchor[:, 1] = anchor[:, 0] @ offset
+    return {"Jc": Jc, "residual": residual, "anchor": anchor, "Jp": Jp, "Jt": Jt, "M": M}
 
 
 def weld_residual(X: np.ndarray) -> np.ndarray:
@@ -209,13 +230,12 @@ def passive_inverse(
     Raises:
         SingularPoseError: At the first sample whose condition exceeds ``max_condition``.
     """
-    scaled = Jc[:, :, ws.pas] * ws.row_scale[None, :, None]
-    with np.errstate(all="ignore"):
-        try:
-            inv_scaled = np.linalg.inv(scaled)
-        except np.linalg.LinAlgError:
-            inv_scaled = np.stack([_safe_inv(s) for s in scaled])
-        cond = np.abs(scaled).sum(axis=1).max(axis=1) * np.abs(inv_scaled).sum(axis=1).max(axis=1)
+    # lazy: numba (about 0.3 s to import) stays out of ``import puu_pin.dynamics``
+    from puu_pin.dynamics import compiled_joint_space as kernels
+
+    m = ws.pas.size
+    jp_inv, cond = np.empty((Jc.shape[0], m, m)), np.empty(Jc.shape[0])
+    kernels.passive_inverses(np.ascontiguousarray(Jc, dtype=float), ws.ci, ws.row_scale, jp_inv, cond)
     cond = np.where(np.isfinite(cond), cond, np.inf)
     bad = np.flatnonzero(~(cond <= max_condition))
     if bad.size:
@@ -228,14 +248,7 @@ def passive_inverse(
         err.index = k + offset
         err.condition = float(cond[k])
         raise err
-    return inv_scaled * ws.row_scale[None, None, :], cond  # Jc_p^-1 = inv(D Jc_p) D
-
-
-def _safe_inv(a: np.ndarray) -> np.ndarray:
-    try:
-        return np.linalg.inv(a)
-    except np.linalg.LinAlgError:
-        return np.full_like(a, np.inf)
+    return jp_inv, cond  # Jc_p^-1 = inv(D Jc_p) D
 
 
 def closed_pass(
