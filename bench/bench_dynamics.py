@@ -43,16 +43,18 @@ def best(fn, repeat=5, number=1):
     return min(timeit.repeat(fn, repeat=repeat, number=number)) / number
 
 
-def interleaved(a, b, rounds=7, number=5000):
+def interleaved(a, b, rounds=7, number=5000, number_b=None):
     """Seconds per call of a and of b, each the best of ``rounds`` runs, the runs alternating.
 
     On a shared machine the load changes within seconds; alternating keeps a ratio of the two
-    from comparing a quiet second with a busy one.
+    from comparing a quiet second with a busy one. ``number_b`` calls of b a run (default
+    ``number``).
     """
+    number_b = number if number_b is None else number_b
     ta, tb = [], []
     for _ in range(rounds):
         ta.append(timeit.timeit(a, number=number) / number)
-        tb.append(timeit.timeit(b, number=number) / number)
+        tb.append(timeit.timeit(b, number=number_b) / number_b)
     return min(ta), min(tb)
 
 
@@ -126,11 +128,14 @@ def main() -> None:
     plan = Feed()
     traj = drilling_feed(robot.design, plan, t=np.linspace(0.0, plan.duration, 10_000))
     tool = drilling_loads.along(robot.design, traj)
-    t_traj = best(
+    t_traj, t_rnea_traj = interleaved(
         lambda: dynamics.inverse_dynamics_pose(
             mech, traj.coords, traj.coords_dot, traj.coords_ddot, tool.wrench
         ),
-        repeat=5,
+        lambda: pin.rnea(model, data, q, q_dot, q_ddot),
+        rounds=5,
+        number=1,
+        number_b=20000,
     )
     t_load = best(lambda: drilling_loads.along(robot.design, traj), repeat=5)
     print("10 000 trajectory samples (drilling feed with the drilling wrench)")
@@ -138,7 +143,8 @@ def main() -> None:
         "inverse_dynamics_pose",
         t_traj,
         "s",
-        f"({t_traj / 1e4 * 1e6:.1f} us a sample = {t_traj / 1e4 / t_rnea:.1f}x rnea; target <= 6)",
+        f"({t_traj / 1e4 * 1e6:.1f} us a sample = {t_traj / 1e4 / t_rnea_traj:.1f}x rnea, the two "
+        f"timed alternately ({t_rnea_traj * 1e6:.2f} us); target <= 6)",
     )
     row("drilling wrench along the trajectory", t_load, "s")
 

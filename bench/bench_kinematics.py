@@ -6,7 +6,7 @@ Prints rates and ratios against baselines measured in the same run:
 - ``kinematics.feasible`` (the tilt search's yes/no) against its numpy reference;
 - batch FK against Newton on the full 15-DOF Pinocchio closure, pose by pose;
 - one-pose ``Robot.fk`` and ``Robot.configuration`` against ``pin.rnea`` on the 15-DOF tree
-  (targets: <= 3x and <= 10x);
+  (targets of issue 22: <= 2x and <= 4x);
 - the first-call cost of the compiled kernels (numba), cold (empty cache) and cached, each in a
   fresh process (``--no-compile`` skips it).
 
@@ -145,7 +145,7 @@ def main() -> None:
     t_fk1 = best(lambda: robot.fk(d1), repeat=7, number=2000)
     print(f"pin.rnea (15-DOF tree, same run)      : {t_rnea * 1e6:7.2f} us")
     print(f"scalar ik            : {t_ik1 * 1e6:7.2f} us")
-    print(f"scalar fk            : {t_fk1 * 1e6:7.2f} us = {t_fk1 / t_rnea:5.2f}x rnea (target <= 3x)")
+    print(f"scalar fk            : {t_fk1 * 1e6:7.2f} us = {t_fk1 / t_rnea:5.2f}x rnea (target <= 2x)")
     d_list, d_tuple = [float(v) for v in d1], tuple(float(v) for v in d1)
     t_list = best(lambda: robot.fk(d_list), repeat=7, number=2000)
     t_tuple = best(lambda: robot.fk(d_tuple), repeat=7, number=2000)
@@ -154,7 +154,7 @@ def main() -> None:
         f"of a tuple {t_tuple * 1e6:.2f} us = {t_tuple / t_fk1:.2f}x (target within 1.5x)"
     )
     print(
-        f"scalar configuration : {t_cfg * 1e6:7.2f} us = {t_cfg / t_rnea:5.2f}x rnea (target <= 10x; "
+        f"scalar configuration : {t_cfg * 1e6:7.2f} us = {t_cfg / t_rnea:5.2f}x rnea (target <= 4x; "
         "FK + passive angles + closure check)"
     )
     if "--no-compile" not in sys.argv:
