@@ -179,8 +179,8 @@ def test_batches_and_details_keep_the_batched_route():
     np.testing.assert_allclose(batch, np.stack([one, one]), rtol=1e-12, atol=1e-12)
 
 
-def test_the_batched_passive_inverse_is_lapacks():
-    """solver.passive_inverse (the compiled Gauss-Jordan, sample by sample) against numpy's inverse."""
+def test_the_kernel_passive_inverse_is_the_batched_one():
+    """The batched passive inverse and condition (LAPACK) against the kernel's Gauss-Jordan, and its error."""
     from puu_pin.dynamics import solver
 
     robot = puu_pin.load()
@@ -191,11 +191,14 @@ def test_the_batched_passive_inverse_is_lapacks():
     Q = robot.configuration(d)
     kin = solver.kinematic_pass(ws, Q, platform=False, tool=False, mass=False)
     jp_inv, cond = solver.passive_inverse(ws, kin["Jc"], 1e8)
-    scaled = kin["Jc"][:, :, ws.pas] * ws.row_scale[None, :, None]
-    ref = np.linalg.inv(scaled) * ws.row_scale[None, None, :]
-    ref_cond = np.abs(scaled).sum(axis=1).max(axis=1) * np.abs(np.linalg.inv(scaled)).sum(axis=1).max(axis=1)
-    np.testing.assert_allclose(jp_inv, ref, rtol=0, atol=1e-11 * np.abs(ref).max())
-    np.testing.assert_allclose(cond, ref_cond, rtol=1e-11)
+    W = np.zeros((15, 15))
+    W[14, :12] = ws.row_scale
+    for k in range(Q.shape[0]):
+        status = compiled_joint_space.velocity_kernel(kin["Jc"][k], np.zeros(3), np.zeros(3), ws.ci, 1e8, W)
+        assert status == compiled_joint_space.OK
+        np.testing.assert_allclose(W[:12, :12], jp_inv[k], rtol=0, atol=1e-12 * np.abs(jp_inv[k]).max())
+        cond_k = compiled_joint_space._passive_inverse(kin["Jc"][k], ws.ci, ws.row_scale, np.empty((12, 12)))
+        assert cond_k == pytest.approx(cond[k], rel=1e-12)
     Jc = kin["Jc"].copy()
     Jc[3] = 0.0  # a singular block at sample 3
     with pytest.raises(SingularPoseError, match="at sample 3") as error:

@@ -9,9 +9,8 @@ then the signs (2, nv)), the work in one float array ``W`` (nr + 3, nv): Jc_p^-1
 nr rows and columns, then the rows q_dot, q_ddot and the row scaling D.
 
 - :func:`velocity_kernel`: the inverse of the scaled passive closure block and its 1-norm
-  condition (Gauss-Jordan elimination with partial pivoting), and q_dot. The batched route
-  takes the same inverse from :func:`passive_inverses`, sample by sample (LAPACK's batched
-  inverse and the numpy around it cost 7 us a sample);
+  condition (as :func:`~puu_pin.dynamics.solver.passive_inverse`, by Gauss-Jordan elimination
+  with partial pivoting instead of LAPACK), and q_dot;
 - :func:`acceleration_kernel`: the closure drift and q_ddot. The drift is the one of
   :func:`~puu_pin.dynamics.solver.closure_drift`: oMc1^-1 of (dJ1 - dJ2) q_dot, from
   Pinocchio's world Jacobian time variation ``dJ`` at (q, q_dot) (the module docstring of
@@ -103,13 +102,6 @@ def _passive_inverse(Jc, ci, row_scale, out):
         for j in range(n):
             out[i, j] = inv[i, j] * row_scale[j]
     return _norm1(scaled) * _norm1(inv)
-
-
-@njit(cache=True, error_model="numpy")
-def passive_inverses(Jc, ci, row_scale, out, cond):
-    """Fill out (N, nr, nr) with Jc_p^-1 and cond (N,) with the condition of D Jc_p, for Jc (N, nr, nv)."""
-    for k in range(Jc.shape[0]):
-        cond[k] = _passive_inverse(Jc[k], ci, row_scale, out[k])
 
 
 @njit(cache=True, error_model="numpy")

@@ -230,12 +230,15 @@ def passive_inverse(
     Raises:
         SingularPoseError: At the first sample whose condition exceeds ``max_condition``.
     """
-    # lazy: numba (about 0.3 s to import) stays out of ``import puu_pin.dynamics``
-    from puu_pin.dynamics import compiled_joint_space as kernels
-
-    m = ws.pas.size
-    jp_inv, cond = np.empty((Jc.shape[0], m, m)), np.empty(Jc.shape[0])
-    kernels.passive_inverses(np.ascontiguousarray(Jc, dtype=float), ws.ci, ws.row_scale, jp_inv, cond)
+    # LAPACK's batched inverse, not the one-sample route's compiled Gauss-Jordan: that one
+    # costs 3 us a sample less here, but compiling it costs a fresh environment's study 3-7 s
+    scaled = Jc[:, :, ws.pas] * ws.row_scale[None, :, None]
+    with np.errstate(all="ignore"):
+        try:
+            inv_scaled = np.linalg.inv(scaled)
+        except np.linalg.LinAlgError:
+            inv_scaled = np.stack([_safe_inv(s) for s in scaled])
+        cond = np.abs(scaled).sum(axis=1).max(axis=1) * np.abs(inv_scaled).sum(axis=1).max(axis=1)
     cond = np.where(np.isfinite(cond), cond, np.inf)
     bad = np.flatnonzero(~(cond <= max_condition))
     if bad.size:
@@ -248,7 +251,14 @@ def passive_inverse(
         err.index = k + offset
         err.condition = float(cond[k])
         raise err
-    return jp_inv, cond  # Jc_p^-1 = inv(D Jc_p) D
+    return inv_scaled * ws.row_scale[None, None, :], cond  # Jc_p^-1 = inv(D Jc_p) D
+
+
+def _safe_inv(a: np.ndarray) -> np.ndarray:
+    try:
+        return np.linalg.inv(a)
+    except np.linalg.LinAlgError:
+        return np.full_like(a, np.inf)
 
 
 def closed_pass(
