@@ -189,7 +189,7 @@ def test_the_kernel_passive_inverse_is_the_batched_one():
     d = rng.uniform(-0.3, 0.3, (40, 3)) * robot.design.stroke
     d = d[robot.fk(d, on_failure="nan").mask]
     Q = robot.configuration(d)
-    kin = solver.kinematic_pass(ws, Q, platform=False, tool=False, mass=False)
+    kin = solver.kinematic_pass(ws, Q, platform=False, tool=False)
     jp_inv, cond = solver.passive_inverse(ws, kin["Jc"], 1e8)
     W = np.zeros((15, 15))
     W[14, :12] = ws.row_scale

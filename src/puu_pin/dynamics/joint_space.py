@@ -230,7 +230,7 @@ def inverse_dynamics_state(
     ws = solver_cache(mechanism)
     Q, V, A = motion_samples(("q", "q_dot", "q_ddot"), (q, q_dot, q_ddot), ws.model.nv)
     W = wrench_samples(tool_wrench, Q.shape[0])
-    kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, False, max_condition)
+    kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, max_condition)
     tau = np.empty_like(Q)
     for k in range(Q.shape[0]):
         tau[k] = pin.rnea(ws.model, ws.data, Q[k], V[k], A[k])
@@ -311,7 +311,7 @@ def inverse_dynamics(
         Q = model.configuration(D[0], seed=seed, verify=False)[None, :]
     else:
         Q = model.configuration(D, seed=seed, verify=False)
-    kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, False, max_condition, anchors=True)
+    kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, max_condition, anchors=True)
     Jc_a = kin["Jc"][:, :, ws.act]
     V = np.empty_like(Q)
     V[:, ws.act] = Dd

@@ -5,7 +5,7 @@ the closure geometry, the actuated and passive columns, the row scaling of the c
 The passes over N samples are the only Python loops of the inverse dynamics (one Pinocchio call
 a sample); all that follows them is batched numpy:
 
-- :func:`kinematic_pass`: closure Jacobian Jc, weld residual, frame Jacobians, mass matrix;
+- :func:`kinematic_pass`: closure Jacobian Jc, weld residual, frame Jacobians;
 - :func:`motion_pass`: Pinocchio's Jacobian time variation dJ at (q, q_dot) (and the
   platform frame's), from which :func:`closure_drift` and :func:`platform_motion` take the
   q_ddot = 0 accelerations;
@@ -56,14 +56,11 @@ class SolverCache:
     row_scale: np.ndarray
     tool_id: int
     platform_id: int
-    platform_joint: int
-    platform_placement: pin.SE3
     joints1: tuple[int, ...]
     joints2: tuple[int, ...]
     weld_signs: np.ndarray  # (2, nv) +1 / -1 / 0: the columns of J1 - J2 of each weld
     ci: np.ndarray  # int64: act, pas, weld_signs, packed for the compiled kernels
     anchor_offset: np.ndarray | None  # (4, 4) c1 of weld 0 -> c1 of weld 1, both on one joint
-    gravity: np.ndarray
     mobility: str
     joint_names: tuple[str, ...] = ()
 
@@ -84,7 +81,6 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
     pas = np.setdiff1d(np.arange(model.nv), act)
     row_scale = np.tile(np.r_[np.full(3, 1.0 / mechanism.design.leg_length), np.ones(3)], len(cms))
     platform_id = mechanism.frame_id(PLATFORM_FRAME)
-    frame = model.frames[platform_id]
     signs = weld_signs(model, cms)
     ws = SolverCache(
         model=model,
@@ -96,8 +92,6 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
         row_scale=row_scale,
         tool_id=mechanism.frame_id(TOOL_FRAME),
         platform_id=platform_id,
-        platform_joint=frame.parentJoint,
-        platform_placement=frame.placement,
         joints1=tuple(cm.joint1_id for cm in cms),
         joints2=tuple(cm.joint2_id for cm in cms),
         weld_signs=signs,
@@ -107,7 +101,6 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
             if len(cms) == 2 and cms[0].joint1_id == cms[1].joint1_id
             else None
         ),
-        gravity=np.array(model.gravity.linear),
         mobility=mechanism.design.mobility,
         joint_names=tuple(
             sorted(
@@ -134,10 +127,8 @@ def weld_signs(model: pin.Model, cms) -> np.ndarray:
     return np.array([support[cm.joint1_id] - support[cm.joint2_id] for cm in cms])
 
 
-def kinematic_pass(
-    ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool, mass: bool, anchors: bool = False
-) -> dict:
-    """Jc, closure residual and optional frame Jacobians / mass matrix for every sample.
+def kinematic_pass(ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool, anchors: bool = False) -> dict:
+    """Jc, closure residual and optional frame Jacobians for every sample.
 
     ``residual`` is :func:`weld_residual` of the sample, or IDENTITY_PRECISION (half the
     tolerance) where ``c1Mc2.isIdentity(IDENTITY_PRECISION)`` already shows each weld closed:
@@ -153,14 +144,8 @@ def kinematic_pass(
     residual = np.empty(n)
     Jp = np.empty((n, 6, nv)) if platform else None
     Jt = np.empty((n, 6, nv)) if tool else None
-    M = np.empty((n, nv, nv)) if mass else None
     anchor = np.empty((n, nc, 4, 4)) if anchors else None
-    cjj, get_cj, get_fj, crba = (
-        pin.computeJointJacobians,
-        pin.getConstraintsJacobian,
-        pin.getFrameJacobian,
-        pin.crba,
-    )
+    cjj, get_cj, get_fj = pin.computeJointJacobians, pin.getConstraintsJacobian, pin.getFrameJacobian
     cm0, cm1 = cms[0], cms[1]
     cd0, cd1 = cds[0], cds[1]
     pid, tid = ws.platform_id, ws.tool_id
@@ -185,11 +170,9 @@ def kinematic_pass(
             Jp[k] = get_fj(model, data, pid, LWA)
         if tool:
             Jt[k] = get_fj(model, data, tid, LWA)
-        if mass:
-            M[k] = crba(model, data, q)
     if anchors and offset is not None:
         anchor[:, 1] = anchor[:, 0] @ offset
-    return {"Jc": Jc, "residual": residual, "anchor": anchor, "Jp": Jp, "Jt": Jt, "M": M}
+    return {"Jc": Jc, "residual": residual, "anchor": anchor, "Jp": Jp, "Jt": Jt}
 
 
 def weld_residual(X: np.ndarray) -> np.ndarray:
@@ -266,7 +249,6 @@ def closed_pass(
     Q: np.ndarray,
     platform: bool,
     tool: bool,
-    mass: bool,
     max_condition: float,
     anchors: bool = False,
 ) -> tuple[dict, np.ndarray, np.ndarray]:
@@ -275,7 +257,7 @@ def closed_pass(
     Raises:
         KinematicsError: A configuration does not close. SingularPoseError: Type II sample.
     """
-    kin = kinematic_pass(ws, Q, platform=platform, tool=tool, mass=mass, anchors=anchors)
+    kin = kinematic_pass(ws, Q, platform=platform, tool=tool, anchors=anchors)
     check_closed(kin["residual"])
     Jp_inv, cond = passive_inverse(ws, kin["Jc"], max_condition)
     return kin, Jp_inv, cond

@@ -165,7 +165,7 @@ def task_space_forces(
     C, Cd, Cdd = motion
     ws = solver_cache(mechanism)
     W = wrench_samples(tool_wrench, C.shape[0])
-    kin, Jp_inv, cond = closed_pass(ws, Q, True, W is not None, False, max_condition, anchors=True)
+    kin, Jp_inv, cond = closed_pass(ws, Q, True, W is not None, max_condition, anchors=True)
     G, einv = _task_rows(ws, kin, C)
     # [Jc; G] x = [b; r] by blocks: x_p = -Jc_p^-1 (b + Jc_a x_a) and S x_a = r + G_p Jc_p^-1 b,
     # S = G_a - G_p Jc_p^-1 Jc_a = dc/dd (3 x 3); one 12 x 12 inverse serves velocity,
