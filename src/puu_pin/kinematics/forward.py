@@ -293,9 +293,10 @@ def compiled_pose_kernel(design: Design) -> tuple:
 
     Returns ``(kernel, p, tol, iterations, angle_step)``: ``kernel(p, d, leg_q, pose, q, tol,
     iterations, angle_step)`` is :func:`puu_pin.kinematics.compiled_scalar.solve_pose` (status
-    0 when done), ``p`` the design's parameters and the Newton's settings of this module. It
-    saves :func:`compiled_pose`'s checks and allocation (about 1.5 us) on every call of the
-    one-sample inverse dynamics.
+    0 when done), ``p`` the design's parameters and the Newton's settings of this module as they
+    are now (a caller that keeps them does not see later changes of ``TOLERANCE``,
+    ``MAX_ITERATIONS`` or ``MAX_ANGLE_STEP``). It saves :func:`compiled_pose`'s checks and
+    allocation (about 1.5 us) on every call of the one-sample inverse dynamics.
 
     Raises:
         AsBuiltUnsupportedError: A design with deviations.
