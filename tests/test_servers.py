@@ -274,7 +274,8 @@ def test_the_study_launches_the_scene_server_early_and_stops_it(tmp_path, monkey
     launched = _launched_servers(monkeypatch)
     run_study(Design(), tmp_path / "no_scene", quick=True, progress=False, only=["design"])
     assert launched == []  # no scene, no server
-    _, sections = run_study(Design(), tmp_path / "scene", quick=True, progress=False, only=["design", "scene"])
+    only = ["design", "scene"]
+    _, sections = run_study(Design(), tmp_path / "scene", quick=True, progress=False, only=only)
     assert [s.error for s in sections] == [None, None]
     assert len(launched) == 1 and launched[0].poll() is not None  # the scene used it, and it is gone
     assert (tmp_path / "scene" / "scene.html").stat().st_size > 0
