@@ -26,16 +26,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pinocchio as pin
 
 from puu_pin.drilling.detectors import DETECTORS, Detector, ThresholdDetector
 from puu_pin.drilling.heat import HeatOptions, heat_of_run
 from puu_pin.drilling.line import BEYOND, BoneLine, line_direction
+from puu_pin.drilling.loop import LoopSetup, run_loop
 from puu_pin.drilling.run import DrillingRun
-from puu_pin.dynamics import DEFAULT_POINT_ANGLE, inverse_dynamics_sample, solver_cache
-from puu_pin.dynamics import simulate as simulate_dynamics
+from puu_pin.dynamics import DEFAULT_POINT_ANGLE
 from puu_pin.exceptions import InvalidValueError
-from puu_pin.kinematics import acceleration as closure_acceleration
 from puu_pin.kinematics import ik
 from puu_pin.process import DEFAULT_BONE, DEFAULT_SPEED_RPM, forces, materials
 
@@ -205,13 +203,7 @@ def simulate(
     def d_of(s: float) -> np.ndarray:  # a vertical translation moves every slider by as much
         return d_start - s
 
-    mech = robot.mechanism
-    ws = solver_cache(mech)
-    model, data = mech.model, mech.model.createData()
-    tool = mech.frame_id("drill_tip")
-    act, act_q = np.asarray(mech.actuated_v), np.asarray(mech.actuated_q)
     C = np.asarray(robot.tip_compliance(d_of(standoff)))
-    rng = np.random.default_rng(seed)
     dt = 1.0 / rate_hz
     omega = speed_rpm * 2 * math.pi / 60.0
     t_run = (standoff + s_end) / feed + feed / deceleration + latency + 0.3
@@ -219,90 +211,48 @@ def simulate(
     if n > MAX_STEPS:
         need = f"a run of at most {MAX_STEPS} steps: this one needs {n} ({t_run:.4g} s at {rate_hz:g} Hz)"
         raise InvalidValueError("feed", feed, need)
-    state = {"s": 0.0, "v": 0.0, "a": 0.0, "alarm": None, "stop": None, "w": np.zeros(6), "k": 0}
-    rec = {key: np.zeros(n) for key in ("depth", "thrust", "torque", "measured", "cmd", "s_cmd")}
-    tips, rigid = np.zeros((n, 3)), np.zeros((n, 3))
-    accel = feed / 0.05  # reach the feed in 50 ms
-
-    edges = line.edges
-
-    def process(s_tip: float, v_tip: float) -> tuple[float, float]:
-        """Thrust, torque under the point [s - point, s] at the tip's feed speed (BoneLine.engaged)."""
-        ratio = max(v_tip, 0.0) / feed
-        if ratio <= 0:
-            return 0.0, 0.0
-        lo = max(int(np.searchsorted(edges, s_tip - point, side="right")) - 1, 0)
-        hi = min(int(np.searchsorted(edges, s_tip, side="left")), edges.size - 1)
-        if hi <= lo:
-            return 0.0, 0.0
-        cover = np.minimum(edges[lo + 1 : hi + 1], s_tip) - np.maximum(edges[lo:hi], s_tip - point)
-        w = np.maximum(cover, 0.0) / point
-        return (
-            float(w @ (f_nom[lo:hi] * ratio ** b_f[lo:hi])),
-            float(w @ (q_nom[lo:hi] * ratio ** b_q[lo:hi])),
-        )
-
-    def controller(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        k = state["k"]
-        pin.forwardKinematics(model, data, q, v)
-        frame = pin.updateFramePlacement(model, data, tool)
-        vel = pin.getFrameVelocity(model, data, tool, pin.LOCAL_WORLD_ALIGNED).linear
-        p_rigid = frame.translation.copy()
-        v_tip = float(vel @ u)
-        w = state["w"]
-        for _ in range(3):  # the tip under its own load, w = W(s(rigid + C w)): C dW/ds ~ 0.01
-            tip = p_rigid + (C @ w)[:3]
-            s_tip = float((tip - e) @ u)
-            thrust, torque = process(s_tip, v_tip)
-            w = np.concatenate([-thrust * u, -torque * u])
-        tip = p_rigid + (C @ w)[:3]
-        s_tip = float((tip - e) @ u)
-        measured = thrust + noise_sd * float(rng.standard_normal())
-        if state["alarm"] is None and s_tip >= arm and detector.update(t, measured):
-            state["alarm"] = t
-            state["stop"] = t + latency
-        # the commanded feed (distance s from the start point, speed, acceleration)
-        s_cmd, v_cmd = state["s"], state["v"]
-        stopping = (state["stop"] is not None and t >= state["stop"]) or (
-            s_cmd - standoff >= s_end - v_cmd**2 / (2 * deceleration)
-        )
-        a_cmd = -deceleration if stopping else (accel if v_cmd < feed else 0.0)
-        if stopping and v_cmd <= deceleration * dt:
-            a_cmd, v_next = -v_cmd / dt, 0.0
-        else:
-            v_next = min(max(v_cmd + a_cmd * dt, 0.0), feed)
-        d_ref, d_dot_ref, d_ddot_ref = d_of(s_cmd), -v_cmd, -a_cmd
-        d, d_dot = q[act_q], v[act]
-        d_ddot = d_ddot_ref + kd * (d_dot_ref - d_dot) + kp * (d_ref - d)
-        q_ddot = closure_acceleration(mech, q, v, d_ddot)
-        # the load fed forward is the process wrench: a low-passed sensor's, without its noise
-        force = inverse_dynamics_sample(ws, q, v, q_ddot, tool_wrench=w)
-        force = np.clip(force, -force_limit, force_limit)
-        state["s"], state["v"], state["a"], state["w"] = s_cmd + v_cmd * dt, v_next, a_cmd, w
-        rec["depth"][k], rec["thrust"][k], rec["torque"][k] = s_tip, thrust, torque
-        rec["measured"][k], rec["cmd"][k], rec["s_cmd"][k] = measured, v_cmd, s_cmd - standoff
-        tips[k], rigid[k] = tip, p_rigid
-        state["k"] = k + 1
-        return force
-
     t = np.arange(n) * dt
-    d0 = d_of(0.0)
-    sim = simulate_dynamics(
-        mech, t, d0, np.zeros(3), controller, tool_wrench=lambda tk, q, v: state["w"], method="euler"
+    setup = LoopSetup(
+        robot.mechanism,
+        C,
+        e,
+        u,
+        d_of(0.0),
+        t,
+        feed,
+        feed / 0.05,  # reach the feed in 50 ms
+        deceleration,
+        latency,
+        standoff,
+        s_end,
+        arm,
+        point,
+        line.edges,
+        f_nom,
+        q_nom,
+        b_f,
+        b_q,
+        noise_sd,
+        seed,
+        detector,
+        kp,
+        kd,
+        force_limit,
     )
-    depth = rec["depth"]
+    rec = run_loop(setup)
+    depth = rec.depth
     through = np.flatnonzero(depth >= far_exit)
     t_break = float(t[through[0]]) if through.size else None
     overdrill = max(float(depth.max() - far_exit), 0.0)
     recoil = 0.0
     if through.size:
         loaded = max(through[0] - 1, 0)
-        w_before = np.concatenate([-rec["thrust"][loaded] * u, -rec["torque"][loaded] * u])
+        w_before = np.concatenate([-rec.thrust[loaded] * u, -rec.torque[loaded] * u])
         recoil = float(-(C @ w_before)[:3] @ u)
     heat_fig = None
     if heat is not False:
         options = heat if isinstance(heat, HeatOptions) else HeatOptions()
-        power = rec["torque"] * omega + rec["thrust"] * np.maximum(np.gradient(depth, dt), 0.0)
+        power = rec.torque * omega + rec.thrust * np.maximum(np.gradient(depth, dt), 0.0)
         heat_fig = heat_of_run(t, depth, power, diameter, options)
     opts = {
         "feed_m_s": feed,
@@ -322,18 +272,18 @@ def simulate(
     return DrillingRun(
         t,
         depth,
-        rec["thrust"],
-        rec["torque"],
-        rec["measured"],
-        tips,
-        rigid,
-        sim.force,
-        sim.d,
-        rec["cmd"],
-        rec["s_cmd"],
+        rec.thrust,
+        rec.torque,
+        rec.measured,
+        rec.tip,
+        rec.tip_rigid,
+        rec.actuator_forces,
+        rec.d,
+        rec.feed_command,
+        rec.depth_command,
         t_break,
-        state["alarm"],
-        state["stop"],
+        rec.detected_time,
+        rec.stop_time,
         overdrill,
         far_exit,
         recoil,

@@ -8,7 +8,10 @@ the entry). Cells are rings of (dr, dz); the temperature rise theta = T - T_body
 C the cells' heat capacities rho c V, L the conductance matrix (2 pi r k dz / dr between rings, k
 pi (r_o^2 - r_i^2) / dz between layers, to theta = 0 at the outer radius and, if ``ends`` is
 "body", at the two end faces; "insulated" ends carry no heat), Q the power put into each cell.
-Backward Euler, (C/dt + L) theta' = C/dt theta + Q, factorised once (scipy.sparse, splu).
+Backward Euler, (C/dt + L) theta' = C/dt theta + Q, factorised once: the matrix is symmetric
+positive definite and, cells numbered layer by layer (or ring by ring, whichever is fewer), banded
+with the half-bandwidth of the shorter side, so a banded Cholesky factor (LAPACK dpbtrf, dpbtrs)
+solves each step; a grid wider than :data:`BAND_MAX` both ways goes to SuperLU (scipy.sparse).
 
 The balance is kept in joules: heat_in = sum Q dt, heat_stored = sum C theta, heat_lost = sum over
 the boundary faces of G theta' dt; the discrete scheme conserves energy, so heat_in = heat_stored
@@ -33,6 +36,11 @@ from puu_pin.process.properties import BoneThermal
 ENDS = ("body", "insulated")
 MAX_CELLS = 200_000
 """Largest grid accepted (memory of the factorisation stays below ~1 GB)."""
+BAND_MAX = 128
+"""Widest half-bandwidth (cells on the grid's shorter side) solved as a banded Cholesky factor.
+
+Its storage is (band + 1) * cells doubles (at most 206 MB) and its cost per step 4 * band * cells
+flops; a wider grid goes to SuperLU, whose fill-reducing ordering costs less there."""
 
 
 @dataclass(frozen=True)
@@ -144,6 +152,36 @@ def _operator(grid: Grid, props: BoneThermal, ends: str):
     return L, boundary.ravel()
 
 
+def _solver(matrix, shape: tuple[int, int]) -> Callable[[np.ndarray], np.ndarray]:
+    """``solve(b) -> x`` with matrix @ x = b, for the constant SPD matrix of :func:`conduct` on ``shape``.
+
+    Numbered layer by layer (cell j * nr + i) the neighbours of a cell are 1 and nr apart; ring by
+    ring, 1 and nz apart: the shorter side is the half-bandwidth. Raises ``LinAlgError`` if the
+    matrix is not positive definite (it always is: C/dt > 0 plus a conductance Laplacian).
+    """
+    from scipy.linalg import cholesky_banded  # heavy: imported where used
+    from scipy.linalg.lapack import dpbtrs
+
+    nz, nr = shape
+    band = min(nz, nr)
+    if band > BAND_MAX:
+        from scipy.sparse.linalg import splu
+
+        lu = splu(matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+        return lu.solve
+    order = None if nr <= nz else np.arange(nz * nr).reshape(nz, nr).T.ravel()
+    a = matrix.tocsr() if order is None else matrix.tocsr()[order][:, order]
+    upper = np.zeros((band + 1, nz * nr))  # LAPACK's upper band storage: upper[band + i - j, j] = a[i, j]
+    for offset in range(band + 1):
+        upper[band - offset, offset:] = a.diagonal(offset)
+    factor = cholesky_banded(upper, lower=False, check_finite=False)
+
+    if order is None:
+        return lambda b: dpbtrs(factor, b)[0]
+    back = np.argsort(order)
+    return lambda b: dpbtrs(factor, b[order])[0][back]
+
+
 def conduct(
     grid: Grid,
     t: np.ndarray,
@@ -167,7 +205,6 @@ def conduct(
         InvalidValueError: Bad times, an unknown ``ends``, a power of another shape or not finite.
     """
     from scipy.sparse import diags  # heavy: imported where used
-    from scipy.sparse.linalg import splu
 
     props = props or BoneThermal()
     if ends not in ENDS:
@@ -181,8 +218,9 @@ def conduct(
         raise InvalidValueError("t", "times", "a constant time step")
     cap = (props.density * props.specific_heat * grid.volume).ravel()
     L, boundary = _operator(grid, props, ends)
-    lu = splu((diags(cap / dt) + L).tocsc())
     shape = (grid.z.size, grid.r.size)
+    cap_dt = cap / dt
+    solve = _solver(diags(cap_dt) + L, shape)
     theta = np.zeros(cap.size)
     peak = np.zeros(cap.size)
     dose = np.zeros(cap.size)
@@ -196,7 +234,7 @@ def conduct(
             raise InvalidValueError("power", q.shape, f"a finite (nz, nr) = {shape} array of cell powers [W]")
         # the dose of step k uses the temperature held from its start (as cem43 does)
         dose += dt / 60.0 * dose_rate(base + theta)
-        theta = lu.solve(cap / dt * theta + q.ravel())
+        theta = solve(cap_dt * theta + q.ravel())
         np.maximum(peak, theta, out=peak)
         heat_in += dt * float(q.sum())
         heat_lost += dt * float(boundary @ theta)
