@@ -1,9 +1,12 @@
-"""Slow references of the drilling run's fast routes: the control loop as it was written first.
+"""Slow references of the drilling run's fast routes, as they were written first (before issue 22).
 
-:func:`reference_loop` is the controller of ``puu_pin.drilling.simulate`` before issue 22 (numpy
-on the process's layer slices, three fixed-point iterations every step, a dict of state),
-reading the same :class:`~puu_pin.drilling.loop.LoopSetup`. tests/test_drilling_fast.py holds
-:func:`puu_pin.drilling.loop.run_loop` to it; bench/bench_drilling.py times both.
+- :func:`reference_loop`: the controller of ``puu_pin.drilling.simulate`` (numpy on the process's
+  layer slices, three fixed-point iterations every step, a dict of state), reading the same
+  :class:`~puu_pin.drilling.loop.LoopSetup` as :func:`puu_pin.drilling.loop.run_loop`.
+- :func:`reference_solver`: the heat solve's factorisation, SuperLU with its default ordering,
+  in place of ``puu_pin.process.thermal._solver``.
+
+tests/test_drilling_fast.py holds the fast routes to them; bench/bench_drilling.py times both.
 """
 
 from __future__ import annotations
@@ -115,3 +118,10 @@ def reference_loop(setup: LoopSetup) -> LoopRecord:
         state["alarm"],
         state["stop"],
     )
+
+
+def reference_solver(matrix, shape):
+    """``solve(b)`` of the heat step's matrix by SuperLU (scipy's default column ordering)."""
+    from scipy.sparse.linalg import splu
+
+    return splu(matrix.tocsc()).solve

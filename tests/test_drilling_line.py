@@ -92,8 +92,9 @@ def test_engagement_ramps_over_the_point():
 
 
 def test_simulate_process_matches_engaged():
-    # the fast scalar overlap in simulate equals BoneLine.engaged
+    # the loop's scalar overlap (drilling.loop.engagement) equals BoneLine.engaged's integral
     from puu_pin.drilling.line import BoneLine
+    from puu_pin.drilling.loop import engagement
 
     line = BoneLine(
         np.zeros(3),
@@ -102,18 +103,17 @@ def test_simulate_process_matches_engaged():
         np.array([-0.01, 0, 0.001, 0.003, 0.004, 0.014]),
         (None, "human_cortical", "cancellous", "human_cortical", None),
     )
-    f, _ = line.layer_forces(2e-3, 1000, 3.2e-3)
+    f, q = line.layer_forces(2e-3, 1000, 3.2e-3)
+    b = np.full(f.size, 0.7)
+    process = engagement(line.edges, 1e-3, 2e-3, f, q, b, b)
     s = np.linspace(-0.002, 0.006, 81)
-    ref = line.engaged(s, f, 1e-3)
-    edges = line.edges
-    for sk, rk in zip(s, ref, strict=True):
-        lo = max(int(np.searchsorted(edges, sk - 1e-3, side="right")) - 1, 0)
-        hi = min(int(np.searchsorted(edges, sk, side="left")), edges.size - 1)
-        got = 0.0
-        if hi > lo:
-            cover = np.minimum(edges[lo + 1 : hi + 1], sk) - np.maximum(edges[lo:hi], sk - 1e-3)
-            got = float(np.maximum(cover, 0.0) / 1e-3 @ f[lo:hi])
-        assert got == pytest.approx(rk, abs=1e-9)
+    for values, out in ((f, 0), (q, 1)):
+        ref = line.engaged(s, values, 1e-3)
+        got = [process(sk, 2e-3)[out] for sk in s]  # at the commanded feed: (v / feed) ** b = 1
+        assert got == pytest.approx(ref, abs=1e-9 * values.max())
+    # at half the feed every layer's force scales by 0.5 ** b; a tip that stops cuts nothing
+    assert process(2e-3, 1e-3)[0] == pytest.approx(0.5**0.7 * line.engaged(2e-3, f, 1e-3), rel=1e-12)
+    assert process(2e-3, 0.0) == (0.0, 0.0) and process(2e-3, -1e-3) == (0.0, 0.0)
 
 
 def test_a_blurred_far_edge_puts_the_surface_at_half_strength():
