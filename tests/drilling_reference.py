@@ -5,6 +5,8 @@
   :class:`~puu_pin.drilling.loop.LoopSetup` as :func:`puu_pin.drilling.loop.run_loop`.
 - :func:`reference_solver`: the heat solve's factorisation, SuperLU with its default ordering,
   in place of ``puu_pin.process.thermal._solver``.
+- :func:`reference_dose_rate`: CEM43's rate R ** (43 - T) by pow, as Sapareto & Dewey write it
+  (``puu_pin.process.dose_rate`` takes exp2).
 
 tests/test_drilling_fast.py holds the fast routes to them; bench/bench_drilling.py times both.
 """
@@ -125,3 +127,11 @@ def reference_solver(matrix, shape):
     from scipy.sparse.linalg import splu
 
     return splu(matrix.tocsc()).solve
+
+
+def reference_dose_rate(temperature_c):
+    """Equivalent minutes at 43 degC per minute at temperature_c [degC], R ** (43 - T) by pow."""
+    from puu_pin.process.dose import BREAKPOINT_C, DOSE_CAP_C
+
+    temp = np.minimum(np.asarray(temperature_c, dtype=float), DOSE_CAP_C)
+    return np.where(temp >= BREAKPOINT_C, 0.5, 0.25) ** (BREAKPOINT_C - temp)

@@ -2,18 +2,19 @@
 
 The control loop repeats the reference's floating-point operations in the same order (bit for bit
 on the development machine); the heat solve's banded Cholesky factor is another exact solver than
-SuperLU, so its numbers differ by round-off: both are held to 1e-12 of each array's largest value.
+SuperLU, and the dose rate's exp2 another rounding of the same power, so their numbers differ by
+round-off: all are held to 1e-12 of each array's largest value.
 """
 
 import importlib
 
 import numpy as np
 import pytest
-from drilling_reference import reference_loop, reference_solver
+from drilling_reference import reference_dose_rate, reference_loop, reference_solver
 
 from puu_pin.drilling import HeatOptions, default_hole, simulate
 from puu_pin.drilling.line import BoneLine
-from puu_pin.process import BoneThermal, Grid, conduct, thermal
+from puu_pin.process import BoneThermal, Grid, conduct, dose_rate, thermal
 from puu_pin.process.thermal import _operator, _solver
 
 RUN_ARRAYS = (
@@ -89,12 +90,13 @@ def test_banded_solve_equals_a_dense_solve(shape, monkeypatch):
     assert _close(_solver(matrix, shape)(rhs), exact)
 
 
-def test_heat_of_a_run_equals_the_superlu_route(robot_2r1t, monkeypatch):
+def test_heat_of_a_run_equals_the_superlu_and_pow_route(robot_2r1t, monkeypatch):
     entry, target = default_hole(robot_2r1t.design)
     kw = {"rate_hz": 500.0, "standoff": 0.2e-3, "max_overtravel": 0.5e-3}
     kw["heat"] = HeatOptions(cool_time=3.0, radius=5e-3)
     fast = simulate(robot_2r1t, entry, target, **kw)
     monkeypatch.setattr(thermal, "_solver", reference_solver)
+    monkeypatch.setattr(thermal, "dose_rate", reference_dose_rate)
     ref = simulate(robot_2r1t, entry, target, **kw)
     a, b = fast.heat, ref.heat
     for name in ("temperature_max_c", "cem43_wall", "heat_in", "heat_stored", "heat_lost"):
@@ -120,3 +122,10 @@ def test_a_line_source_on_one_layer_takes_the_ring_ordering(monkeypatch):
     ref = run()
     assert _close(fast.probe_c, ref.probe_c) and _close(fast.temperature_c, ref.temperature_c)
     assert fast.balance_error < 1e-10
+
+
+def test_dose_rate_equals_pow_to_an_ulp():
+    temp = np.concatenate([np.linspace(-40.0, 160.0, 20001), [43.0, 100.0, 37.0]])
+    assert np.allclose(dose_rate(temp), reference_dose_rate(temp), rtol=4e-16, atol=0)
+    assert dose_rate(43.0) == 1.0 and dose_rate(47.0) == 16.0 and dose_rate(41.0) == 0.0625
+    assert np.isnan(dose_rate(np.nan))

@@ -33,8 +33,11 @@ threshold is passed at once; the cap only keeps the power finite."""
 def dose_rate(temperature_c) -> np.ndarray:
     """Equivalent minutes at 43 degC per minute of exposure at temperature_c [degC]."""
     temp = np.minimum(np.asarray(temperature_c, dtype=float), DOSE_CAP_C)
-    base = np.where(temp >= BREAKPOINT_C, 0.5, 0.25)
-    return base ** (BREAKPOINT_C - temp)
+    # R ** (43 - T) = 2 ** (-log2(1 / R) (43 - T)), log2(1 / R) = 1 or 2 (an exact scaling): exp2
+    # gives the same number to an ulp for a third of pow's time (the heat solve calls this on
+    # every cell at every step); an absurd -1e308 degC scales to -inf, and 2 ** -inf = 0 as pow gave
+    with np.errstate(over="ignore"):
+        return np.exp2(np.where(temp >= BREAKPOINT_C, -1.0, -2.0) * (BREAKPOINT_C - temp))
 
 
 def cem43(t, temperature_c) -> float:
