@@ -1,6 +1,6 @@
 """Drilling-run benchmarks: the closed loop and the heat solve against their references (issue 22).
 
-Run: ``python bench/bench_drilling.py [--repeats 3] [--section]``
+Run: ``python bench/bench_drilling.py [--repeats 3] [--section] [--section-only]``
 
 Two runs, each with the fast routes and with the references of tests/drilling_reference.py
 (the controller as first written, SuperLU with its default ordering for the heat step, the dose
@@ -14,7 +14,10 @@ For each: the whole ``simulate`` (loop and heat), the loop alone (``heat=False``
 solve alone (``heat_of_run`` on the run's depth and power), in seconds, the ratio reference /
 fast, and the largest difference of the results relative to each array's largest value. With
 ``--section`` also the study's section itself (``run_study(..., only=["drilling_hole"])``: the
-run, its figures and files), fast against reference.
+run, its figures and files), fast against reference. ``--section-only`` times just that section
+with whatever ``puu_pin`` is on the path and no reference (best of ``--repeats`` after a warm-up
+call, wall and CPU seconds): run it with ``PYTHONPATH`` set to an older commit's ``src`` for the
+"before" (it imports nothing of this branch).
 
 One core per process (BLAS threads set to 1).
 """
@@ -38,8 +41,6 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from drilling_reference import reference_dose_rate, reference_loop, reference_solver  # noqa: E402
-
 import puu_pin  # noqa: E402
 from puu_pin.drilling import HeatOptions, default_hole, simulate  # noqa: E402
 from puu_pin.drilling.heat import heat_of_run  # noqa: E402
@@ -52,6 +53,9 @@ ARRAYS = ("depth", "thrust", "torque", "thrust_measured", "tip", "actuator_force
 @contextmanager
 def reference_routes():
     """The references in place of the fast routes, restored after."""
+    # imported here: --section-only runs against an older puu_pin, which has no drilling.loop
+    from drilling_reference import reference_dose_rate, reference_loop, reference_solver
+
     saved = SIMULATE.run_loop, thermal._solver, thermal.dose_rate
     SIMULATE.run_loop, thermal._solver, thermal.dose_rate = (
         reference_loop,
@@ -143,7 +147,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3, help="best of this many runs of each (3)")
     parser.add_argument("--section", action="store_true", help="also the study's section, through run_study")
+    parser.add_argument("--section-only", action="store_true", help="only the section, no reference")
     args = parser.parse_args()
+    if args.section_only:
+        section_only(args.repeats)
+        return
     from puu_pin.report.sections.drilling_hole import study_line
 
     robot = puu_pin.load()
@@ -180,6 +188,23 @@ def main() -> None:
             fast, ref, _, _ = best_pair(study, args.repeats)
         print("study section drilling_hole (run, figures, files):")
         row("run_study(only=...)", fast, ref)
+
+
+def section_only(repeats: int) -> None:
+    """Best wall and CPU seconds of the study's drilling section, after a warm-up call."""
+    from puu_pin.design import Design
+    from puu_pin.report.study import run_study
+
+    wall = cpu = np.inf
+    with tempfile.TemporaryDirectory() as tmp:
+        run_study(Design(), Path(tmp) / "w", quick=False, progress=False, only=["drilling_hole"])
+        for k in range(repeats):
+            start, start_cpu = time.perf_counter(), time.process_time()
+            run_study(Design(), Path(tmp) / str(k), quick=False, progress=False, only=["drilling_hole"])
+            wall = min(wall, time.perf_counter() - start)
+            cpu = min(cpu, time.process_time() - start_cpu)
+    where = Path(puu_pin.__file__).parent
+    print(f"study section drilling_hole ({where}): best of {repeats}: {wall:.2f} s wall, {cpu:.2f} s CPU")
 
 
 if __name__ == "__main__":
