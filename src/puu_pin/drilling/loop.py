@@ -25,6 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from puu_pin.description import Mechanism
+from puu_pin.drilling.detectors import Detector
 from puu_pin.dynamics import inverse_dynamics_sample, solver_cache
 from puu_pin.dynamics import simulate as simulate_dynamics
 from puu_pin.kinematics import acceleration as closure_acceleration
@@ -58,7 +60,7 @@ class LoopSetup:
         kp, kd: Servo gains [1/s^2], [1/s]; force_limit: actuator saturation [N].
     """
 
-    mechanism: object
+    mechanism: Mechanism
     compliance: np.ndarray
     entry: np.ndarray
     direction: np.ndarray
@@ -79,7 +81,7 @@ class LoopSetup:
     b_q: np.ndarray
     noise_sd: float
     seed: int
-    detector: object
+    detector: Detector
     kp: float
     kd: float
     force_limit: float
