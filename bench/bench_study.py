@@ -31,6 +31,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
+import json  # noqa: E402
 import resource  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
@@ -109,6 +110,49 @@ def cold_start(repeats: int) -> None:
         )
 
 
+def compile_table() -> None:
+    """Every numba compilation of one quick study in a fresh environment, and of its figure process.
+
+    ``bench/compile_probe/sitecustomize.py`` (first on the children's ``PYTHONPATH``) times each
+    ``Dispatcher.compile``; kernels called from a compiled kernel compile inside their caller, so
+    the table gives each one's own seconds (without the kernels it calls) and its total.
+    """
+    probe = Path(__file__).with_name("compile_probe")
+    with (
+        tempfile.TemporaryDirectory() as numba_cache,
+        tempfile.TemporaryDirectory() as cache,
+        tempfile.TemporaryDirectory() as log,
+    ):
+        path = os.pathsep.join(p for p in (str(probe), os.environ.get("PYTHONPATH", "")) if p)
+        wall, cpu = run_study(
+            ["--quick"], cache, NUMBA_CACHE_DIR=numba_cache, PYTHONPATH=path, PUU_PIN_COMPILE_LOG=log
+        )
+        runs = [json.loads(f.read_text()) for f in sorted(Path(log).glob("*.json"))]
+    print(f"quick study, fresh environment: {wall:.2f} s wall, {cpu:.2f} s CPU (all processes)")
+    for run in runs:
+        command = "study" if "study" in run["argv"] else "figure process" if run["argv"][:1] == ["-c"] else ""
+        command = command or " ".join(run["argv"])
+        records = run["records"]
+        total = sum(r["own_cpu"] for r in records)
+        print(
+            f"{command}: numba imported {run['numba']}, {len(records)} compilations, {total:.2f} s CPU, "
+            f"process {run['seconds']:.1f} s"
+        )
+        kernels: dict[str, list[dict]] = {}
+        for r in records:
+            kernels.setdefault(r["kernel"], []).append(r)
+        for name, rs in sorted(kernels.items(), key=lambda kv: -sum(r["own_cpu"] for r in kv[1])):
+            own, whole = sum(r["own_cpu"] for r in rs), sum(r["cpu"] for r in rs)
+            first = min(r["start"] for r in rs)
+            caches = ",".join(sorted({r["cache"] for r in rs}))
+            print(
+                f"  {name.removeprefix('puu_pin.'):<55} {len(rs)} sig  own {own:5.2f} s  with callees "
+                f"{whole:5.2f} s CPU  first at {first:5.1f} s  cache {caches}"
+            )
+            for r in rs:
+                print(f"      {r['signature']}")
+
+
 def paper_studies() -> None:
     """The sweeps section, quick and full, against max_tilt on its designs (both in this process)."""
     import puu_pin
@@ -147,7 +191,14 @@ def main() -> None:
         "--cold-start", type=int, default=0, metavar="REPEATS",
         help="only time a fresh environment's first quick study against its second, REPEATS times",
     )
+    parser.add_argument(
+        "--compile-table", action="store_true",
+        help="only list what each numba kernel of a fresh quick study costs to compile",
+    )
     args = parser.parse_args()
+    if args.compile_table:
+        compile_table()
+        return
     if args.cold_start:
         cold_start(args.cold_start)
         return

@@ -121,7 +121,7 @@ CACHE_PROBE = """
 import numpy as np, puu_pin
 from puu_pin.kinematics import compiled_inverse, feasible
 feasible(puu_pin.Design(), np.zeros(3), np.zeros(3), np.full(3, 0.07))
-stats = compiled_inverse.feasible_kernel.stats
+stats = compiled_inverse.solve_2r1t.stats
 print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))
 """
 

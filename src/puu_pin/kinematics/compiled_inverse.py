@@ -12,10 +12,13 @@ of its limit.
 Only the failure *mask* is computed here; the reasons, legs and margins of the failing poses are
 classified by the numpy route on that subset (:func:`puu_pin.kinematics.inverse.solve`).
 
+One kernel for each mobility, so that a process compiles only the one its designs use (the
+kernel of both, with a second kernel for the mask alone, compiled three times as long).
+
 numba is imported here and nowhere on ``import puu_pin``: the kinematics functions import this
 module on their first call. Kernels are cached on disk (``cache=True``): the first call of a
-fresh install compiles them (a few seconds, measured in docs/performance.md), later processes load
-them in milliseconds.
+fresh install compiles them (about a second each, measured in docs/performance.md), later
+processes load them in milliseconds.
 """
 
 from __future__ import annotations
@@ -162,15 +165,18 @@ def _pose_3t(p, x, y, z, check):
 
 
 @njit(cache=True, error_model="numpy")
-def solve_kernel(p, c0, c1, c2, check, d, ok):
-    """Fill d (N, 3) [m] (NaN rows where a pose fails) and ok (N,) for N poses."""
+def solve_3t(p, c0, c1, c2, check, d, ok):
+    """Fill d (N, 3) [m] (NaN rows where a pose fails) and ok (N,) for N 3T poses."""
+    for i in range(c0.shape[0]):
+        good, d0, d1, d2 = _pose_3t(p, c0[i], c1[i], c2[i], check)
+        ok[i] = good
+        d[i, 0], d[i, 1], d[i, 2] = (d0, d1, d2) if good else (math.nan, math.nan, math.nan)
+
+
+@njit(cache=True, error_model="numpy")
+def solve_2r1t(p, c0, c1, c2, check, d, ok):
+    """Fill d (N, 3) [m] (NaN rows where a pose fails) and ok (N,) for N 2R1T poses."""
     n = c0.shape[0]
-    if p[15] != 0.0:
-        for i in range(n):
-            good, d0, d1, d2 = _pose_3t(p, c0[i], c1[i], c2[i], check)
-            ok[i] = good
-            d[i, 0], d[i, 1], d[i, 2] = (d0, d1, d2) if good else (math.nan, math.nan, math.nan)
-        return
     buf = np.empty((8, BLOCK))
     for start in range(0, n, BLOCK):
         m = min(BLOCK, n - start)
@@ -187,24 +193,6 @@ def solve_kernel(p, c0, c1, c2, check, d, ok):
             d[start + k, 0], d[start + k, 1], d[start + k, 2] = buf[5, k], buf[6, k], buf[7, k]
 
 
-@njit(cache=True, error_model="numpy")
-def feasible_kernel(p, c0, c1, c2, check, ok):
-    """Fill ok (N,): the pose closes (reach, branch and, with ``check``, stroke and U-joints)."""
-    n = c0.shape[0]
-    if p[15] != 0.0:
-        for i in range(n):
-            ok[i] = _pose_3t(p, c0[i], c1[i], c2[i], check)[0]
-        return
-    buf = np.empty((5, BLOCK))
-    for start in range(0, n, BLOCK):
-        m = min(BLOCK, n - start)
-        _trigonometry(c0, c1, start, m, buf)
-        for k in range(m):
-            ok[start + k] = _pose_2r1t(
-                p, buf[0, k], buf[1, k], buf[2, k], buf[3, k], buf[4, k], c2[start + k], check
-            )[0]
-
-
 def solve_mask(
     design: Design, c0: np.ndarray, c1: np.ndarray, c2: np.ndarray, check_limits: bool
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -212,14 +200,17 @@ def solve_mask(
     n = c0.shape[0]
     d = np.empty((n, 3))
     ok = np.empty(n, dtype=np.bool_)
-    solve_kernel(ik_parameters(design), c0, c1, c2, check_limits, d, ok)
+    p = ik_parameters(design)
+    (solve_3t if p[15] != 0.0 else solve_2r1t)(p, c0, c1, c2, check_limits, d, ok)
     return d, ok
 
 
 def feasible_mask(
     design: Design, c0: np.ndarray, c1: np.ndarray, c2: np.ndarray, check_limits: bool
 ) -> np.ndarray:
-    """(N,) True where the pose closes, for float arrays c0, c1, c2 of one shape (N,)."""
-    ok = np.empty(c0.shape[0], dtype=np.bool_)
-    feasible_kernel(ik_parameters(design), c0, c1, c2, check_limits, ok)
-    return ok
+    """(N,) True where the pose closes, for float arrays c0, c1, c2 of one shape (N,).
+
+    The solve kernel's mask: a kernel of its own for the mask alone compiled as long again
+    (2-3 s) and was no faster on the tilt search's 120 poses a call.
+    """
+    return solve_mask(design, c0, c1, c2, check_limits)[1]
