@@ -130,14 +130,22 @@ def compile_table() -> None:
         runs = [json.loads(f.read_text()) for f in sorted(Path(log).glob("*.json"))]
     print(f"quick study, fresh environment: {wall:.2f} s wall, {cpu:.2f} s CPU (all processes)")
     for run in runs:
-        command = "study" if "study" in run["argv"] else "figure process" if run["argv"][:1] == ["-c"] else ""
-        command = command or " ".join(run["argv"])
+        code = " ".join(run["command"])
+        command = (
+            "study" if "study" in run["argv"] else "compile-ahead process" if "compile_ahead" in code
+            else "figure process" if "figure_worker" in code else code
+        )
         records = run["records"]
         total = sum(r["own_cpu"] for r in records)
         print(
             f"{command}: numba imported {run['numba']}, {len(records)} compilations, {total:.2f} s CPU, "
             f"process {run['seconds']:.1f} s"
         )
+        for w in run["waits"]:
+            print(
+                f"  waited for {w['module']} at {w['start']:5.1f} s: {w['wall']:5.2f} s "
+                f"({'ready' if w['ready'] else 'not ready: compiled here'})"
+            )
         kernels: dict[str, list[dict]] = {}
         for r in records:
             kernels.setdefault(r["kernel"], []).append(r)

@@ -5,8 +5,9 @@ and of its figure process. When ``numba.core.dispatcher`` is imported, ``Dispatc
 is wrapped: for each call that compiles or loads a signature it records the kernel, the
 signature, whether numba's disk cache had it, the wall and CPU seconds (with the nested
 compilations of the kernels it calls, and without them) and when it started (seconds after
-this process started). At exit the records go to ``$PUU_PIN_COMPILE_LOG/<pid>.json``, with the
-command line and whether numba was imported at all.
+this process started), and how long the study waited for the compile-ahead process
+(``puu_pin.report.compile_ahead``) at each kernel module's import. At exit the records go to
+``$PUU_PIN_COMPILE_LOG/<pid>.json``, with the command line and whether numba was imported at all.
 """
 
 from __future__ import annotations
@@ -59,9 +60,28 @@ def _wrap(dispatcher_module) -> None:
     dispatcher_module.Dispatcher.compile = compile
 
 
+_WAITS: list[dict] = []
+
+
+def _wrap_ahead(ahead_module) -> None:
+    original = ahead_module.Ahead.wait
+
+    def wait(self, module):
+        t0 = time.perf_counter()
+        ready = original(self, module)
+        wall = time.perf_counter() - t0
+        _WAITS.append({"module": module, "start": t0 - _START, "wall": wall, "ready": ready})
+        return ready
+
+    ahead_module.Ahead.wait = wait
+
+
+_WRAPPERS = {"numba.core.dispatcher": _wrap, "puu_pin.report.compile_ahead": _wrap_ahead}
+
+
 class _Finder(importlib.abc.MetaPathFinder):
     def find_spec(self, name, path, target=None):
-        if name != "numba.core.dispatcher":
+        if name not in _WRAPPERS:
             return None
         spec = importlib.machinery.PathFinder.find_spec(name, path)
         if spec is None or spec.loader is None:
@@ -71,7 +91,7 @@ class _Finder(importlib.abc.MetaPathFinder):
 
         def exec_and_wrap(module):
             exec_module(module)
-            _wrap(module)
+            _WRAPPERS[name](module)
 
         loader.exec_module = exec_and_wrap
         return spec
@@ -89,6 +109,8 @@ def _dump() -> None:
         json.dump(
             {
                 "argv": sys.argv,
+                "command": getattr(sys, "orig_argv", sys.argv),
+                "waits": _WAITS,
                 "numba": "numba" in sys.modules,
                 "seconds": time.perf_counter() - _START,
                 "records": _RECORDS,

@@ -22,6 +22,7 @@ from tqdm import tqdm
 from puu_pin.design import Design
 from puu_pin.exceptions import OutputDirectoryError
 from puu_pin.output_files import make_folder, write_text
+from puu_pin.report.compile_ahead import Ahead
 from puu_pin.report.context import StudyContext
 from puu_pin.report.figure_writer import FigureWriter
 from puu_pin.report.html import Section, write
@@ -93,9 +94,13 @@ def run_study(
     # The figures' PNGs are written by a second process when there are two cores
     # (report/figure_writer.py); started first, its imports overlap the robot's construction.
     writer = FigureWriter()
+    # A fresh environment's numba kernels are compiled by another process while this one
+    # computes, each kernel in one process only (report/compile_ahead.py).
+    ahead = Ahead(design.mobility, wanted=not only)
     try:
         return _run_sections(design, out_dir, quick, progress, selected, writer, scan)
     finally:
+        ahead.close()
         writer.close()
 
 

@@ -1,0 +1,223 @@
+"""A first study's numba kernels compiled by a second process, each in one process only.
+
+With an empty numba cache a quick study compiles its kernels on first use, several seconds of
+CPU (listed in docs/performance.md). numba's compiler is mostly Python and keeps the GIL (a
+thread compiling leaves the main thread a quarter of its speed), so a thread would not overlap
+it. :class:`Ahead` starts one process that compiles the kernels of :data:`KERNEL_MODULES`
+through their public routes, with the argument types the study passes, in the order the study
+first needs them; numba writes each into its disk cache (every kernel is ``cache=True``) and the
+process then prints ``ready <module>``. Until its first import of one of these modules the study
+computes; at that import (the kernels are imported on their first call only) it waits for the
+module's line, so numba finds the kernels in its disk cache when the study first calls them, and
+no kernel is compiled twice. If the process fails, ends without the line or takes longer than
+:data:`WAIT_S`, the study compiles that module's kernels itself, as without this process.
+
+Started only when the study runs every section, at least two cores are available, no stamp
+says it was done for these sources, this numba and Python and this numba cache folder, and
+``PUU_PIN_COMPILE_AHEAD`` is not ``0``. The stamp is written by the process when every module
+is ready; :meth:`Ahead.close` ends the process with the study. A stale stamp (a numba cache
+emptied by hand) only means the study compiles its kernels itself.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.abc
+import os
+import select
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ENV = "PUU_PIN_COMPILE_AHEAD"
+"""Set to ``0`` to switch the process off."""
+
+KERNEL_MODULES = (
+    "puu_pin.collision.compiled_segments",
+    "puu_pin.collision.compiled_bone_grid",
+    "puu_pin.kinematics.compiled_scalar",
+)
+"""The modules whose kernels a quick study needs late, in the order it first needs them.
+
+Not the batch IK (:mod:`puu_pin.kinematics.compiled_inverse`): the study needs it a second or
+two after its start, before this process could have it, and compiles it itself; this process
+meanwhile compiles the others (measured in docs/performance.md)."""
+
+WAIT_S = 30.0
+"""The longest the study waits for one module before it compiles the kernels itself [s]."""
+
+READY = "ready"
+_SELF = Path(__file__)
+_PACKAGE = _SELF.parents[1]
+
+
+def _stamp_path() -> Path | None:
+    """The stamp of this environment, in the grid cache folder (None: no disk cache, no stamp)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    from puu_pin.collision.grid_cache import cache_dir
+
+    folder = cache_dir()
+    if folder is None:
+        return None
+    try:
+        numba_version = version("numba")
+    except PackageNotFoundError:
+        return None
+    digest = hashlib.sha256()
+    for name in KERNEL_MODULES:
+        path = _PACKAGE.joinpath(*name.split(".")[1:]).with_suffix(".py")
+        digest.update(name.encode())
+        digest.update(path.read_bytes() if path.exists() else b"")
+    digest.update(f"{sys.version}|{numba_version}|{os.environ.get('NUMBA_CACHE_DIR', '')}".encode())
+    return folder / f"compiled-{digest.hexdigest()[:24]}.stamp"
+
+
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def prepare(mobility: str) -> None:
+    """Compile every kernel of :data:`KERNEL_MODULES` and print ``ready <module>`` after each.
+
+    What the process runs. Each module's kernels are called through the route the study calls
+    them by, with the argument types it passes (one signature each), for a design of
+    ``mobility``. A step that fails is skipped without its line: the study compiles it then.
+    """
+    import numpy as np
+
+    from puu_pin.design import Design
+
+    design = Design(mobility=mobility)
+
+    def segments() -> None:
+        from puu_pin.collision.segments import box_sdf, segment_convex_sdf
+
+        segment_convex_sdf(np.zeros((2, 3)), np.ones((2, 3)), box_sdf, (0.01, 0.01, 0.01))
+
+    def bone_grid() -> None:
+        from puu_pin.collision.bone_grid import DistanceGrid
+
+        grid = DistanceGrid(
+            sdf=np.zeros((2, 2, 2), dtype=np.float32), origin=np.zeros(3), pitch=1.0, slack=0.0,
+            box_lo=np.zeros(3), box_hi=np.ones(3),
+        )
+        grid.part_bounds(np.full((1, 2, 3), 0.5), np.ones(2, dtype=bool))
+
+    def scalar() -> None:
+        from puu_pin.kinematics.forward import NO_LEGS, NO_Q, compiled_pose
+
+        compiled_pose(design, np.zeros(3), NO_LEGS, NO_Q)
+
+    for module, step in zip(KERNEL_MODULES, (segments, bone_grid, scalar), strict=True):
+        try:
+            step()
+        except Exception:  # the study compiles what this could not
+            continue
+        print(READY, module, flush=True)
+
+
+class _WaitOnImport(importlib.abc.MetaPathFinder):
+    """Holds the first import of a module the process is compiling until it is ready."""
+
+    def __init__(self, ahead: Ahead) -> None:
+        self._ahead = ahead
+
+    def find_spec(self, name, path=None, target=None):
+        if name in self._ahead.pending:
+            self._ahead.wait(name)
+        return None  # the usual finders import it
+
+
+class Ahead:
+    """The compile-ahead process of one study (or none); :meth:`close` ends it.
+
+    Args:
+        mobility: The study design's mobility (the design its kernels are called for).
+        wanted: Whether the study would use it (all sections); False starts nothing.
+    """
+
+    def __init__(self, mobility: str, wanted: bool = True) -> None:
+        self._process: subprocess.Popen | None = None
+        self._finder: _WaitOnImport | None = None
+        self.pending: set[str] = set()
+        self._buffer = b""
+        if not wanted or os.environ.get(ENV, "1").strip() == "0" or _cores() < 2:
+            return
+        stamp = _stamp_path()
+        todo = [m for m in KERNEL_MODULES if m not in sys.modules]
+        if stamp is None or stamp.exists() or not todo:
+            return
+        code = (
+            "import pathlib, importlib.util as u\n"
+            f"spec = u.spec_from_file_location('puu_pin_compile_ahead', {str(_SELF)!r})\n"
+            "module = u.module_from_spec(spec)\n"
+            "spec.loader.exec_module(module)\n"
+            f"module.prepare({mobility!r})\n"
+            f"stamp = pathlib.Path({str(stamp)!r})\n"
+            "stamp.parent.mkdir(parents=True, exist_ok=True)\n"
+            "stamp.touch()\n"
+        )
+        safe_path = ["-P"] if sys.version_info >= (3, 11) else []
+        try:
+            self._process = subprocess.Popen(
+                [sys.executable, *safe_path, "-c", code],
+                stdin=subprocess.DEVNULL,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.DEVNULL,
+            )
+        except OSError:  # no process: the study compiles what it needs itself
+            self._process = None
+            return
+        self.pending = set(todo)
+        self._finder = _WaitOnImport(self)
+        sys.meta_path.insert(0, self._finder)
+
+    @property
+    def pid(self) -> int | None:
+        """The process id, or None when none was started."""
+        return None if self._process is None else self._process.pid
+
+    def wait(self, module: str) -> bool:
+        """Wait until ``module``'s kernels are in numba's cache; False if they will not be.
+
+        Whatever the outcome, ``module`` is no longer pending: its import goes on at once.
+        """
+        deadline = time.monotonic() + WAIT_S
+        assert self._process is not None and self._process.stdout is not None
+        stream = self._process.stdout
+        while module in self.pending:
+            left = deadline - time.monotonic()
+            readable = select.select([stream], [], [], max(left, 0.0))[0] if left > 0 else []
+            chunk = os.read(stream.fileno(), 4096) if readable else b""
+            if not chunk:  # ended, or too slow: what is left is compiled by the study
+                self.pending.clear()
+                return False
+            self._buffer += chunk
+            *lines, self._buffer = self._buffer.split(b"\n")
+            for line in lines:
+                word, _, name = line.decode(errors="replace").partition(" ")
+                if word == READY:
+                    self.pending.discard(name.strip())
+        return True
+
+    def close(self) -> None:
+        """Stop holding imports, end the process (finished or not) and wait for it."""
+        self.pending.clear()
+        if self._finder is not None and self._finder in sys.meta_path:
+            sys.meta_path.remove(self._finder)
+        self._finder = None
+        if self._process is None:
+            return
+        if self._process.poll() is None:
+            self._process.kill()
+        self._process.wait()
+        if self._process.stdout is not None:
+            self._process.stdout.close()
+
+
+__all__ = ["ENV", "KERNEL_MODULES", "WAIT_S", "Ahead", "prepare"]

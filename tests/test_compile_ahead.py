@@ -1,0 +1,102 @@
+"""The compile-ahead process: each kernel compiled in one process only, found in numba's disk cache."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from puu_pin.report import compile_ahead
+from puu_pin.report.compile_ahead import KERNEL_MODULES, Ahead
+
+# In a fresh process (the kernel modules not yet imported): start the process, then call each
+# kernel by the route the study calls it, and report numba's cache hits and misses of each.
+PROBE = """
+import json, sys
+import numpy as np
+from puu_pin.report.compile_ahead import Ahead, KERNEL_MODULES
+mode = sys.argv[1]
+ahead = Ahead("2R1T")
+started = ahead.pid is not None
+if mode == "killed" and started:
+    ahead._process.kill()
+from puu_pin import Design
+from puu_pin.collision.bone_grid import DistanceGrid
+from puu_pin.collision.segments import box_sdf, segment_convex_sdf
+from puu_pin.kinematics.forward import NO_LEGS, NO_Q, compiled_pose
+pending_before = sorted(ahead.pending)  # the kernel modules are imported on the first call only
+segment_convex_sdf(np.zeros((3, 3)), np.ones((3, 3)), box_sdf, (0.02, 0.01, 0.01))
+grid = DistanceGrid(sdf=np.ones((3, 3, 3), dtype=np.float32), origin=np.zeros(3), pitch=0.5, slack=0.1,
+                    box_lo=np.zeros(3), box_hi=np.ones(3))
+grid.part_bounds(np.full((2, 3, 3), 0.25), np.ones(3, dtype=bool))
+pose = compiled_pose(Design(), np.full(3, 0.001), NO_LEGS, NO_Q)
+pending_after = sorted(ahead.pending)
+from puu_pin.collision import compiled_bone_grid, compiled_segments
+from puu_pin.kinematics import compiled_scalar
+kernels = [compiled_segments.search, compiled_bone_grid.part_bounds, compiled_scalar.solve_pose]
+stats = [[sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values())] for k in kernels]
+if started:
+    ahead._process.wait(timeout=120)
+ahead.close()
+print(json.dumps({"started": started, "stats": stats, "before": pending_before, "after": pending_after,
+                  "pose": list(pose)}))
+"""
+
+
+def _run(tmp_path, mode: str = "normal", **env: str) -> dict:
+    environ = {k: v for k, v in os.environ.items() if k != compile_ahead.ENV}
+    environ.update(NUMBA_CACHE_DIR=str(tmp_path / "numba"), PUU_PIN_CACHE_DIR=str(tmp_path / "grids"), **env)
+    command = [sys.executable, "-c", PROBE, mode]
+    out = subprocess.run(command, env=environ, capture_output=True, text=True, check=True, timeout=300)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+@pytest.mark.skipif(_cores() < 2, reason="the process is started with two cores or more only")
+def test_the_study_loads_what_the_process_compiled_and_compiles_nothing_twice(tmp_path):
+    first = _run(tmp_path)
+    assert first["started"]
+    assert first["before"] == sorted(KERNEL_MODULES)
+    assert first["after"] == []  # every module's import waited for its line
+    assert first["stats"] == [[1, 0]] * len(KERNEL_MODULES)  # loaded from numba's cache, not compiled
+    assert list((tmp_path / "grids").glob("compiled-*.stamp"))
+    # The next study of this environment starts nothing (the stamp) and loads the same kernels.
+    again = _run(tmp_path)
+    assert not again["started"]
+    assert again["stats"] == [[1, 0]] * len(KERNEL_MODULES)
+    assert again["pose"] == first["pose"]
+
+
+@pytest.mark.skipif(_cores() < 2, reason="the process is started with two cores or more only")
+def test_a_process_that_dies_leaves_the_compiling_to_the_study(tmp_path):
+    result = _run(tmp_path, "killed")
+    assert result["started"]
+    assert result["after"] == []  # no import waits for a line that will not come
+    hits_and_misses = result["stats"]
+    assert all(hits + misses == 1 for hits, misses in hits_and_misses)  # each compiled or loaded once
+    assert not list((tmp_path / "grids").glob("compiled-*.stamp"))
+
+
+def test_nothing_is_started_when_switched_off_or_not_wanted(tmp_path, monkeypatch):
+    monkeypatch.setenv("PUU_PIN_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv(compile_ahead.ENV, "0")
+    assert Ahead("2R1T").pid is None
+    monkeypatch.delenv(compile_ahead.ENV)
+    assert Ahead("2R1T", wanted=False).pid is None
+    monkeypatch.setenv("PUU_PIN_CACHE_DIR", "off")  # no disk cache: no stamp, nothing started
+    assert Ahead("2R1T").pid is None
+    monkeypatch.setenv("PUU_PIN_CACHE_DIR", str(tmp_path))
+    for module in KERNEL_MODULES:  # a process that has the kernels already: nothing to compile
+        __import__(module)
+    ahead = Ahead("2R1T")
+    assert ahead.pid is None and not ahead.pending
+    ahead.close()
