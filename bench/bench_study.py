@@ -139,8 +139,10 @@ def compile_table() -> None:
         total = sum(r["own_cpu"] for r in records)
         print(
             f"{command}: numba imported {run['numba']}, {len(records)} compilations, {total:.2f} s CPU, "
-            f"process {run['seconds']:.1f} s"
+            f"process {run['seconds']:.1f} s wall, {run['cpu']:.1f} s CPU"
         )
+        for g in run["grids"]:
+            print(f"  built a bone grid at {g['start']:5.1f} s: {g['cpu']:5.2f} s CPU")
         for w in run["waits"]:
             print(
                 f"  waited for {w['module']} at {w['start']:5.1f} s: {w['wall']:5.2f} s "

@@ -130,6 +130,35 @@ def test_a_damaged_cache_file_is_rebuilt_and_an_unwritable_one_only_costs_the_bu
     assert calls == [1]
 
 
+def test_a_grid_being_built_by_another_process_is_waited_for_and_read(tmp_path, monkeypatch):
+    """The lock beside the grid: the second process reads the first one's file, builds nothing."""
+    import threading
+
+    from puu_pin.collision import bone_grid, grid_cache, load_bone
+
+    monkeypatch.setenv(grid_cache.CACHE_ENV, str(tmp_path))
+    mesh = load_bone().mesh
+    key = grid_cache.grid_key(mesh)
+    reference = bone_grid.distance_grid(mesh)
+    builds, got = [], []
+    monkeypatch.setattr(grid_cache, "distance_grid", lambda m: builds.append(1) or bone_grid.distance_grid(m))
+    with grid_cache._building(tmp_path, key):  # another builder holds the lock (its own descriptor)
+        waiter = threading.Thread(target=lambda: got.append(grid_cache.cached_distance_grid(mesh)))
+        waiter.start()
+        waiter.join(0.3)
+        assert waiter.is_alive() and not got  # waiting, not building
+        grid_cache._write(tmp_path, tmp_path / f"grid-{key}.npz", key, reference)
+    waiter.join(30)
+    assert builds == [] and len(got) == 1
+    _grids_equal(got[0], reference)
+    # A builder that never finishes: after LOCK_WAIT_S this process builds the grid itself.
+    (tmp_path / f"grid-{key}.npz").unlink()
+    monkeypatch.setattr(grid_cache, "LOCK_WAIT_S", 0.1)
+    with grid_cache._building(tmp_path, key):
+        _grids_equal(grid_cache.cached_distance_grid(mesh), reference)
+    assert builds == [1]
+
+
 def test_sweep_workers_read_the_grid_the_client_built(tmp_path, monkeypatch):
     """A 2-worker LocalCluster: the grid file written once (by the client), never rewritten."""
     from puu_pin.collision import grid_cache

@@ -6,7 +6,8 @@ is wrapped: for each call that compiles or loads a signature it records the kern
 signature, whether numba's disk cache had it, the wall and CPU seconds (with the nested
 compilations of the kernels it calls, and without them) and when it started (seconds after
 this process started), and how long the study waited for the compile-ahead process
-(``puu_pin.report.compile_ahead``) at each kernel module's import. At exit the records go to
+(``puu_pin.report.compile_ahead``) at each kernel module's import, and each bone grid built
+(``puu_pin.collision.grid_cache``'s ``distance_grid``). At exit the records go to
 ``$PUU_PIN_COMPILE_LOG/<pid>.json``, with the command line and whether numba was imported at all.
 """
 
@@ -76,7 +77,28 @@ def _wrap_ahead(ahead_module) -> None:
     ahead_module.Ahead.wait = wait
 
 
-_WRAPPERS = {"numba.core.dispatcher": _wrap, "puu_pin.report.compile_ahead": _wrap_ahead}
+_GRIDS: list[dict] = []
+
+
+def _wrap_grid_cache(grid_cache_module) -> None:
+    original = grid_cache_module.distance_grid
+
+    def distance_grid(mesh, *args, **kwargs):
+        t0, c0 = time.perf_counter(), time.thread_time()
+        try:
+            return original(mesh, *args, **kwargs)
+        finally:
+            wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
+            _GRIDS.append({"start": t0 - _START, "wall": wall, "cpu": cpu})
+
+    grid_cache_module.distance_grid = distance_grid
+
+
+_WRAPPERS = {
+    "numba.core.dispatcher": _wrap,
+    "puu_pin.report.compile_ahead": _wrap_ahead,
+    "puu_pin.collision.grid_cache": _wrap_grid_cache,
+}
 
 
 class _Finder(importlib.abc.MetaPathFinder):
@@ -111,6 +133,8 @@ def _dump() -> None:
                 "argv": sys.argv,
                 "command": getattr(sys, "orig_argv", sys.argv),
                 "waits": _WAITS,
+                "grids": _GRIDS,
+                "cpu": time.process_time(),
                 "numba": "numba" in sys.modules,
                 "seconds": time.perf_counter() - _START,
                 "records": _RECORDS,

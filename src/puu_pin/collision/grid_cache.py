@@ -12,9 +12,11 @@ the mesh gives: origin, pitch, node counts, slack, box) and a SHA-256 of the key
 written with the file, must match. A file that fails any check is ignored and rebuilt, with one
 :class:`GridCacheWarning` line naming the file and the check; a file that does not load is
 rebuilt silently (an interrupted writer), and a folder that cannot be written only costs the
-rebuild. The checksum catches damage and stale or foreign files, not a forger: a folder that
-any user can write (the others' write bit) or that another user owns is not used at all (a group
-write bit is allowed: with one group per user it is the common default). The grid read back is
+rebuild. Two processes that need the same missing grid at once build it once: the second waits
+for the first's file (a lock file beside it). The checksum catches damage and stale or foreign
+files, not a forger: a folder that any user can write (the others' write bit) or that another
+user owns is not used at all (a group write bit is allowed: with one group per user it is the
+common default). The grid read back is
 the one that was built, bit for bit (tested).
 
 Where: ``$PUU_PIN_CACHE_DIR`` if set (``off`` or an empty value: no disk cache), else
@@ -23,12 +25,15 @@ Where: ``$PUU_PIN_CACHE_DIR`` if set (``off`` or an empty value: no disk cache),
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import stat
 import tempfile
+import time
 import warnings
 import zipfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -202,11 +207,64 @@ def cached_distance_grid(mesh) -> DistanceGrid:
         return distance_grid(mesh)
     key = grid_key(mesh)
     path = folder / f"grid-{key}.npz"
+    seen = _stamp(path)
     grid = _read(path, key, mesh)
     if grid is None:
-        grid = distance_grid(mesh)
-        _write(folder, path, key, grid)
+        with _building(folder, key):
+            if _stamp(path) != seen:  # written by another process while this one waited
+                grid = _read(path, key, mesh)
+            if grid is None:
+                grid = distance_grid(mesh)
+                _write(folder, path, key, grid)
     return grid
+
+
+LOCK_WAIT_S = 60.0
+"""The longest a process waits for another one building the same grid before it builds it too [s]."""
+
+
+def _stamp(path: Path) -> tuple[int, int] | None:
+    try:
+        info = path.stat()
+    except OSError:
+        return None
+    return info.st_mtime_ns, info.st_size
+
+
+@contextlib.contextmanager
+def _building(folder: Path, key: str) -> Iterator[None]:
+    """Held while this process builds the grid ``key``: one process builds it, the others wait.
+
+    An exclusive ``flock`` on a lock file beside the grid (released by the system if the builder
+    dies). Without ``fcntl`` (not POSIX), when the lock file cannot be made, or after
+    :data:`LOCK_WAIT_S`, the grid is built without it: two processes may then both build it.
+    """
+    try:
+        import fcntl
+    except ImportError:  # not POSIX
+        yield
+        return
+    try:
+        folder.mkdir(parents=True, exist_ok=True, mode=0o700)
+        fd = os.open(folder / f"grid-{key}.lock", os.O_RDWR | os.O_CREAT, 0o600)
+    except OSError:
+        yield
+        return
+    try:
+        deadline = time.monotonic() + LOCK_WAIT_S
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    break
+                time.sleep(0.02)
+            except OSError:  # a file system without locks
+                break
+        yield
+    finally:
+        os.close(fd)  # releases the lock
 
 
 __all__ = ["CACHE_ENV", "GridCacheWarning", "cache_dir", "cached_distance_grid", "grid_key"]

@@ -1,4 +1,4 @@
-"""A first study's numba kernels compiled by a second process, each in one process only.
+"""A first study's late numba kernels and bone grid made by a second process, each by one process.
 
 With an empty numba cache a quick study compiles its kernels on first use, several seconds of
 CPU (listed in docs/performance.md). numba's compiler is mostly Python and keeps the GIL (a
@@ -9,8 +9,10 @@ first needs them; numba writes each into its disk cache (every kernel is ``cache
 process then prints ``ready <module>``. Until its first import of one of these modules the study
 computes; at that import (the kernels are imported on their first call only) it waits for the
 module's line, so numba finds the kernels in its disk cache when the study first calls them, and
-no kernel is compiled twice. If the process fails, ends without the line or takes longer than
-:data:`WAIT_S`, the study compiles that module's kernels itself, as without this process.
+no kernel is compiled twice. The process builds the default bone's distance grid first (the
+grid cache's lock makes the other process wait for it and read it). If the process fails, ends
+without the line or takes longer than :data:`WAIT_S`, the study compiles that module's kernels
+itself, as without this process.
 
 Started only when the study runs every section, at least two cores are available, no stamp
 says it was done for these sources, this numba and Python and this numba cache folder, and
@@ -82,17 +84,27 @@ def _cores() -> int:
 
 
 def prepare(mobility: str) -> None:
-    """Compile every kernel of :data:`KERNEL_MODULES` and print ``ready <module>`` after each.
+    """Build the default bone's grid, compile every kernel of :data:`KERNEL_MODULES`.
 
-    What the process runs. Each module's kernels are called through the route the study calls
-    them by, with the argument types it passes (one signature each), for a design of
-    ``mobility``. A step that fails is skipped without its line: the study compiles it then.
+    What the process runs. The grid first (the study needs it about when it needs the golden
+    search), into the grid cache under its lock (:mod:`puu_pin.collision.grid_cache`), so that
+    one of the two processes builds it and the other reads it. Then each module's kernels are
+    called through the route the study calls them by, with the argument types it passes (one
+    signature each), for a design of
+    ``mobility``, and ``ready <module>`` is printed. A step that fails is skipped without its
+    line: the study compiles it then.
     """
     import numpy as np
 
     from puu_pin.design import Design
 
     design = Design(mobility=mobility)
+    try:  # the default bone's grid, under its lock: a study that gets there first builds it itself
+        from puu_pin.collision import cached_distance_grid, load_bone
+
+        cached_distance_grid(load_bone().mesh)
+    except Exception:  # the study builds it
+        pass
 
     def segments() -> None:
         from puu_pin.collision.segments import box_sdf, segment_convex_sdf
