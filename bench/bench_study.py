@@ -1,6 +1,7 @@
 """Study benchmarks: the tilt-range search against its reference, and the study's wall time.
 
-Run: ``.venv/bin/python bench/bench_study.py [--designs 5] [--study] [--cold-start REPEATS]``
+Run: ``.venv/bin/python bench/bench_study.py [--designs 5] [--study] [--cold-start REPEATS]
+[--compile-table]``
 
 - tilt search: :func:`puu_pin.kinematics.max_tilt` (both U-joint assumptions) on a few designs, with
   the fast path (outward scan, reasons-free :func:`puu_pin.kinematics.feasible`) and with the
@@ -18,7 +19,11 @@ Run: ``.venv/bin/python bench/bench_study.py [--designs 5] [--study] [--cold-sta
 
 - with ``--cold-start N`` (only that): ``puu-pin study --quick`` twice in a fresh environment (a
   new numba cache, ``NUMBA_CACHE_DIR``, and a new grid cache), the first against the second, N
-  times.
+  times; also the study process's own CPU seconds and how long it waited for the compile-ahead
+  process (``report/compile_ahead.py``).
+- with ``--compile-table`` (only that): one fresh quick study with every numba compilation of
+  each process timed (``bench/compile_probe/sitecustomize.py``): kernel, signatures, own and
+  total CPU seconds, when first needed, cache hit or miss; the waits and grid builds.
 
 One core per process (BLAS threads set to 1).
 """
@@ -98,16 +103,38 @@ def run_study(args: list[str], cache: str, **extra: str) -> tuple[float, float]:
 
 
 def cold_start(repeats: int) -> None:
-    """The first ``puu-pin study --quick`` of a fresh environment against the second."""
+    """The first ``puu-pin study --quick`` of a fresh environment against the second.
+
+    Wall seconds (the target), and the study process's own CPU seconds with the seconds it
+    waited for the compile-ahead process (``bench/compile_probe``): on a VM shared with other
+    jobs the wall ratio swings by 2x from minute to minute, the CPU of the study process less.
+    """
     for r in range(repeats):
         with tempfile.TemporaryDirectory() as numba_cache, tempfile.TemporaryDirectory() as cache:
-            first = run_study(["--quick"], cache, NUMBA_CACHE_DIR=numba_cache)
-            second = run_study(["--quick"], cache, NUMBA_CACHE_DIR=numba_cache)
+            first, first_study = _probed_study(cache, numba_cache)
+            second, second_study = _probed_study(cache, numba_cache)
+        waited = sum(w["wall"] for w in first_study["waits"])
         print(
             f"repeat {r + 1}: first (empty numba and grid caches) {first[0]:6.2f} s wall {first[1]:6.2f} s "
             f"CPU; second {second[0]:6.2f} s wall {second[1]:6.2f} s CPU; first / second "
-            f"{first[0] / second[0]:.2f} (target <= 1.3)"
+            f"{first[0] / second[0]:.2f} (target <= 1.3); the study process alone "
+            f"{first_study['cpu']:5.2f} / {second_study['cpu']:5.2f} s CPU = "
+            f"{first_study['cpu'] / second_study['cpu']:.2f}, it waited "
+            f"{waited:4.2f} s for the compile-ahead process"
         )
+
+
+def _probed_study(cache: str, numba_cache: str) -> tuple[tuple[float, float], dict]:
+    """``run_study --quick`` with the compile probe: (wall, CPU of all processes), the study's record."""
+    probe = Path(__file__).with_name("compile_probe")
+    with tempfile.TemporaryDirectory() as log:
+        path = os.pathsep.join(p for p in (str(probe), os.environ.get("PYTHONPATH", "")) if p)
+        seconds = run_study(
+            ["--quick"], cache, NUMBA_CACHE_DIR=numba_cache, PYTHONPATH=path, PUU_PIN_COMPILE_LOG=log
+        )
+        runs = [json.loads(f.read_text()) for f in Path(log).glob("*.json")]
+    (study,) = [r for r in runs if "study" in r["argv"]]
+    return seconds, study
 
 
 def compile_table() -> None:

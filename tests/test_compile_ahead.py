@@ -23,6 +23,8 @@ ahead = Ahead("2R1T")
 started = ahead.pid is not None
 if mode == "killed" and started:
     ahead._process.kill()
+if mode == "later" and started:  # the study reaches the kernels after the process has done them all
+    ahead._process.wait(timeout=240)
 from puu_pin import Design
 from puu_pin.collision.bone_grid import DistanceGrid
 from puu_pin.collision.segments import box_sdf, segment_convex_sdf
@@ -63,17 +65,31 @@ def _cores() -> int:
 
 @pytest.mark.skipif(_cores() < 2, reason="the process is started with two cores or more only")
 def test_the_study_loads_what_the_process_compiled_and_compiles_nothing_twice(tmp_path):
-    first = _run(tmp_path)
+    first = _run(tmp_path, "later")
     assert first["started"]
     assert first["before"] == sorted(KERNEL_MODULES)
     assert first["after"] == []  # every module's import waited for its line
     assert first["stats"] == [[1, 0]] * len(KERNEL_MODULES)  # loaded from numba's cache, not compiled
     assert list((tmp_path / "grids").glob("compiled-*.stamp"))
     # The next study of this environment starts nothing (the stamp) and loads the same kernels.
-    again = _run(tmp_path)
+    again = _run(tmp_path, "later")
     assert not again["started"]
     assert again["stats"] == [[1, 0]] * len(KERNEL_MODULES)
     assert again["pose"] == first["pose"]
+
+
+@pytest.mark.skipif(_cores() < 2, reason="the process is started with two cores or more only")
+def test_a_study_that_gets_there_first_compiles_the_module_itself_once(tmp_path):
+    result = _run(tmp_path, "at once")  # the kernels called while the process is still starting
+    assert result["started"]
+    assert result["before"] == sorted(KERNEL_MODULES) and result["after"] == []
+    assert all(hits + misses == 1 for hits, misses in result["stats"])  # compiled here, or loaded
+
+
+def test_a_module_is_claimed_by_one_process_only(tmp_path):
+    assert compile_ahead._claim(str(tmp_path), KERNEL_MODULES[0])
+    assert not compile_ahead._claim(str(tmp_path), KERNEL_MODULES[0])  # the other process's answer
+    assert compile_ahead._claim(str(tmp_path), KERNEL_MODULES[1])
 
 
 @pytest.mark.skipif(_cores() < 2, reason="the process is started with two cores or more only")

@@ -7,9 +7,13 @@ it. :class:`Ahead` starts one process that compiles the kernels of :data:`KERNEL
 through their public routes, with the argument types the study passes, in the order the study
 first needs them; numba writes each into its disk cache (every kernel is ``cache=True``) and the
 process then prints ``ready <module>``. Until its first import of one of these modules the study
-computes; at that import (the kernels are imported on their first call only) it waits for the
-module's line, so numba finds the kernels in its disk cache when the study first calls them, and
-no kernel is compiled twice. The process builds the default bone's distance grid first (the
+computes. Each module is claimed first, by whichever process gets to it first (a file created
+with ``O_EXCL`` in a folder of this study): at the study's import of a module (the kernels are
+imported on their first call only), a module the process has claimed is waited for (its line),
+so numba finds its kernels in the disk cache when the study first calls them; a module it has
+not reached yet is claimed by the study, which compiles it, and the process skips it. So no
+kernel is compiled twice, and the study never waits longer than the process takes to finish
+the module it is on. The process builds the default bone's distance grid first (the
 grid cache's lock makes the other process wait for it and read it). If the process fails, ends
 without the line or takes longer than :data:`WAIT_S`, the study compiles that module's kernels
 itself, as without this process.
@@ -27,8 +31,10 @@ import hashlib
 import importlib.abc
 import os
 import select
+import shutil
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -47,9 +53,9 @@ two after its start, before this process could have it, and compiles it itself; 
 meanwhile compiles the others (measured in docs/performance.md)."""
 
 WAIT_S = 30.0
-"""The longest the study waits for one module before it compiles the kernels itself [s]."""
+"""The longest the study waits for a module the process is compiling before it compiles it too [s]."""
 
-READY = "ready"
+READY, FAILED = "ready", "failed"
 _SELF = Path(__file__)
 _PACKAGE = _SELF.parents[1]
 
@@ -83,7 +89,16 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
-def prepare(mobility: str) -> None:
+def _claim(folder: str, module: str) -> bool:
+    """Claim ``module`` for this process: True if no other process has (atomic, ``O_EXCL``)."""
+    try:
+        os.close(os.open(os.path.join(folder, module), os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600))
+    except FileExistsError:
+        return False
+    return True
+
+
+def prepare(mobility: str, claims: str) -> None:
     """Build the default bone's grid, compile every kernel of :data:`KERNEL_MODULES`.
 
     What the process runs. The grid first (the study needs it about when it needs the golden
@@ -91,8 +106,9 @@ def prepare(mobility: str) -> None:
     one of the two processes builds it and the other reads it. Then each module's kernels are
     called through the route the study calls them by, with the argument types it passes (one
     signature each), for a design of
-    ``mobility``, and ``ready <module>`` is printed. A step that fails is skipped without its
-    line: the study compiles it then.
+    ``mobility``, and ``ready <module>`` is printed. A module the study has claimed (in the
+    folder ``claims``) is skipped; for a step that fails ``failed <module>`` is printed, and the
+    study compiles it then.
     """
     import numpy as np
 
@@ -127,8 +143,14 @@ def prepare(mobility: str) -> None:
 
     for module, step in zip(KERNEL_MODULES, (segments, bone_grid, scalar), strict=True):
         try:
+            if not _claim(claims, module):
+                continue  # the study got there first and compiles it
+        except OSError:  # the claims folder is gone: the study has ended
+            return
+        try:
             step()
         except Exception:  # the study compiles what this could not
+            print(FAILED, module, flush=True)
             continue
         print(READY, module, flush=True)
 
@@ -158,18 +180,20 @@ class Ahead:
         self._finder: _WaitOnImport | None = None
         self.pending: set[str] = set()
         self._buffer = b""
+        self._claims: str | None = None
         if not wanted or os.environ.get(ENV, "1").strip() == "0" or _cores() < 2:
             return
         stamp = _stamp_path()
         todo = [m for m in KERNEL_MODULES if m not in sys.modules]
         if stamp is None or stamp.exists() or not todo:
             return
+        self._claims = tempfile.mkdtemp(prefix="puu-pin-compile-")
         code = (
             "import pathlib, importlib.util as u\n"
             f"spec = u.spec_from_file_location('puu_pin_compile_ahead', {str(_SELF)!r})\n"
             "module = u.module_from_spec(spec)\n"
             "spec.loader.exec_module(module)\n"
-            f"module.prepare({mobility!r})\n"
+            f"module.prepare({mobility!r}, {self._claims!r})\n"
             f"stamp = pathlib.Path({str(stamp)!r})\n"
             "stamp.parent.mkdir(parents=True, exist_ok=True)\n"
             "stamp.touch()\n"
@@ -184,6 +208,7 @@ class Ahead:
             )
         except OSError:  # no process: the study compiles what it needs itself
             self._process = None
+            shutil.rmtree(self._claims, ignore_errors=True)
             return
         self.pending = set(todo)
         self._finder = _WaitOnImport(self)
@@ -195,12 +220,20 @@ class Ahead:
         return None if self._process is None else self._process.pid
 
     def wait(self, module: str) -> bool:
-        """Wait until ``module``'s kernels are in numba's cache; False if they will not be.
+        """Wait until ``module``'s kernels are in numba's cache; False if this process compiles them.
 
-        Whatever the outcome, ``module`` is no longer pending: its import goes on at once.
+        A module the other process has not claimed is claimed here (False at once). Whatever the
+        outcome, ``module`` is no longer pending: its import goes on.
         """
+        assert self._process is not None and self._process.stdout is not None and self._claims
+        try:
+            mine = _claim(self._claims, module)
+        except OSError:  # no claims folder: compile it here
+            mine = True
+        if mine:
+            self.pending.discard(module)
+            return False
         deadline = time.monotonic() + WAIT_S
-        assert self._process is not None and self._process.stdout is not None
         stream = self._process.stdout
         while module in self.pending:
             left = deadline - time.monotonic()
@@ -213,8 +246,10 @@ class Ahead:
             *lines, self._buffer = self._buffer.split(b"\n")
             for line in lines:
                 word, _, name = line.decode(errors="replace").partition(" ")
-                if word == READY:
+                if word in (READY, FAILED):
                     self.pending.discard(name.strip())
+                if word == FAILED and name.strip() == module:
+                    return False
         return True
 
     def close(self) -> None:
@@ -230,6 +265,8 @@ class Ahead:
         self._process.wait()
         if self._process.stdout is not None:
             self._process.stdout.close()
+        if self._claims is not None:
+            shutil.rmtree(self._claims, ignore_errors=True)
 
 
 __all__ = ["ENV", "KERNEL_MODULES", "WAIT_S", "Ahead", "prepare"]
