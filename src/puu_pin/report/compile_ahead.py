@@ -4,25 +4,26 @@ With an empty numba cache a quick study compiles its kernels on first use, sever
 CPU (listed in docs/performance.md). numba's compiler is mostly Python and keeps the GIL (a
 thread compiling leaves the main thread a quarter of its speed), so a thread would not overlap
 it. :class:`Ahead` starts one process that compiles the kernels of :data:`KERNEL_MODULES`
-through their public routes, with the argument types the study passes, in the order the study
-first needs them; numba writes each into its disk cache (every kernel is ``cache=True``) and the
-process then prints ``ready <module>``. Until its first import of one of these modules the study
-computes. Each module is claimed first, by whichever process gets to it first (a file created
-with ``O_EXCL`` in a folder of this study): at the study's import of a module (the kernels are
-imported on their first call only), a module the process has claimed is waited for (its line),
-so numba finds its kernels in the disk cache when the study first calls them; a module it has
-not reached yet is claimed by the study, which compiles it, and the process skips it. So no
-kernel is compiled twice, and the study never waits longer than the process takes to finish
-the module it is on. The process builds the default bone's distance grid first (the
-grid cache's lock makes the other process wait for it and read it). If the process fails, ends
-without the line or takes longer than :data:`WAIT_S`, the study compiles that module's kernels
-itself, as without this process.
+through their public routes, with the argument types the study passes (the one-pose FK, the
+largest and needed last, first); numba writes each into its disk cache (every kernel is
+``cache=True``) and the process then prints ``ready <module>``.
+
+Each module is claimed by whichever process gets to it first (a file created with ``O_EXCL`` in
+a folder of this study). Until its first import of one of these modules the study computes; at
+that import (the kernels are imported on their first call only) a module the process has
+claimed is waited for (its line), so numba finds its kernels in the disk cache when the study
+first calls them, and a module the process has not reached is claimed by the study, which
+compiles it, and skipped by the process. So no kernel is compiled twice, and the study waits at
+most for the module the process is on. The process then builds the default bone's distance grid
+if the study has not (the grid cache's lock makes the other process wait for it and read it).
+If the process fails, ends without the line or takes longer than :data:`WAIT_S`, the study
+compiles that module's kernels itself, as without this process.
 
 Started only when the study runs every section, at least two cores are available, no stamp
 says it was done for these sources, this numba and Python and this numba cache folder, and
-``PUU_PIN_COMPILE_AHEAD`` is not ``0``. The stamp is written by the process when every module
-is ready; :meth:`Ahead.close` ends the process with the study. A stale stamp (a numba cache
-emptied by hand) only means the study compiles its kernels itself.
+``PUU_PIN_COMPILE_AHEAD`` is not ``0``. The stamp is written by the process when it is done;
+:meth:`Ahead.close` ends the process with the study. A stale stamp (a numba cache emptied by
+hand) only means the study compiles its kernels itself.
 """
 
 from __future__ import annotations
@@ -42,15 +43,17 @@ ENV = "PUU_PIN_COMPILE_AHEAD"
 """Set to ``0`` to switch the process off."""
 
 KERNEL_MODULES = (
+    "puu_pin.kinematics.compiled_scalar",
     "puu_pin.collision.compiled_segments",
     "puu_pin.collision.compiled_bone_grid",
-    "puu_pin.kinematics.compiled_scalar",
 )
-"""The modules whose kernels a quick study needs late, in the order it first needs them.
+"""The modules whose kernels a quick study needs late, in the order the process compiles them.
 
+The one-pose FK first: the largest (about 2.5 s of CPU), needed last (the accuracy section), so
+the study never waits long for it; the golden search and the grid bounds, needed about halfway,
+are compiled by the study itself when the process has not reached them (on a loaded machine).
 Not the batch IK (:mod:`puu_pin.kinematics.compiled_inverse`): the study needs it a second or
-two after its start, before this process could have it, and compiles it itself; this process
-meanwhile compiles the others (measured in docs/performance.md)."""
+two after its start, before this process could have it (measured in docs/performance.md)."""
 
 WAIT_S = 30.0
 """The longest the study waits for a module the process is compiling before it compiles it too [s]."""
@@ -99,28 +102,20 @@ def _claim(folder: str, module: str) -> bool:
 
 
 def prepare(mobility: str, claims: str) -> None:
-    """Build the default bone's grid, compile every kernel of :data:`KERNEL_MODULES`.
+    """Compile every kernel of :data:`KERNEL_MODULES`, then build the default bone's grid.
 
-    What the process runs. The grid first (the study needs it about when it needs the golden
-    search), into the grid cache under its lock (:mod:`puu_pin.collision.grid_cache`), so that
-    one of the two processes builds it and the other reads it. Then each module's kernels are
-    called through the route the study calls them by, with the argument types it passes (one
-    signature each), for a design of
+    What the process runs. Each module's kernels are called through the route the study calls
+    them by, with the argument types it passes (one signature each), for a design of
     ``mobility``, and ``ready <module>`` is printed. A module the study has claimed (in the
     folder ``claims``) is skipped; for a step that fails ``failed <module>`` is printed, and the
-    study compiles it then.
+    study compiles it then. The grid last, into the grid cache under its lock
+    (:mod:`puu_pin.collision.grid_cache`): one of the two processes builds it, the other reads it.
     """
     import numpy as np
 
     from puu_pin.design import Design
 
     design = Design(mobility=mobility)
-    try:  # the default bone's grid, under its lock: a study that gets there first builds it itself
-        from puu_pin.collision import cached_distance_grid, load_bone
-
-        cached_distance_grid(load_bone().mesh)
-    except Exception:  # the study builds it
-        pass
 
     def segments() -> None:
         from puu_pin.collision.segments import box_sdf, segment_convex_sdf
@@ -141,7 +136,7 @@ def prepare(mobility: str, claims: str) -> None:
 
         compiled_pose(design, np.zeros(3), NO_LEGS, NO_Q)
 
-    for module, step in zip(KERNEL_MODULES, (segments, bone_grid, scalar), strict=True):
+    for module, step in zip(KERNEL_MODULES, (scalar, segments, bone_grid), strict=True):
         try:
             if not _claim(claims, module):
                 continue  # the study got there first and compiles it
@@ -153,6 +148,12 @@ def prepare(mobility: str, claims: str) -> None:
             print(FAILED, module, flush=True)
             continue
         print(READY, module, flush=True)
+    try:  # the default bone's grid, under its lock: if the study builds it, this waits and reads it
+        from puu_pin.collision import cached_distance_grid, load_bone
+
+        cached_distance_grid(load_bone().mesh)
+    except Exception:  # the study builds it
+        pass
 
 
 class _WaitOnImport(importlib.abc.MetaPathFinder):
