@@ -1,6 +1,7 @@
 """Study benchmarks: the tilt-range search against its reference, and the study's wall time.
 
-Run: ``.venv/bin/python bench/bench_study.py [--designs 5] [--study] [--cold-start REPEATS]``
+Run: ``.venv/bin/python bench/bench_study.py [--designs 5] [--study] [--cold-start REPEATS]
+[--compile-table]``
 
 - tilt search: :func:`puu_pin.kinematics.max_tilt` (both U-joint assumptions) on a few designs, with
   the fast path (outward scan, reasons-free :func:`puu_pin.kinematics.feasible`) and with the
@@ -18,7 +19,11 @@ Run: ``.venv/bin/python bench/bench_study.py [--designs 5] [--study] [--cold-sta
 
 - with ``--cold-start N`` (only that): ``puu-pin study --quick`` twice in a fresh environment (a
   new numba cache, ``NUMBA_CACHE_DIR``, and a new grid cache), the first against the second, N
-  times.
+  times; also the study process's own CPU seconds and how long it waited for the compile-ahead
+  process (``report/compile_ahead.py``).
+- with ``--compile-table`` (only that): one fresh quick study with every numba compilation of
+  each process timed (``bench/compile_probe/sitecustomize.py``): kernel, signatures, own and
+  total CPU seconds, when first needed, cache hit or miss; the waits and grid builds.
 
 One core per process (BLAS threads set to 1).
 """
@@ -31,6 +36,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
+import json  # noqa: E402
 import resource  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
@@ -97,16 +103,91 @@ def run_study(args: list[str], cache: str, **extra: str) -> tuple[float, float]:
 
 
 def cold_start(repeats: int) -> None:
-    """The first ``puu-pin study --quick`` of a fresh environment against the second."""
+    """The first ``puu-pin study --quick`` of a fresh environment against the second.
+
+    Wall seconds (the target), and the study process's own CPU seconds with the seconds it
+    waited for the compile-ahead process (``bench/compile_probe``): on a VM shared with other
+    jobs the wall ratio swings by 2x from minute to minute, the CPU of the study process less.
+    """
     for r in range(repeats):
         with tempfile.TemporaryDirectory() as numba_cache, tempfile.TemporaryDirectory() as cache:
-            first = run_study(["--quick"], cache, NUMBA_CACHE_DIR=numba_cache)
-            second = run_study(["--quick"], cache, NUMBA_CACHE_DIR=numba_cache)
+            first, first_study = _probed_study(cache, numba_cache)
+            second, second_study = _probed_study(cache, numba_cache)
+        waited = sum(w["wall"] for w in first_study["waits"])
         print(
             f"repeat {r + 1}: first (empty numba and grid caches) {first[0]:6.2f} s wall {first[1]:6.2f} s "
             f"CPU; second {second[0]:6.2f} s wall {second[1]:6.2f} s CPU; first / second "
-            f"{first[0] / second[0]:.2f} (target <= 1.3)"
+            f"{first[0] / second[0]:.2f} (target <= 1.3); the study process alone "
+            f"{first_study['cpu']:5.2f} / {second_study['cpu']:5.2f} s CPU = "
+            f"{first_study['cpu'] / second_study['cpu']:.2f}, it waited "
+            f"{waited:4.2f} s for the compile-ahead process"
         )
+
+
+def _probed_study(cache: str, numba_cache: str) -> tuple[tuple[float, float], dict]:
+    """``run_study --quick`` with the compile probe: (wall, CPU of all processes), the study's record."""
+    probe = Path(__file__).with_name("compile_probe")
+    with tempfile.TemporaryDirectory() as log:
+        path = os.pathsep.join(p for p in (str(probe), os.environ.get("PYTHONPATH", "")) if p)
+        seconds = run_study(
+            ["--quick"], cache, NUMBA_CACHE_DIR=numba_cache, PYTHONPATH=path, PUU_PIN_COMPILE_LOG=log
+        )
+        runs = [json.loads(f.read_text()) for f in Path(log).glob("*.json")]
+    (study,) = [r for r in runs if "study" in r["argv"]]
+    return seconds, study
+
+
+def compile_table() -> None:
+    """Every numba compilation of one quick study in a fresh environment, and of its figure process.
+
+    ``bench/compile_probe/sitecustomize.py`` (first on the children's ``PYTHONPATH``) times each
+    ``Dispatcher.compile``; kernels called from a compiled kernel compile inside their caller, so
+    the table gives each one's own seconds (without the kernels it calls) and its total.
+    """
+    probe = Path(__file__).with_name("compile_probe")
+    with (
+        tempfile.TemporaryDirectory() as numba_cache,
+        tempfile.TemporaryDirectory() as cache,
+        tempfile.TemporaryDirectory() as log,
+    ):
+        path = os.pathsep.join(p for p in (str(probe), os.environ.get("PYTHONPATH", "")) if p)
+        wall, cpu = run_study(
+            ["--quick"], cache, NUMBA_CACHE_DIR=numba_cache, PYTHONPATH=path, PUU_PIN_COMPILE_LOG=log
+        )
+        runs = [json.loads(f.read_text()) for f in sorted(Path(log).glob("*.json"))]
+    print(f"quick study, fresh environment: {wall:.2f} s wall, {cpu:.2f} s CPU (all processes)")
+    for run in runs:
+        code = " ".join(run["command"])
+        command = (
+            "study" if "study" in run["argv"] else "compile-ahead process" if "compile_ahead" in code
+            else "figure process" if "figure_worker" in code else code
+        )
+        records = run["records"]
+        total = sum(r["own_cpu"] for r in records)
+        print(
+            f"{command}: numba imported {run['numba']}, {len(records)} compilations, {total:.2f} s CPU, "
+            f"process {run['seconds']:.1f} s wall, {run['cpu']:.1f} s CPU"
+        )
+        for g in run["grids"]:
+            print(f"  built a bone grid at {g['start']:5.1f} s: {g['cpu']:5.2f} s CPU")
+        for w in run["waits"]:
+            print(
+                f"  waited for {w['module']} at {w['start']:5.1f} s: {w['wall']:5.2f} s "
+                f"({'ready' if w['ready'] else 'not ready: compiled here'})"
+            )
+        kernels: dict[str, list[dict]] = {}
+        for r in records:
+            kernels.setdefault(r["kernel"], []).append(r)
+        for name, rs in sorted(kernels.items(), key=lambda kv: -sum(r["own_cpu"] for r in kv[1])):
+            own, whole = sum(r["own_cpu"] for r in rs), sum(r["cpu"] for r in rs)
+            first = min(r["start"] for r in rs)
+            caches = ",".join(sorted({r["cache"] for r in rs}))
+            print(
+                f"  {name.removeprefix('puu_pin.'):<55} {len(rs)} sig  own {own:5.2f} s  with callees "
+                f"{whole:5.2f} s CPU  first at {first:5.1f} s  cache {caches}"
+            )
+            for r in rs:
+                print(f"      {r['signature']}")
 
 
 def paper_studies() -> None:
@@ -147,7 +228,14 @@ def main() -> None:
         "--cold-start", type=int, default=0, metavar="REPEATS",
         help="only time a fresh environment's first quick study against its second, REPEATS times",
     )
+    parser.add_argument(
+        "--compile-table", action="store_true",
+        help="only list what each numba kernel of a fresh quick study costs to compile",
+    )
     args = parser.parse_args()
+    if args.compile_table:
+        compile_table()
+        return
     if args.cold_start:
         cold_start(args.cold_start)
         return
