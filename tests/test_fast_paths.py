@@ -111,6 +111,18 @@ def test_coverage_stops_at_the_first_feasible_placement(changes):
         first = plan_drilling(case.robot, entry, target, first_feasible=True, **args)
         assert first.feasible == full.feasible
         assert len(first.candidates) <= len(full.candidates)
+        # verdicts only: the same placements tried, with the same outcomes and reasons, the same
+        # plan's feed, and no clearance claimed (none was computed)
+        bare = plan_drilling(case.robot, entry, target, margins=False, **args)
+        assert bare.feasible == first.feasible
+        assert [(c.yaw, c.height, c.feasible, c.reason) for c in bare.candidates] == [
+            (c.yaw, c.height, c.feasible, c.reason) for c in first.candidates
+        ]
+        if bare.feasible:
+            np.testing.assert_array_equal(bare.d, first.d)
+            assert set(bare.margins) == {"stroke_m", "inverse_condition"}
+            assert all(bare.margins[k] == first.margins[k] for k in bare.margins)
+            assert np.isnan(bare.candidates[-1].min_clearance)
         feasible.append(full.feasible)
     assert drilling_coverage(case) == sum(feasible) / len(o.holes)
 

@@ -189,6 +189,7 @@ def plan_drilling(
     min_inverse_condition: float = MIN_INVERSE_CONDITION,
     *,
     first_feasible: bool = False,
+    margins: bool = True,
 ) -> DrillingPlan:
     """Plan a straight hole from ``entry`` to ``target`` (bone frame) and check the whole feed.
 
@@ -205,7 +206,12 @@ def plan_drilling(
         min_inverse_condition: Singularity margin along the feed.
         first_feasible: Stop at the first feasible placement instead of trying them all and
             keeping the one with the most clearance to the bone: the same ``feasible``, for
-            callers that need only that (the sweep's coverage criterion).
+            callers that need only that.
+        margins: False: the feasibility only, for callers that need nothing else (the sweep's
+            coverage criterion): stops at the first feasible placement (as ``first_feasible``)
+            and leaves out the clearance margins, so no exact distance is asked of coal (the
+            collision verdicts are exact either way). The plan then has the stroke and
+            singularity margins only, and its candidates no clearance.
 
     Returns:
         A :class:`DrillingPlan`; ``plan.feasible`` False with ``plan.reason`` when impossible.
@@ -312,11 +318,12 @@ def plan_drilling(
             base,
             mouth,
             min_inverse_condition,
+            margins,
         )
         plan.candidates.append(candidate)
         if candidate.feasible and (best is None or candidate.min_clearance > best[0]):
             best = (candidate.min_clearance, detail)
-        if first_feasible and best is not None:
+        if (first_feasible or not margins) and best is not None:
             break
     if best is None:
         plan.reason = _common_reason(plan.candidates)
@@ -345,7 +352,7 @@ def _mode_refusal(base: str, e_w: np.ndarray, u_w: np.ndarray) -> str:
     return ""
 
 
-def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin):
+def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin, clearances=True):
     """Check one placement: base rotation from the line and ``yaw``, base height from ``c_mid``.
 
     With the drill vertical (alpha = beta = 0, no parasitic motion), the tip is at (0, 0, z - D)
@@ -404,11 +411,12 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin):
     # the bone pairs (what the plan reports). The bit approaches the bone and enters its hole by
     # design: its safety is the drilling check (on the line, not past the depth, exposed part
     # clear), not a clearance, so its column is left out.
+    # no column set: the verdicts only (exact), no distance asked of coal
     report, dist = evaluate_minima(
         local,
         coords,
         sol.d,
-        [list(range(len(local.pairs))), bone_cols],
+        [list(range(len(local.pairs))), bone_cols] if clearances else [],
         drill=line,
         ignore=(local.index(("drill_bit", "bone")),),
     )
@@ -416,6 +424,24 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin):
         k = int(np.flatnonzero(report.any)[0])
         candidate.reason = f"collision at tip depth {feed[k] * 1e3:+.2f} mm: {', '.join(report[k])}"
         return candidate, None
+    stroke_margin = float(design.stroke - np.max(np.abs(sol.d)))
+    if not clearances:
+        candidate.feasible, candidate.min_clearance = True, math.nan
+        detail = DrillingPlan(
+            feasible=True,
+            reason="feasible (clearances not computed: margins=False)",
+            entry=plan.entry,
+            target=plan.target,
+            direction=plan.direction,
+            depth=plan.depth,
+            base=base_pose,
+            coords=coords,
+            d=sol.d.copy(),
+            tip_depth=feed.copy(),
+            margins={"stroke_m": stroke_margin, "inverse_condition": float(np.min(inv_kappa))},
+            scene=local,
+        )
+        return candidate, detail
     j = np.unravel_index(np.argmin(dist), dist.shape)
     jb = np.unravel_index(np.argmin(dist[:, bone_cols]), (len(dist), len(bone_cols)))
     candidate.feasible = True
@@ -423,7 +449,6 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin):
     # with the placement: the feed is a pure vertical translation of the platform).
     candidate.min_clearance = float(dist[jb[0], bone_cols[jb[1]]])
     candidate.clearance_pair = report.pairs[bone_cols[jb[1]]]
-    stroke_margin = float(design.stroke - np.max(np.abs(sol.d)))
     detail = DrillingPlan(
         feasible=True,
         reason=f"smallest clearance to the bone {candidate.min_clearance * 1e3:.2f} mm "

@@ -59,6 +59,8 @@ def evaluate_minima(
     for j in ignore:
         dist[:, j] = np.inf
         known[:, j] = True
+    if not column_sets:  # the verdicts only: no minimum wanted, no distance asked of coal
+        return report, dist
     geom = scene.bone
     request, result = distance_request(), coal.DistanceResult()
     # No pair collides and the clearance is >= 0, so every bone distance is positive: coal's

@@ -267,7 +267,7 @@ def drilling_coverage(case: Case) -> float:
             yaws=o.plan_yaws,
             heights=o.plan_heights,
             step=o.plan_step,
-            first_feasible=True,  # feasibility only: no need to rank every placement
+            margins=False,  # feasibility only: no placement ranked, no clearance computed
         )
         covered += bool(plan.feasible)
     return covered / len(o.holes)
