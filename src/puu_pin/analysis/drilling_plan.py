@@ -424,36 +424,32 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin, cl
         k = int(np.flatnonzero(report.any)[0])
         candidate.reason = f"collision at tip depth {feed[k] * 1e3:+.2f} mm: {', '.join(report[k])}"
         return candidate, None
-    stroke_margin = float(design.stroke - np.max(np.abs(sol.d)))
-    if not clearances:
-        candidate.feasible, candidate.min_clearance = True, math.nan
-        detail = DrillingPlan(
-            feasible=True,
-            reason="feasible (clearances not computed: margins=False)",
-            entry=plan.entry,
-            target=plan.target,
-            direction=plan.direction,
-            depth=plan.depth,
-            base=base_pose,
-            coords=coords,
-            d=sol.d.copy(),
-            tip_depth=feed.copy(),
-            margins={"stroke_m": stroke_margin, "inverse_condition": float(np.min(inv_kappa))},
-            scene=local,
-        )
-        return candidate, detail
-    j = np.unravel_index(np.argmin(dist), dist.shape)
-    jb = np.unravel_index(np.argmin(dist[:, bone_cols]), (len(dist), len(bone_cols)))
     candidate.feasible = True
-    # Placements are ranked by their clearance to the bone (the robot's own pairs barely change
-    # with the placement: the feed is a pure vertical translation of the platform).
-    candidate.min_clearance = float(dist[jb[0], bone_cols[jb[1]]])
-    candidate.clearance_pair = report.pairs[bone_cols[jb[1]]]
+    stroke_margin = float(design.stroke - np.max(np.abs(sol.d)))
+    margins = {"stroke_m": stroke_margin, "inverse_condition": float(np.min(inv_kappa))}
+    if not clearances:
+        candidate.min_clearance = math.nan
+        reason = "feasible (clearances not computed: margins=False)"
+    else:
+        j = np.unravel_index(np.argmin(dist), dist.shape)
+        jb = np.unravel_index(np.argmin(dist[:, bone_cols]), (len(dist), len(bone_cols)))
+        # Placements are ranked by their clearance to the bone (the robot's own pairs barely
+        # change with the placement: the feed is a pure vertical translation of the platform).
+        candidate.min_clearance = float(dist[jb[0], bone_cols[jb[1]]])
+        candidate.clearance_pair = report.pairs[bone_cols[jb[1]]]
+        reason = (
+            f"smallest clearance to the bone {candidate.min_clearance * 1e3:.2f} mm "
+            f"({candidate.clearance_pair}), overall {float(dist[j]) * 1e3:.2f} mm ({report.pairs[j[1]]})"
+        )
+        margins.update(
+            bone_clearance_m=candidate.min_clearance,
+            bone_clearance_pair=candidate.clearance_pair,
+            clearance_m=float(dist[j]),
+            clearance_pair=report.pairs[j[1]],
+        )
     detail = DrillingPlan(
         feasible=True,
-        reason=f"smallest clearance to the bone {candidate.min_clearance * 1e3:.2f} mm "
-        f"({candidate.clearance_pair}), "
-        f"overall {float(dist[j]) * 1e3:.2f} mm ({report.pairs[j[1]]})",
+        reason=reason,
         entry=plan.entry,
         target=plan.target,
         direction=plan.direction,
@@ -462,14 +458,7 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin, cl
         coords=coords,
         d=sol.d.copy(),
         tip_depth=feed.copy(),
-        margins={
-            "stroke_m": stroke_margin,
-            "inverse_condition": float(np.min(inv_kappa)),
-            "bone_clearance_m": candidate.min_clearance,
-            "bone_clearance_pair": candidate.clearance_pair,
-            "clearance_m": float(dist[j]),
-            "clearance_pair": report.pairs[j[1]],
-        },
+        margins=margins,
         scene=local,
     )
     return candidate, detail
