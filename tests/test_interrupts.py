@@ -193,7 +193,8 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def test_ctrl_c_during_a_workspace_run_is_130_with_the_finished_part_kept(tmp_path):
+@pytest.mark.parametrize(("signum", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_during_a_workspace_run_is_128_plus_it_with_the_finished_part_kept(tmp_path, signum, status):
     process = subprocess.Popen(
         [
             sys.executable,
@@ -216,12 +217,33 @@ def test_ctrl_c_during_a_workspace_run_is_130_with_the_finished_part_kept(tmp_pa
     deadline = time.monotonic() + 60
     while _cpu_seconds(process.pid) < 4.0 and time.monotonic() < deadline and process.poll() is None:
         time.sleep(0.1)
-    process.send_signal(signal.SIGINT)
+    process.send_signal(signum)
     _, err = process.communicate(timeout=60)
     lines = [line for line in err.strip().splitlines() if line.strip()]
-    assert process.returncode == 130, err
+    assert process.returncode == status, err
     assert len(lines) == 1 and "interrupted" in lines[0] and "finished part is kept" in lines[0]
     assert json.loads((tmp_path / "w" / "summary.json").read_text())["evaluated"] > 0
+
+
+def test_an_interrupt_inside_the_workspace_section_stops_the_study(tmp_path, monkeypatch, capsys):
+    # The workspace run keeps its finished blocks but must not swallow the signal: the study
+    # stops there, marks both files interrupted, and the command exits 143.
+    from puu_pin.analysis import workspace_grid
+    from puu_pin.cli.interrupts import Terminated
+
+    def terminated(*args, **kwargs):
+        raise Terminated()
+
+    sections = dict(study_module.SECTIONS)
+    chosen = [(name, sections[name]) for name in ("design", "workspace", "assumptions")]
+    monkeypatch.setattr(study_module, "SECTIONS", chosen)
+    monkeypatch.setattr(workspace_grid, "_classify", terminated)
+    status = main(["study", "--out", str(tmp_path), "--quick", "--no-progress"])
+    assert status == 143 and capsys.readouterr().err.strip().splitlines() == ["puu-pin study: interrupted"]
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["status"] == "interrupted"
+    assert results["interrupted"]["finished_sections"] == ["design"]
+    assert results["sections"]["workspace"]["status"] == "interrupted"
 
 
 def _alarm(signum, frame):

@@ -11,6 +11,7 @@ import puu_pin
 from puu_pin.analysis import workspace_grid as ws
 from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION
 from puu_pin.analysis.workspace_result import COLLISION, NOT_EVALUATED, REACHABLE, SINGULAR, WorkspaceResult
+from puu_pin.cli.interrupts import Terminated
 from puu_pin.collision.queries import default_scene, evaluate
 from puu_pin.kinematics import inverse as ik
 from puu_pin.kinematics.singularities import singularity
@@ -161,19 +162,25 @@ def test_bad_input(robot, kwargs, message):
         ws.workspace(robot, progress=False, **kwargs)
 
 
-def test_interruption_keeps_the_finished_blocks(robot, monkeypatch):
+@pytest.mark.parametrize("interrupt", [KeyboardInterrupt, Terminated])
+def test_interruption_goes_on_with_the_finished_blocks(robot, monkeypatch, tmp_path, interrupt):
+    # The interrupt is raised on, not turned into a partial return: a study calling the
+    # workspace must stop too (it ran on to "complete" and exit 0 when the run swallowed it).
     original = ws._classify
     calls = {"n": 0}
 
     def flaky(*args, **kwargs):
         calls["n"] += 1
         if calls["n"] == 3:
-            raise KeyboardInterrupt
+            raise interrupt()
         return original(*args, **kwargs)
 
     monkeypatch.setattr(ws, "_classify", flaky)
-    result = ws.workspace(robot, grid=(10, 10, 10), chunk=300, progress=False)
+    with pytest.raises(interrupt) as raised:
+        ws.workspace(robot, grid=(10, 10, 10), chunk=300, progress=False, out=tmp_path / "w.npz")
+    result = raised.value.partial
     assert not result.complete and result.error == "interrupted"
+    assert (tmp_path / "w.npz").is_file()
     assert result.n_done == 600
     assert np.all(result.status[600:] == NOT_EVALUATED) and np.all(result.status[:600] >= 0)
     assert result.summary()["evaluated"] == 600

@@ -108,6 +108,8 @@ def workspace(
         SizeLimitError: For more than :data:`~puu_pin.analysis.pose_budget.MAX_POSES` poses
             without ``force`` (checked before anything is allocated), with the estimate.
         WorkspaceError: When a block fails; ``error.partial`` holds the finished blocks.
+        KeyboardInterrupt: Ctrl-C or SIGTERM, raised on with ``interrupt.partial`` holding the
+            finished blocks (also written to ``out``), so that no caller runs on past it.
     """
     design: Design = robot.design
     if (grid is None) == (samples is None):
@@ -181,9 +183,15 @@ def workspace(
             block = (scene if collisions else None, coords[sl], min_inverse_condition, result, sl)
             _classify(robot.kinematics, *block)
             bar.update(sl.stop - sl.start)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as interrupt:
+        # The interrupt goes on (a study or sweep around this run must stop too, with 130 or
+        # 143), carrying the finished part for a caller that reports it, as the CLI does.
         result.complete = False
         result.error = "interrupted"
+        if out is not None:
+            result.save(out)
+        interrupt.partial = result  # type: ignore[attr-defined]
+        raise
     except Exception as error:
         result.complete = False
         result.error = f"{type(error).__name__}: {error}"

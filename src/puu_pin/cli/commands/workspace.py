@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 
 from puu_pin.cli.args import add_bone_arguments, scene_from_args
 from puu_pin.cli.command import Command
+from puu_pin.cli.interrupts import exit_status
 from puu_pin.cli.limits import check_poses
 from puu_pin.cli.sweep_args import add_execution_arguments, execution_from_args, options_from_args, split_spec
 from puu_pin.cli.values import parse_counts, parse_triplet, parse_value
@@ -104,6 +105,7 @@ def run(args: argparse.Namespace, design: Design) -> int:
     scene = None if args.no_collisions else scene_from_args(design, args)
     out = args.out
     npz = None if out is None else out / "workspace.npz"
+    interrupted = 0  # the exit status of an interrupted run: 130 (Ctrl-C) or 143 (SIGTERM)
     try:
         result = workspace(
             robot, scene=scene, out=npz, progress=not args.no_progress, force=args.force, **options
@@ -111,6 +113,11 @@ def run(args: argparse.Namespace, design: Design) -> int:
     except WorkspaceError as error:
         print(f"puu-pin workspace: {error}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt as interrupt:  # the finished part is summarised, then 130 or 143
+        result = getattr(interrupt, "partial", None)
+        if result is None:  # before the first block: nothing to keep
+            raise
+        interrupted = exit_status(interrupt)
     summary = result.summary()
     if out is not None:
         make_folder(out)
@@ -123,13 +130,13 @@ def run(args: argparse.Namespace, design: Design) -> int:
         print(json.dumps(summary, indent=2))
     else:
         _print(result, summary, out)
-    if not result.complete:
+    if interrupted:
         print(
             f"puu-pin workspace: stopped ({result.error}) after {result.n_done} of {len(result.status)} "
             "samples; the finished part is kept",
             file=sys.stderr,
         )
-        return 130 if result.error == "interrupted" else 1  # Ctrl-C: the shell's 128 + SIGINT
+        return interrupted
     return 0
 
 
