@@ -19,7 +19,7 @@ import pinocchio as pin
 from puu_pin.drilling.loop import LoopRecord, LoopSetup
 from puu_pin.dynamics import inverse_dynamics_sample, solver_cache
 from puu_pin.dynamics import simulate as simulate_dynamics
-from puu_pin.kinematics import acceleration as closure_acceleration
+from puu_pin.kinematics.manifold import checked_acceleration as closure_acceleration
 
 
 def reference_loop(setup: LoopSetup) -> LoopRecord:

@@ -174,34 +174,35 @@ def run_loop(setup: LoopSetup) -> LoopRecord:
     rng = np.random.default_rng(s.seed)
     depth, thrust_r, torque_r, measured_r, cmd_r, s_cmd_r = (np.zeros(n) for _ in range(6))
     tips, rigid = np.zeros((n, 3)), np.zeros((n, 3))
-    # the controller's state between steps: commanded distance, speed; alarm and stop times; the
-    # tool wrench and the (thrust, torque) it was made of (None before the first step)
-    st = {"s": 0.0, "v": 0.0, "alarm": None, "stop": None, "w": np.zeros(6), "made_of": None, "k": 0}
+    # the controller's state between steps: commanded distance and speed, alarm and stop times,
+    # the tool wrench and the (thrust, torque) it was made of (None before the first step)
+    s_cmd, v_cmd, alarm, stop, w, made_of, k = 0.0, 0.0, None, None, np.zeros(6), None, 0
+    Cx = C[:3]  # the tip's share of the compliance: C @ w's first three rows
 
     def controller(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        k = st["k"]
+        nonlocal s_cmd, v_cmd, alarm, stop, w, made_of, k
+        # ndarray.dot, not @: on these small arrays matmul's dispatch costs 3x the product
         pin.forwardKinematics(model, data, q, v)
         p_rigid = pin.updateFramePlacement(model, data, tool).translation.copy()
-        vel = pin.getFrameVelocity(model, data, tool, pin.LOCAL_WORLD_ALIGNED).linear
-        v_tip = float(vel @ u)
-        w, made_of = st["w"], st["made_of"]
+        v_tip = float(pin.getFrameVelocity(model, data, tool, pin.LOCAL_WORLD_ALIGNED).linear.dot(u))
+        w_k, made = w, made_of
         for _ in range(FIXED_POINT_ITERATIONS):
-            tip = p_rigid + (C @ w)[:3]
-            s_tip = float((tip - e) @ u)
+            tip = p_rigid + Cx.dot(w_k)
+            s_tip = float((tip - e).dot(u))
             thrust, torque = process(s_tip, v_tip)
-            if (thrust, torque) == made_of:
+            if (thrust, torque) == made:
                 break  # w would be rebuilt from the same numbers: the rest repeats this iteration
-            made_of = (thrust, torque)
-            w = np.array([-thrust * u0, -thrust * u1, -thrust * u2, -torque * u0, -torque * u1, -torque * u2])
+            made = (thrust, torque)
+            w_k = np.array(
+                [-thrust * u0, -thrust * u1, -thrust * u2, -torque * u0, -torque * u1, -torque * u2]
+            )
         else:
-            tip = p_rigid + (C @ w)[:3]
-            s_tip = float((tip - e) @ u)
-        measured = thrust + noise_sd * float(rng.standard_normal())
-        if st["alarm"] is None and s_tip >= arm and detector.update(t, measured):
-            st["alarm"] = t
-            st["stop"] = t + latency
+            tip = p_rigid + Cx.dot(w_k)
+            s_tip = float((tip - e).dot(u))
+        measured = thrust + noise_sd * rng.standard_normal()
+        if alarm is None and s_tip >= arm and detector.update(t, measured):
+            alarm, stop = t, t + latency
         # the commanded feed (distance s from the start point, speed, acceleration)
-        s_cmd, v_cmd, stop = st["s"], st["v"], st["stop"]
         stopping = (stop is not None and t >= stop) or (
             s_cmd - standoff >= s_end - v_cmd**2 / (2 * deceleration)
         )
@@ -210,20 +211,19 @@ def run_loop(setup: LoopSetup) -> LoopRecord:
             a_cmd, v_next = -v_cmd / dt, 0.0
         else:
             v_next = min(max(v_cmd + a_cmd * dt, 0.0), feed)
-        d_ddot = -a_cmd + kd * (-v_cmd - v[act]) + kp * (d_start - s_cmd - q[act_q])
+        d_ddot = -a_cmd + kd * (-v_cmd - v.take(act)) + kp * (d_start - s_cmd - q.take(act_q))
         q_ddot = closure_acceleration(mech, q, v, d_ddot)
         # the load fed forward is the process wrench: a low-passed sensor's, without its noise
-        force = inverse_dynamics_sample(ws, q, v, q_ddot, tool_wrench=w)
+        force = inverse_dynamics_sample(ws, q, v, q_ddot, tool_wrench=w_k)
         force = np.minimum(np.maximum(force, -limit), limit)
-        st["s"], st["v"], st["w"], st["made_of"] = s_cmd + v_cmd * dt, v_next, w, made_of
         depth[k], thrust_r[k], torque_r[k], measured_r[k] = s_tip, thrust, torque, measured
         cmd_r[k], s_cmd_r[k] = v_cmd, s_cmd - standoff
         tips[k], rigid[k] = tip, p_rigid
-        st["k"] = k + 1
+        s_cmd, v_cmd, w, made_of, k = s_cmd + v_cmd * dt, v_next, w_k, made, k + 1
         return force
 
     sim = simulate_dynamics(
-        mech, s.t, d_start, np.zeros(3), controller, tool_wrench=lambda tk, q, v: st["w"], method="euler"
+        mech, s.t, d_start, np.zeros(3), controller, tool_wrench=lambda tk, q, v: w, method="euler"
     )
     return LoopRecord(
         depth,
@@ -236,6 +236,6 @@ def run_loop(setup: LoopSetup) -> LoopRecord:
         rigid,
         sim.force,
         sim.d,
-        st["alarm"],
-        st["stop"],
+        alarm,
+        stop,
     )

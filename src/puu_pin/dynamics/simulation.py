@@ -20,12 +20,13 @@ d_ddot_cmd = d_ddot_ref + Kd (d_dot_ref - d_dot) + Kp (d_ref - d).
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import pinocchio as pin
 
-from puu_pin.description import TOOL_FRAME, Mechanism, closure_residual
+from puu_pin.description import TOOL_FRAME, Mechanism
 from puu_pin.dynamics.joint_space import inverse_dynamics_sample
 from puu_pin.dynamics.solver import solver_cache
 from puu_pin.dynamics.task_space import inverse_dynamics_pose
@@ -34,6 +35,7 @@ from puu_pin.exceptions import UnreachablePoseError
 from puu_pin.kinematics import acceleration as _closure_acceleration
 from puu_pin.kinematics import model_of
 from puu_pin.kinematics import velocity as _closure_velocity
+from puu_pin.kinematics.manifold import closure_error
 
 BAUMGARTE_KP = 400.0
 """Default position gain of the closure corrector [1/s^2] (critically damped with KD)."""
@@ -54,7 +56,7 @@ class SimulationResult:
         q_dot: (N, 15) velocities.
         force: (N, 3) actuator forces applied over [t_k, t_k+1] [N] (last row repeats).
         tool_wrench: (N, 6) tool wrench held over each step (world, at ``drill_tip``).
-        closure_error: (N,) max |log6| of the welds [m or rad].
+        mechanism: The mechanism simulated.
     """
 
     t: np.ndarray
@@ -62,7 +64,12 @@ class SimulationResult:
     q_dot: np.ndarray
     force: np.ndarray
     tool_wrench: np.ndarray
-    closure_error: np.ndarray
+    mechanism: Mechanism = field(default=None, repr=False)  # type: ignore[assignment]
+
+    @cached_property
+    def closure_error(self) -> np.ndarray:
+        """(N,) max |log6| of the welds [m or rad] at each sample (computed on first use)."""
+        return np.array([closure_error(self.mechanism, q) for q in self.q])
 
     @property
     def d(self) -> np.ndarray:
@@ -106,7 +113,7 @@ class _Stepper:
         tau[self.act] = f
         if w is not None:
             pin.computeJointJacobians(self.model, self.data, q)
-            tau += pin.getFrameJacobian(self.model, self.data, self.tool_id, pin.LOCAL_WORLD_ALIGNED).T @ w
+            tau += pin.getFrameJacobian(self.model, self.data, self.tool_id, pin.LOCAL_WORLD_ALIGNED).T.dot(w)
         return pin.constraintDynamics(self.model, self.data, q, v, tau, self.cms, self.cds, self.settings)
 
     def step(self, q, v, f, w, dt: float, method: str) -> tuple[np.ndarray, np.ndarray]:
@@ -136,7 +143,7 @@ def _schedule(name: str, value, n: int, width: int):
             if out.shape != (width,):
                 shape = f"must return shape ({width},); got {out.shape}"
                 raise ValueError(f"{name}(t, q, q_dot) {shape} at t = {t:.6g} s")
-            if not np.all(np.isfinite(out)):
+            if not np.isfinite(out).all():  # the method: np.all's dispatch costs as much again
                 raise ValueError(f"{name}(t, q, q_dot) returned a non-finite value at t = {t:.6g} s: {out}")
             return out
 
@@ -214,21 +221,20 @@ def simulate(
     stepper = _Stepper(mechanism, kp, kd)
     nq, nv = mechanism.model.nq, mechanism.model.nv
     Q, V = np.empty((n, nq)), np.empty((n, nv))
-    F, W, err = np.empty((n, 3)), np.zeros((n, 6)), np.empty(n)
+    F, W = np.empty((n, 3)), np.zeros((n, 6))
     for k in range(n):
         Q[k], V[k] = q, v
-        err[k] = np.max(np.abs(closure_residual(mechanism, q)))
         F[k] = forces(k, tt[k], q, v)
         w = wrenches(k, tt[k], q, v) if wrenches is not None else None
         if w is not None:
             W[k] = w
         if k + 1 < n:
             q, v = stepper.step(q, v, F[k], w, tt[k + 1] - tt[k], method)
-            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            if not (np.isfinite(q).all() and np.isfinite(v).all()):
                 raise ValueError(f"the simulation diverged in the step after t = {tt[k]:.6g} s (sample {k})")
             if check_stroke:
                 _check_stroke(mechanism, q[stepper.act], tt[k + 1], k + 1)
-    result = SimulationResult(tt, Q, V, F, W, err)
+    result = SimulationResult(tt, Q, V, F, W, mechanism)
     result._act = stepper.act
     return result
 

@@ -13,10 +13,12 @@ frames (LOCAL frame of frame 1), the same convention as Pinocchio's Jc = J1 - 1X
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dgesv as _gesv
 
 from puu_pin.description import Mechanism, constraint_jacobian
 from puu_pin.exceptions import KinematicsError, SingularPoseError
@@ -135,6 +137,9 @@ def _closure_pairs(mechanism: Mechanism) -> tuple:
     return cached[1]
 
 
+TYPE_II_RATIO = 1e-9
+"""Type II test of the closure rates: smallest over largest singular value of [Jc; S] below this."""
+
 IDENTITY_PRECISION = 0.5 * CLOSURE_TOLERANCE
 """Precision of :func:`clearly_closed`'s test: half the tolerance, so it only ever accepts."""
 
@@ -209,7 +214,7 @@ def _selection(mechanism: Mechanism) -> np.ndarray:
 def _closure_matrix(mechanism: Mechanism, q: np.ndarray) -> np.ndarray:
     K = np.vstack([constraint_jacobian(mechanism, q), _selection(mechanism)])
     sigma = np.linalg.svd(K, compute_uv=False)
-    if sigma[-1] < 1e-9 * sigma[0]:
+    if sigma[-1] < TYPE_II_RATIO * sigma[0]:
         raise SingularPoseError(
             f"the actuators do not fix the motion at this configuration (Type II singularity): "
             f"smallest singular value of [Jc; S] is {sigma[-1]:.3g} (relative {sigma[-1] / sigma[0]:.3g})"
@@ -243,10 +248,137 @@ def closure_drift(mechanism: Mechanism, q: np.ndarray, q_dot: np.ndarray) -> np.
 
 
 def acceleration(mechanism: Mechanism, q: np.ndarray, q_dot: np.ndarray, d_ddot: np.ndarray) -> np.ndarray:
-    """q_ddot (nv,) on the constraint manifold for actuator accelerations d_ddot [m/s^2]."""
+    """q_ddot (nv,) on the constraint manifold for actuator accelerations d_ddot [m/s^2].
+
+    The fast route (:func:`fast_acceleration`: the drift from one Jacobian time variation, a
+    12 x 12 solve) where the pose is clearly closed and clearly
+    far from Type II; :func:`checked_acceleration` (which raises the typed errors) otherwise.
+
+    Raises:
+        SingularPoseError: At a Type II singularity (from the checked route).
+    """
+    out = fast_acceleration(mechanism, q, q_dot, d_ddot)
+    return checked_acceleration(mechanism, q, q_dot, d_ddot) if out is None else out
+
+
+def checked_acceleration(
+    mechanism: Mechanism, q: np.ndarray, q_dot: np.ndarray, d_ddot: np.ndarray
+) -> np.ndarray:
+    """:func:`acceleration` by the checked route: the SVD rank test of [Jc; S], the drift from joint motions.
+
+    Raises:
+        SingularPoseError: The smallest singular value of [Jc; S] below 1e-9 of the largest.
+    """
     K = _closure_matrix(mechanism, q)
     rhs = np.concatenate([-closure_drift(mechanism, q, q_dot), np.asarray(d_ddot, dtype=float)])
     return np.linalg.solve(K, rhs)
+
+
+@dataclass(frozen=True)
+class _RateConstants:
+    """What :func:`fast_acceleration` needs of a mechanism, built once (cached on it)."""
+
+    datas: Any  # the constraint datas these were built for (a new list invalidates them)
+    pairs: tuple  # ((cm, cd), ...) as Python objects
+    joints1: tuple[int, ...]  # each weld's joint 1
+    signs: np.ndarray  # (nv, n_welds): +1 on the columns of joint 1's support only, -1 on joint 2's
+    act: np.ndarray
+    pas: np.ndarray
+    perm: np.ndarray  # pas, then act
+    eye: np.ndarray  # (n_pas, n_pas + n_act + 1), Fortran order: the identity, then room for [Jc_a, b]
+
+
+def _rate_constants(mechanism: Mechanism) -> _RateConstants:
+    cached = mechanism.__dict__.get("_rate_constants")
+    if cached is not None and cached.datas is mechanism.constraint_datas:
+        return cached
+    model = mechanism.model
+    pairs = _closure_pairs(mechanism)
+    signs = np.zeros((model.nv, len(pairs)))
+    for c, (cm, _) in enumerate(pairs):
+        for joint, sign in ((cm.joint1_id, 1.0), (cm.joint2_id, -1.0)):
+            for j in model.supports[joint]:
+                idx, nv = model.joints[j].idx_v, model.joints[j].nv
+                signs[idx : idx + nv, c] += sign  # a common support cancels to 0
+    act = np.asarray(mechanism.actuated_v)
+    pas = np.setdiff1d(np.arange(model.nv), act)
+    n = pas.size
+    cached = _RateConstants(
+        mechanism.constraint_datas,
+        pairs,
+        tuple(cm.joint1_id for cm, _ in pairs),
+        signs,
+        act,
+        pas,
+        np.concatenate([pas, act]),
+        np.asfortranarray(np.eye(n, n + act.size + 1)),
+    )
+    mechanism.__dict__["_rate_constants"] = cached
+    return cached
+
+
+def fast_acceleration(
+    mechanism: Mechanism, q: np.ndarray, q_dot: np.ndarray, d_ddot: np.ndarray
+) -> np.ndarray | None:
+    """:func:`acceleration` from one Jacobian time variation, or None where the checked route must answer.
+
+    The same equations as :func:`checked_acceleration`, another route to them:
+
+    - the drift of each weld from Pinocchio's world Jacobian time variation dJ at (q, q_dot):
+      with s the signs of the columns of J1 - J2 (joint 1's support +1, joint 2's -1), the
+      world spatial velocities of the two bodies differ by r_v = J s q_dot and, at q_ddot = 0,
+      their rates by r_a = dJ s q_dot; frame 1 sees r_v as Jc q_dot = 1X0 r_v, whose rate is
+      1X0 (r_a - v1 x r_v) (v1: joint 1's world spatial velocity; d/dt 1X0 = -1X0 (v1 x)).
+      So drift = 1X0 r_a - v1_local x (Jc q_dot), exact for any q_dot (the last term vanishes
+      on the closure), and a1 - X a2 + (v1 - X v2) x X v2 of :func:`closure_drift`;
+    - q_ddot_a = d_ddot and Jc_p q_ddot_p = -(drift + Jc_a d_ddot), one LU of Jc_p (LAPACK
+      gesv), which also gives Jc_p^-1 for the Type II test.
+
+    None (the checked route answers, or raises) where a weld is not clearly closed
+    (:func:`clearly_closed`'s test), the solve fails, or the Type II test does not clearly
+    pass: sigma_max <= |K|_F and 1 / sigma_min = |K^-1|_2 <= |K^-1|_F for K = [Jc; S], whose
+    inverse is [[P, -P Jc_a], [0, I]] (P = Jc_p^-1, the actuated columns last); so
+    |K|_F |K^-1|_F < 0.5 / TYPE_II_RATIO implies the checked route's sigma_min / sigma_max >
+    2 TYPE_II_RATIO (the factor 2 covers the rounding of P).
+    """
+    if not (type(q_dot) is np.ndarray and q_dot.shape == (mechanism.model.nv,)):
+        return None
+    c = _rate_constants(mechanism)
+    model, data = mechanism.model, mechanism.data
+    pin.computeJointJacobiansTimeVariation(model, data, q, q_dot)
+    for cm, cd in c.pairs:
+        cm.calc(model, data, cd)
+        if not cd.c1Mc2.isIdentity(IDENTITY_PRECISION):
+            return None
+    Jc = pin.getConstraintsJacobian(model, data, mechanism.constraint_models, mechanism.constraint_datas)
+    n, na = c.pas.size, c.act.size
+    Jx = Jc.take(c.perm, axis=1)  # [Jc_p, Jc_a]
+    Jc_a = Jx[:, n:]
+    d_ddot = np.asarray(d_ddot, dtype=float)
+    # ndarray.dot, not @: on these small arrays matmul's dispatch costs 3x the product
+    r_a = data.dJ.dot(c.signs * q_dot[:, None])  # (6, n_welds)
+    jv = Jc.dot(q_dot)
+    # the right-hand sides [I, Jc_a, -(drift + Jc_a d_ddot)]: the solve gives [P, P Jc_a, q_ddot_p]
+    rhs = c.eye.copy(order="F")
+    rhs[:, n : n + na] = Jc_a
+    b = rhs[:, n + na]
+    for k, (_, cd) in enumerate(c.pairs):
+        to_local = cd.oMc1
+        row = slice(6 * k, 6 * k + 6)
+        v1 = to_local.actInv(data.ov[c.joints1[k]])
+        b[row] = v1.action.dot(jv[row]) - to_local.actionInverse.dot(r_a[:, k])  # -drift
+    b -= Jc_a.dot(d_ddot)
+    _, _, x, info = _gesv(Jx[:, :n], rhs, overwrite_b=True)
+    if info != 0:
+        return None
+    inv = x[:, : n + na].ravel("K")  # P and P Jc_a (gesv's x is Fortran-ordered: a view)
+    k_norm2 = np.vdot(Jc, Jc) + na
+    if not (k_norm2 * (inv.dot(inv) + na)) < (0.5 / TYPE_II_RATIO) ** 2:
+        return None
+    out = np.empty(model.nv)
+    out[c.act] = d_ddot
+    out[c.pas] = x[:, n + na]
+    return out
 
 
 def checked_rates(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
