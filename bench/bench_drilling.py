@@ -10,9 +10,11 @@ rate by pow), alternated in one process and timed best of ``--repeats``:
   2 mm/s, 500 Hz, 20 s of cooling), as ``report/sections/drilling_hole.py`` calls it;
 - ``drill``: ``puu-pin drill``'s default example (the 3 mm plate, 1 kHz, the default heat).
 
-For each: the whole ``simulate`` (loop and heat), the loop alone (``heat=False``) and the heat
-solve alone (``heat_of_run`` on the run's depth and power), in seconds, the ratio reference /
-fast, and the largest difference of the results relative to each array's largest value. With
+For each: the whole ``simulate`` (loop and heat), the loop alone (``heat=False``), the closure
+acceleration of one step (``kinematics.acceleration``'s fast route against the checked route
+the reference loop takes, on 400 of the run's states) and the heat solve alone
+(``heat_of_run`` on the run's depth and power), in seconds, the ratio reference / fast, and the
+largest difference of the results relative to each array's largest value. With
 ``--section`` also the study's section itself (``run_study(..., only=["drilling_hole"])``: the
 run, its figures and files), fast against reference. ``--section-only`` times just that section
 with whatever ``puu_pin`` is on the path and no reference (best of ``--repeats`` after a warm-up
@@ -114,6 +116,7 @@ def bench_case(name: str, call, repeats: int) -> None:
         loop_ref,
         f"max difference {worst_difference(a, b):.2g}, steps {a.t.size}",
     )
+    step_line(run_fast, call.robot)
     options = run_fast.heat.thermal
     power = run_fast.torque * run_fast.options["speed_rpm"] * 2 * np.pi / 60.0
     power = power + run_fast.thrust * np.maximum(np.gradient(run_fast.depth, run_fast.t), 0.0)
@@ -129,6 +132,37 @@ def bench_case(name: str, call, repeats: int) -> None:
         heat_fast,
         heat_ref,
         f"{steps} steps on {cells} cells, peak {h_fast.temperature_max_c:.6g} degC",
+    )
+
+
+def step_line(run, robot, samples: int = 400, repeats: int = 5) -> None:
+    """The closure acceleration of one step, fast route against the checked route, on the run's states.
+
+    The states: the run's actuator displacements and rates every few steps, closed (the
+    configuration and the closure velocity), with random actuator accelerations; best of
+    ``repeats`` passes over them, the two routes alternated.
+    """
+    from puu_pin.kinematics.manifold import checked_acceleration, configuration, fast_acceleration, velocity
+
+    mech = robot.mechanism
+    rows = np.linspace(0, run.t.size - 1, samples).astype(int)
+    d_dot = np.gradient(run.d, run.t, axis=0)
+    rng = np.random.default_rng(0)
+    states = []
+    for k in rows:
+        q = configuration(mech, run.d[k])
+        states.append((q, velocity(mech, q, d_dot[k]), rng.normal(size=3)))
+    fast = ref = np.inf
+    worst = 0.0
+    for _ in range(repeats):
+        t_fast, out_fast = timed(lambda: [fast_acceleration(mech, *x) for x in states])
+        t_ref, out_ref = timed(lambda: [checked_acceleration(mech, *x) for x in states])
+        fast, ref = min(fast, t_fast / samples), min(ref, t_ref / samples)
+    for a, b in zip(out_fast, out_ref, strict=True):
+        worst = max(worst, float(np.abs(a - b).max() / np.abs(b).max()))
+    print(
+        f"  {'closure acceleration, a call':<26}{fast * 1e6:8.1f} us reference {ref * 1e6:8.1f} us  "
+        f"ratio {ref / fast:5.2f}  max difference {worst:.2g} ({samples} of the run's states)"
     )
 
 

@@ -1,8 +1,10 @@
 """Slow references of the drilling run's fast routes, as they were written first (before issue 22).
 
 - :func:`reference_loop`: the controller of ``puu_pin.drilling.simulate`` (numpy on the process's
-  layer slices, three fixed-point iterations every step, a dict of state), reading the same
-  :class:`~puu_pin.drilling.loop.LoopSetup` as :func:`puu_pin.drilling.loop.run_loop`.
+  layer slices, three fixed-point iterations every step, a dict of state, the closure
+  acceleration by the checked route: the SVD rank test and the drift from the joint motions),
+  reading the same :class:`~puu_pin.drilling.loop.LoopSetup` as
+  :func:`puu_pin.drilling.loop.run_loop`.
 - :func:`reference_solver`: the heat solve's factorisation, SuperLU with its default ordering,
   in place of ``puu_pin.process.thermal._solver``.
 - :func:`reference_dose_rate`: CEM43's rate R ** (43 - T) by pow, as Sapareto & Dewey write it
@@ -106,6 +108,7 @@ def reference_loop(setup: LoopSetup) -> LoopRecord:
     sim = simulate_dynamics(
         mech, t, d_of(0.0), np.zeros(3), controller, tool_wrench=lambda tk, q, v: state["w"], method="euler"
     )
+    _ = sim.closure_error  # the simulation evaluated it at every step before issue 22's third round
     return LoopRecord(
         rec["depth"],
         rec["thrust"],

@@ -1,10 +1,10 @@
 """The drilling run's fast routes against the routes they replaced (tests/drilling_reference.py).
 
-The control loop repeats the reference's floating-point operations in the same order (bit for bit
-on the development machine); the heat solve's banded Cholesky factor is another exact solver than
-SuperLU, and the dose rate's exp2 another rounding of the same power, so their numbers differ by
-round-off: all are held to 1e-12 of each array's largest value.
-"""
+The control loop repeats the reference's floating-point operations in the same order but for
+the closure acceleration's route (see :func:`_equal_runs` for the tolerances that gives). The
+heat solve's banded Cholesky factor is another exact solver than SuperLU, and the dose rate's
+exp2 another rounding of the same power, so their numbers differ by round-off: they are held
+to 1e-12 of each array's largest value."""
 
 import importlib
 
@@ -47,7 +47,44 @@ def _layered_line(entry):
     return BoneLine(np.asarray(entry, float), np.array([0.0, 0.0, -1.0]), 2.9e-3, edges, bone)
 
 
-@pytest.mark.parametrize("case", ["plate", "layers"])
+POSITIONS = ("depth", "tip", "tip_rigid", "d", "depth_command")
+FEED_FORCES = 1e-11  # of each force's largest value, until the feed slows (see _equal_runs)
+FEED_POSITIONS = 1e-12  # [m], the same
+REST_FORCES = 1e-4  # of each force's largest value, once the feed has stopped (see below)
+REST_POSITIONS = 1e-9  # [m], the same
+
+
+def _equal_runs(fast, ref):
+    """Fast and reference runs equal to round-off until the feed slows; within the rest bounds after.
+
+    The closure acceleration's fast route rounds differently from the checked route (1e-17 of
+    q_ddot), so the runs agree to round-off, not bit for bit. Until the commanded feed slows
+    the positions stay within 1e-12 m (measured: 1e-15 m) and the forces (thrust, torque, the
+    sensor's, the actuators') within 1e-11 of their largest values (measured: up to 1.2e-12,
+    the round-off of the tip's speed accumulated over the run, times the feed exponent). As
+    the drill stops, and after, when
+    the tip creeps at 1e-11 m/s under the servo, the process law (v / feed) ** b (b < 1) has an
+    unbounded slope at v = 0: a round-off in the tip's speed grows there to up to 1e-5 of the
+    peak thrust (and C times that, 1e-10 m, in the compliant tip's depth), while the rigid
+    robot (tip_rigid, d) stays within 1e-15 m. So from the stop on: forces within REST_FORCES
+    of their largest value, positions within REST_POSITIONS.
+    """
+    cmd = ref.feed_command
+    full = int(np.argmax(cmd))  # the first step at the full feed
+    slowing = np.flatnonzero(cmd[full:] < cmd[full])
+    end = full + int(slowing[0]) if slowing.size else cmd.size  # the first step of the stop
+    for name in RUN_ARRAYS:
+        a, b = getattr(fast, name), getattr(ref, name)
+        if name in POSITIONS:
+            assert float(np.max(np.abs(a[:end] - b[:end]))) <= FEED_POSITIONS, name
+        else:
+            assert _close(a[:end], b[:end], FEED_FORCES), name
+        scale = float(np.max(np.abs(b)))
+        bound = REST_POSITIONS if name in POSITIONS else REST_FORCES * scale
+        assert a.shape == b.shape and float(np.max(np.abs(a[end:] - b[end:]), initial=0.0)) <= bound, name
+
+
+@pytest.mark.parametrize("case", ["plate", "layers", "rest"])
 def test_fast_loop_equals_the_reference_loop(robot_2r1t, monkeypatch, case):
     entry, target = default_hole(robot_2r1t.design)
     kw = {"rate_hz": 500.0, "standoff": 0.2e-3, "max_overtravel": 0.5e-3, "heat": False}
@@ -55,19 +92,22 @@ def test_fast_loop_equals_the_reference_loop(robot_2r1t, monkeypatch, case):
         line = _layered_line(entry)
         target = entry - [0.0, 0.0, line.length]
         kw |= {"bone": line, "detector": "cusum", "feed": 3e-3, "seed": 3}
+    if case == "rest":  # a second at rest after the stop, the tip still in the bone
+        kw = {"rate_hz": 1000.0, "heat": False, "detector": "cusum", "feed": 3e-3, "seed": 4}
     fast = simulate(robot_2r1t, entry, target, **kw)
     monkeypatch.setattr(drilling_simulate, "run_loop", reference_loop)
     ref = simulate(robot_2r1t, entry, target, **kw)
-    for name in RUN_ARRAYS:
-        assert _close(getattr(fast, name), getattr(ref, name)), name
+    _equal_runs(fast, ref)
     assert fast.detected_time == ref.detected_time and fast.stop_time == ref.stop_time
     assert fast.breakthrough_time == ref.breakthrough_time
-    assert fast.overdrill == pytest.approx(ref.overdrill, rel=TOL, abs=1e-15)
+    assert fast.overdrill == pytest.approx(ref.overdrill, rel=1e-6, abs=REST_POSITIONS)
     assert fast.thrust.max() > 50  # it drilled
     if case == "layers":  # the tip crossed every edge, the marrow between the cortices cut nothing
         depth, thrust = fast.depth, fast.thrust
         assert np.all(thrust[(depth > 0.8e-3 + 1e-3) & (depth < 1.6e-3)] == 0.0)
         assert fast.detected_time is not None
+    if case == "rest":
+        assert fast.t.size - np.flatnonzero(fast.feed_command > 0)[-1] > 1000
 
 
 def _grid_matrix(nz, nr):

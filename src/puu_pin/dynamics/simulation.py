@@ -19,6 +19,7 @@ d_ddot_cmd = d_ddot_ref + Kd (d_dot_ref - d_dot) + Kp (d_ref - d).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -143,7 +144,8 @@ def _schedule(name: str, value, n: int, width: int):
             if out.shape != (width,):
                 shape = f"must return shape ({width},); got {out.shape}"
                 raise ValueError(f"{name}(t, q, q_dot) {shape} at t = {t:.6g} s")
-            if not np.isfinite(out).all():  # the method: np.all's dispatch costs as much again
+            # a finite square norm implies finite entries (the exact test only when it is not)
+            if not math.isfinite(out.dot(out)) and not np.isfinite(out).all():
                 raise ValueError(f"{name}(t, q, q_dot) returned a non-finite value at t = {t:.6g} s: {out}")
             return out
 
@@ -230,7 +232,7 @@ def simulate(
             W[k] = w
         if k + 1 < n:
             q, v = stepper.step(q, v, F[k], w, tt[k + 1] - tt[k], method)
-            if not (np.isfinite(q).all() and np.isfinite(v).all()):
+            if not (math.isfinite(q.dot(q) + v.dot(v)) or (np.isfinite(q).all() and np.isfinite(v).all())):
                 raise ValueError(f"the simulation diverged in the step after t = {tt[k]:.6g} s (sample {k})")
             if check_stroke:
                 _check_stroke(mechanism, q[stepper.act], tt[k + 1], k + 1)
