@@ -120,3 +120,16 @@ def test_an_open_configuration_takes_the_checked_route(robot_2r1t):
     np.testing.assert_array_equal(
         acceleration(mech, q, q_dot, d_ddot), checked_acceleration(mech, q, q_dot, d_ddot)
     )
+
+
+def test_other_argument_types_take_the_checked_route(robot_2r1t):
+    mech = robot_2r1t.mechanism
+    q = _closed_poses(robot_2r1t, 1, seed=4)[0]
+    q_dot = velocity(mech, q, np.array([0.01, -0.02, 0.0]))
+    for d_ddot in ([0.1, 0.0, -0.2], np.array([1, 0, 2]), np.zeros(4)):
+        assert fast_acceleration(mech, q, q_dot, d_ddot) is None
+    np.testing.assert_array_equal(
+        acceleration(mech, q, q_dot, [0.1, 0.0, -0.2]), checked_acceleration(mech, q, q_dot, [0.1, 0.0, -0.2])
+    )
+    with pytest.raises(ValueError):
+        acceleration(mech, q, q_dot, np.zeros(4))

@@ -341,10 +341,11 @@ def fast_acceleration(
     |K|_F |K^-1|_F < 0.5 / TYPE_II_RATIO implies the checked route's sigma_min / sigma_max >
     2 TYPE_II_RATIO (the factor 2 covers the rounding of P).
     """
-    if not (type(q_dot) is np.ndarray and q_dot.shape == (mechanism.model.nv,)):
-        return None
+    model = mechanism.model
     c = _rate_constants(mechanism)
-    model, data = mechanism.model, mechanism.data
+    if not (_is_vector(q, model.nq) and _is_vector(q_dot, model.nv) and _is_vector(d_ddot, c.act.size)):
+        return None  # lists, other shapes or types: the checked route's conversions and errors
+    data = mechanism.data
     pin.computeJointJacobiansTimeVariation(model, data, q, q_dot)
     for cm, cd in c.pairs:
         cm.calc(model, data, cd)
@@ -354,7 +355,6 @@ def fast_acceleration(
     n, na = c.pas.size, c.act.size
     Jx = Jc.take(c.perm, axis=1)  # [Jc_p, Jc_a]
     Jc_a = Jx[:, n:]
-    d_ddot = np.asarray(d_ddot, dtype=float)
     # ndarray.dot, not @: on these small arrays matmul's dispatch costs 3x the product
     r_a = data.dJ.dot(c.signs * q_dot[:, None])  # (6, n_welds)
     jv = Jc.dot(q_dot)
@@ -379,6 +379,13 @@ def fast_acceleration(
     out[c.act] = d_ddot
     out[c.pas] = x[:, n + na]
     return out
+
+
+def _is_vector(a: Any, n: int) -> bool:
+    return type(a) is np.ndarray and a.shape == (n,) and a.dtype == _FLOAT
+
+
+_FLOAT = np.dtype(float)
 
 
 def checked_rates(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
