@@ -7,6 +7,7 @@ import puu_pin
 from puu_pin import KinematicsError, SingularPoseError, UnreachablePoseError
 from puu_pin import dynamics as dy
 from puu_pin.dynamics.trajectory import minimum_jerk
+from puu_pin.exceptions import InvalidValueError
 from puu_pin.kinematics import manifold as cfg
 
 
@@ -151,6 +152,19 @@ def test_fast_single_sample_matches_batch(robot_2r1t):
         assert np.max(np.abs(f - res.force[k])) < 1e-10 * np.max(np.abs(res.force[k]))
         state = dy.inverse_dynamics_state(robot_2r1t.mechanism, res.q[k], res.q_dot[k], res.q_ddot[k])
         assert np.max(np.abs(state.force[0] - res.force[k])) < 1e-10 * np.max(np.abs(res.force[k]))
+
+
+@pytest.mark.parametrize("where", ["q", "q_dot", "q_ddot", "tool_wrench"])
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_the_fast_single_sample_refuses_a_non_finite_state(robot_2r1t, where, bad):
+    d, dd, ddd, _ = _random_states(robot_2r1t, 1, seed=7)
+    res = dy.inverse_dynamics(robot_2r1t.mechanism, d, dd, ddd)
+    state = {"q": res.q[0].copy(), "q_dot": res.q_dot[0].copy(), "q_ddot": res.q_ddot[0].copy()}
+    state["tool_wrench"] = np.array([0.0, 0.0, 30.0, 0.0, 0.0, 0.03])
+    state[where][1] = bad
+    ws = dy.solver_cache(robot_2r1t.mechanism)
+    with pytest.raises(InvalidValueError, match="non-finite"):
+        dy.inverse_dynamics_sample(ws, state["q"], state["q_dot"], state["q_ddot"], state["tool_wrench"])
 
 
 def test_scalar_and_batch_shapes(robot_2r1t):

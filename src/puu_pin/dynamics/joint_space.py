@@ -36,6 +36,7 @@ limits (first bad sample index and the reason), closure residual of every config
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,7 +57,7 @@ from puu_pin.dynamics.solver import (
     solver_cache,
 )
 from puu_pin.dynamics.spatial import mtv, mv
-from puu_pin.exceptions import SingularPoseError
+from puu_pin.exceptions import InvalidValueError, SingularPoseError
 from puu_pin.kinematics import Pose, model_of
 
 
@@ -250,10 +251,16 @@ def inverse_dynamics_sample(
 ) -> np.ndarray:
     """Fast path for one state: f (3,) [N].
 
-    No input checks beyond the Type II condition (use :func:`inverse_dynamics_state` for checked
-    input); the closure is not verified either, so a simulation can call it on its slightly
-    drifted states. ``ws`` is the :func:`~puu_pin.dynamics.solver.solver_cache` of the
-    mechanism; ``tool_wrench`` (6,) as in :func:`inverse_dynamics_state`.
+    No input checks beyond the Type II condition and finite forces (use
+    :func:`inverse_dynamics_state` for checked input); the closure is not verified either, so a
+    simulation can call it on its slightly drifted states. ``ws`` is the
+    :func:`~puu_pin.dynamics.solver.solver_cache` of the mechanism; ``tool_wrench`` (6,) as in
+    :func:`inverse_dynamics_state`.
+
+    Raises:
+        SingularPoseError: A Type II pose (condition above ``max_condition``).
+        InvalidValueError: A NaN or infinite entry in the state or the wrench (one test of the
+            joint torques, which every input reaches, instead of one of each input).
     """
     model, data = ws.model, ws.data
     tau = pin.rnea(model, data, q, q_dot, q_ddot)
@@ -263,6 +270,12 @@ def inverse_dynamics_sample(
     Jc = pin.getConstraintsJacobian(model, data, ws.cms, ws.cds)
     if tool_wrench is not None:
         tau = tau - pin.getFrameJacobian(model, data, ws.tool_id, LWA).T @ tool_wrench
+    if not math.isfinite(tau.sum()):  # before the Type II test, which NaN would fail too
+        raise InvalidValueError(
+            "inverse_dynamics_sample's state (q, q_dot, q_ddot, tool_wrench)",
+            "with a non-finite entry (the joint torques are not finite)",
+            "finite entries in every input",
+        )
     # (D Jc_p)^T y = tau_p, lambda = D y: one LAPACK gesv gives y and the LU for the condition
     # estimate (1-norm of (D Jc_p)^T, i.e. the inf-norm condition of D Jc_p).
     jpt = (Jc[:, ws.pas] * ws.row_scale[:, None]).T
