@@ -45,6 +45,7 @@ from scipy.linalg import lapack
 
 from puu_pin.description import Mechanism
 from puu_pin.dynamics.inputs import motion_samples, wrench_samples
+from puu_pin.dynamics.reactions import joint_reactions
 from puu_pin.dynamics.solver import (
     LWA,
     MAX_CONDITION,
@@ -117,39 +118,6 @@ class InverseDynamicsResult:
         return np.einsum("ni,ni->n", self.tool_wrench, self.tool_twist)
 
 
-def _reactions(ws: SolverCache, Q, V, A, lam, W) -> np.ndarray:
-    """(N, 15, 6) joint reaction wrenches: RNEA with closure and tool wrenches as external forces."""
-    model, data = ws.model, ws.data
-    n = Q.shape[0]
-    out = np.empty((n, model.nv, 6))
-    fext = pin.StdVec_Force()
-    for _ in range(model.njoints):
-        fext.append(pin.Force.Zero())
-    tool_frame = model.frames[ws.tool_id]
-    for k in range(n):
-        pin.forwardKinematics(model, data, Q[k])
-        forces = [pin.Force.Zero() for _ in range(model.njoints)]
-        for c, cm in enumerate(ws.cms):
-            lam_c = pin.Force(lam[k, 6 * c : 6 * c + 6])
-            # lambda acts on frame 1 (platform side), its opposite on frame 2 (leg end).
-            forces[cm.joint1_id] += cm.joint1_placement.act(lam_c)
-            m2 = data.oMi[cm.joint2_id] * cm.joint2_placement
-            m1 = data.oMi[cm.joint1_id] * cm.joint1_placement
-            forces[cm.joint2_id] -= cm.joint2_placement.act((m2.inverse() * m1).act(lam_c))
-        if W is not None:
-            # World-frame wrench at the tip point -> the tip's parent joint frame.
-            oMj = data.oMi[tool_frame.parentJoint]
-            tip = oMj * tool_frame.placement
-            w_world = pin.Force(W[k, :3], W[k, 3:] + np.cross(tip.translation, W[k, :3]))
-            forces[tool_frame.parentJoint] += oMj.actInv(w_world)
-        for j in range(model.njoints):
-            fext[j] = forces[j]
-        pin.rnea(model, data, Q[k], V[k], A[k], fext)
-        for j in range(1, model.njoints):
-            out[k, model.joints[j].idx_v] = data.f[j].vector
-    return out
-
-
 def actuator_forces(
     ws: SolverCache,
     kin: dict,
@@ -194,7 +162,7 @@ def actuator_forces(
         d_ddot=A[:, ws.act],
         tool_wrench=np.array(wrench),
         tool_twist=twist,
-        joint_reactions=_reactions(ws, Q, V, A, lam, W) if reactions else None,
+        joint_reactions=joint_reactions(ws, Q, V, A, lam, W) if reactions else None,
         joint_names=ws.joint_names,
     )
 
