@@ -8,7 +8,14 @@ from typing import Any
 
 import numpy as np
 
-from puu_pin.analysis.drilling_plan import DrillingError, bone_point, bone_surface, line_frame, plan_drilling
+from puu_pin.analysis.drilling_plan import (
+    DrillingError,
+    DrillingPlan,
+    bone_point,
+    bone_surface,
+    line_frame,
+    plan_drilling,
+)
 from puu_pin.collision import Scene, default_scene
 
 
@@ -57,6 +64,10 @@ def direction_map(
         azimuth_deg: Angles about the normal [deg].
         scene: The scene (default: the procedural bone at its default pose).
         **options: Passed to :func:`plan_drilling` (``yaws``, ``heights``, ``step`` ...).
+
+    Each distinct hole is planned once (at polar 0 every azimuth gives the same line), with
+    ``best_only`` (the map shows the chosen placement's clearance alone): the plans are those
+    of :func:`plan_drilling` with its defaults.
     """
     scene = default_scene(robot.design) if scene is None else scene
     e_b = bone_point("entry", entry)
@@ -71,14 +82,22 @@ def direction_map(
     feasible = np.zeros((polar.size, azimuth.size), dtype=bool)
     clearance = np.full(feasible.shape, np.nan)
     reason = np.empty(feasible.shape, dtype=object)
+    options = {"best_only": True, **options}
+    plans: dict[bytes, DrillingPlan | DrillingError] = {}  # by target point: one plan per line
     for i, p in enumerate(polar):
         for j, a in enumerate(azimuth):
             local = np.array([math.sin(p) * math.cos(a), math.sin(p) * math.sin(a), math.cos(p)])
             u = frame @ local
-            try:
-                plan = plan_drilling(robot, e_b, e_b + depth * u, scene=scene, **options)
-            except DrillingError as error:
-                reason[i, j] = str(error)
+            target = e_b + depth * u
+            key = target.tobytes()
+            if key not in plans:
+                try:
+                    plans[key] = plan_drilling(robot, e_b, target, scene=scene, **options)
+                except DrillingError as error:
+                    plans[key] = error
+            plan = plans[key]
+            if isinstance(plan, DrillingError):
+                reason[i, j] = str(plan)
                 continue
             feasible[i, j] = plan.feasible
             reason[i, j] = plan.reason

@@ -190,6 +190,7 @@ def plan_drilling(
     *,
     first_feasible: bool = False,
     margins: bool = True,
+    best_only: bool = False,
 ) -> DrillingPlan:
     """Plan a straight hole from ``entry`` to ``target`` (bone frame) and check the whole feed.
 
@@ -212,6 +213,11 @@ def plan_drilling(
             and leaves out the clearance margins, so no exact distance is asked of coal (the
             collision verdicts are exact either way). The plan then has the stroke and
             singularity margins only, and its candidates no clearance.
+        best_only: Finish the clearance of a feasible placement only while it can still beat
+            the best placement before it (the direction map needs the chosen plan alone): one
+            proven no clearer (a clearance to the bone at or below the best so far, which it
+            could not replace) keeps a NaN clearance in its candidate. The same plan (placement,
+            margins, reason) and the same candidates' verdicts and reasons as without it.
 
     Returns:
         A :class:`DrillingPlan`; ``plan.feasible`` False with ``plan.reason`` when impossible.
@@ -306,6 +312,7 @@ def plan_drilling(
 
     best: tuple[float, DrillingPlan] | None = None
     for yaw, offset in tries:
+        beat = best[0] if best_only and best is not None else None
         candidate, detail = _try(
             robot,
             scene,
@@ -319,6 +326,7 @@ def plan_drilling(
             mouth,
             min_inverse_condition,
             margins,
+            beat,
         )
         plan.candidates.append(candidate)
         if candidate.feasible and (best is None or candidate.min_clearance > best[0]):
@@ -352,8 +360,11 @@ def _mode_refusal(base: str, e_w: np.ndarray, u_w: np.ndarray) -> str:
     return ""
 
 
-def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin, clearances=True):
+def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin, clearances=True, beat=None):
     """Check one placement: base rotation from the line and ``yaw``, base height from ``c_mid``.
+
+    With ``beat`` (a clearance to the bone [m]), a feasible placement proven no clearer than it
+    gets a NaN clearance and no plan; one that is clearer gets the margins computed without it.
 
     With the drill vertical (alpha = beta = 0, no parasitic motion), the tip is at (0, 0, z - D)
     in the base frame, D the drill offset; on the line it is entry + s u (world), s its depth.
@@ -412,14 +423,22 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin, cl
     # design: its safety is the drilling check (on the line, not past the depth, exposed part
     # clear), not a clearance, so its column is left out.
     # no column set: the verdicts only (exact), no distance asked of coal
-    report, dist = evaluate_minima(
-        local,
-        coords,
-        sol.d,
-        [list(range(len(local.pairs))), bone_cols] if clearances else [],
-        drill=line,
-        ignore=(local.index(("drill_bit", "bone")),),
-    )
+    all_cols = list(range(len(local.pairs)))
+    ignore = (local.index(("drill_bit", "bone")),)
+    if clearances and beat is not None:
+        # The bone set first, stopped once it is proven no clearer than ``beat``: a placement
+        # that cannot replace the best one needs nothing else.
+        report, dist = evaluate_minima(
+            local, coords, sol.d, [bone_cols], drill=line, ignore=ignore, stop_at=beat
+        )
+        if dist is not None and not dist[:, bone_cols].min() > beat:
+            candidate.feasible = True
+            return candidate, None
+    if not clearances or beat is None or dist is not None:
+        # The margins as without ``beat`` (the same minima and pairs, ties included).
+        report, dist = evaluate_minima(
+            local, coords, sol.d, [all_cols, bone_cols] if clearances else [], drill=line, ignore=ignore
+        )
     if dist is None:
         k = int(np.flatnonzero(report.any)[0])
         candidate.reason = f"collision at tip depth {feed[k] * 1e3:+.2f} mm: {', '.join(report[k])}"

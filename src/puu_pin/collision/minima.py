@@ -31,6 +31,7 @@ def evaluate_minima(
     column_sets: list[list[int]],
     drill: DrillLine | None = None,
     ignore: tuple[int, ...] = (),
+    stop_at: float = -np.inf,
 ) -> tuple[Collisions, np.ndarray | None]:
     """Exact verdicts and distances (N, P) exact wherever they can be a minimum of a column set.
 
@@ -41,6 +42,10 @@ def evaluate_minima(
         column_sets: Lists of pair columns whose smallest distance is wanted exactly.
         drill: A planned hole (see :func:`~puu_pin.collision.queries.evaluate`).
         ignore: Columns left out of the minima: set to +inf in the returned distances.
+        stop_at: A set's search stops once its minimum is proven at or below this [m] (a caller
+            that needs a minimum only if it exceeds a value: a drilling plan's placement against
+            the best clearance so far); the set's smallest returned value is then at or below
+            ``stop_at`` and need not be exact. Default: no stop, every minimum exact.
 
     Returns:
         The verdicts (``evaluate(..., exact=False)``) and, when no pair collides, the distances
@@ -87,7 +92,7 @@ def evaluate_minima(
         # holding the minimum is always asked, its bound being at most the minimum, so
         # ``best`` ends as that exact value.
         bound = np.where(~known & sub[None, :], dist, np.inf)
-        while True:
+        while best > stop_at:
             i, j = divmod(int(np.argmin(bound)), p)
             if not bound[i, j] <= best:
                 break

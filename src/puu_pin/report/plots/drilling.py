@@ -5,13 +5,19 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from puu_pin.analysis import DirectionMap
 from puu_pin.report.plots.canvas import new_figure, save
 
 
 def plot_direction_map(dmap: DirectionMap, path: str | Path) -> Path:
-    """A polar map of the feasible directions (Agg canvas), saved to ``path``."""
+    """:func:`direction_map_figure` saved to ``path`` (110 dpi)."""
+    return save(direction_map_figure(dmap), path, dpi=110)
+
+
+def direction_map_figure(dmap: DirectionMap) -> Figure:
+    """A polar map of the feasible directions (Agg canvas), coloured by the smallest clearance [mm]."""
     fig = new_figure((6, 5.5))
     ax = fig.add_subplot(projection="polar")
     A, P = np.meshgrid(dmap.azimuth, np.degrees(dmap.polar))
@@ -23,4 +29,4 @@ def plot_direction_map(dmap: DirectionMap, path: str | Path) -> Path:
     fig.colorbar(m, ax=ax, label="smallest clearance [mm]", shrink=0.7)
     ax.set_title("drill directions at the entry (radius: angle from the inward normal [deg])", fontsize=9)
     ax.legend(loc="lower left", fontsize=8)
-    return save(fig, path, dpi=110)
+    return fig

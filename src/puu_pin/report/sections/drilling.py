@@ -22,7 +22,7 @@ from puu_pin.dynamics import Feed, feed_dynamics, write_feed_csv
 from puu_pin.output_files import write_text
 from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section
-from puu_pin.report.plots.drilling import plot_direction_map
+from puu_pin.report.plots.drilling import direction_map_figure
 from puu_pin.report.plots.dynamics import plan_dynamics_figure
 from puu_pin.report.sections.dynamics import ENVELOPE_COLUMNS, envelope_rows, sample_rate_hz
 
@@ -122,11 +122,15 @@ def drilling_section(ctx: StudyContext) -> Section:
         parts.append(_plan_dynamics(ctx, plan, files))
     if not ctx.quick and scan_plan is None:  # the map's entry is the procedural bone's
         dmap = direction_map(robot, SHAFT_TOP, DIRECTION_MAP_DEPTH)
-        png = plot_direction_map(dmap, ctx.out / "figures" / "drilling_directions.png")
-        files.append(png)
+        # Drawn by the figure writer (on the second core when there is one), as the plan's figure.
         parts.append(
-            ctx.png(png, f"Feasible drill directions at the entry ({DIRECTION_MAP_DEPTH * 1e3:g} mm holes).")
+            ctx.figure(
+                direction_map_figure(dmap),
+                "drilling_directions",
+                f"Feasible drill directions at the entry ({DIRECTION_MAP_DEPTH * 1e3:g} mm holes).",
+            )
         )
+        files.append(ctx.out / "figures" / "drilling_directions.png")
     return Section("Drilling plan", "".join(parts), files)
 
 
