@@ -63,16 +63,24 @@ def bit_in_hole(scene: Scene, pl: Placements, line: DrillLine, rows: np.ndarray)
     request = distance_request()
     result = coal.DistanceResult()
     Rb, tb = geom.bone.rotation, geom.bone.translation
-    for i in rows[aligned[rows]]:
-        stop = -line.mouth  # the exposed part ends this far before the entry
-        if depth_top[i] >= stop:
-            ok[i] = True  # the whole bit is in the hole
-            continue
-        end_depth = min(depth_tip[i], stop)
+    stop = -line.mouth  # the exposed part ends this far before the entry
+    candidates = rows[aligned[rows]]
+    inside = depth_top[candidates] >= stop
+    ok[candidates[inside]] = True  # the whole bit is in the hole
+    exposed_rows = candidates[~inside]
+    if not exposed_rows.size:
+        return ok
+    # The exposed parts' axes in B, row by row as the check was written (the same bits), then
+    # their frames in one call (elementwise: the same bits as one row at a time).
+    ends = []
+    for i in exposed_rows:
         start_w = e + depth_top[i] * u
-        end_w = e + end_depth * u
-        s_b, e_b = (start_w - tb) @ Rb, (end_w - tb) @ Rb
-        rot = frame_z_along((e_b - s_b)[None])[0]
+        end_w = e + min(depth_tip[i], stop) * u
+        ends.append(((start_w - tb) @ Rb, (end_w - tb) @ Rb))
+    starts_b = np.array([s_b for s_b, _ in ends])
+    ends_b = np.array([e_b for _, e_b in ends])
+    rots = frame_z_along(ends_b - starts_b)
+    for i, (s_b, e_b), rot in zip(exposed_rows, ends, rots, strict=True):
         exposed = coal.Cylinder(radius, float(np.linalg.norm(e_b - s_b)))
         ok[i] = coal_distance(exposed, rot, 0.5 * (s_b + e_b), geom.bvh, request, result) > scene.clearance
     return ok
