@@ -91,12 +91,14 @@ def evaluate_minima(
         # whose bound equals it is still asked, so ties end as with exact=True). The entry
         # holding the minimum is always asked, its bound being at most the minimum, so
         # ``best`` ends as that exact value.
-        bound = np.where(~known & sub[None, :], dist, np.inf)
-        while best > stop_at:
-            i, j = divmod(int(np.argmin(bound)), p)
-            if not bound[i, j] <= best:
+        bound = np.where(~known & sub[None, :], dist, np.inf).ravel()
+        # The open entries in one stable sort: the order of repeated argmins (ties by position);
+        # a NaN bound, which argmin would take first and stop at, asks nothing either.
+        order = np.argsort(bound, kind="stable") if not np.isnan(bound).any() else ()
+        for flat in order:
+            if not (best > stop_at and bound[flat] <= best):
                 break
-            bound[i, j] = np.inf
+            i, j = divmod(int(flat), p)
             known[i, j] = True
             part = parts[bone_col[j]]
             if not np.isfinite(part.lower[i]):
