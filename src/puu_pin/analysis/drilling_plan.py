@@ -425,20 +425,21 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin, cl
     # no column set: the verdicts only (exact), no distance asked of coal
     all_cols = list(range(len(local.pairs)))
     ignore = (local.index(("drill_bit", "bone")),)
-    if clearances and beat is not None:
-        # The bone set first, stopped once it is proven no clearer than ``beat``: a placement
-        # that cannot replace the best one needs nothing else.
-        report, dist = evaluate_minima(
-            local, coords, sol.d, [bone_cols], drill=line, ignore=ignore, stop_at=beat
-        )
-        if dist is not None and not dist[:, bone_cols].min() > beat:
-            candidate.feasible = True
-            return candidate, None
-    if not clearances or beat is None or dist is not None:
-        # The margins as without ``beat`` (the same minima and pairs, ties included).
-        report, dist = evaluate_minima(
-            local, coords, sol.d, [all_cols, bone_cols] if clearances else [], drill=line, ignore=ignore
-        )
+    # With ``beat``, the bone set's search stops once it is proven no clearer than ``beat`` (a
+    # placement that cannot replace the best one needs nothing else); one that is clearer gets
+    # the same minima and pairs as without it (the same sets in the same order, never stopped).
+    report, dist = evaluate_minima(
+        local,
+        coords,
+        sol.d,
+        [all_cols, bone_cols] if clearances else [],
+        drill=line,
+        ignore=ignore,
+        stop_at=(-np.inf, -np.inf if beat is None else beat) if clearances else -np.inf,
+    )
+    if dist is not None and clearances and beat is not None and not dist[:, bone_cols].min() > beat:
+        candidate.feasible = True
+        return candidate, None
     if dist is None:
         k = int(np.flatnonzero(report.any)[0])
         candidate.reason = f"collision at tip depth {feed[k] * 1e3:+.2f} mm: {', '.join(report[k])}"

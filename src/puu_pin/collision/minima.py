@@ -12,6 +12,8 @@ minimum. The minima, and the entries holding them, are those of ``evaluate(..., 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import coal
 import numpy as np
 
@@ -31,7 +33,7 @@ def evaluate_minima(
     column_sets: list[list[int]],
     drill: DrillLine | None = None,
     ignore: tuple[int, ...] = (),
-    stop_at: float = -np.inf,
+    stop_at: float | Sequence[float] = -np.inf,
 ) -> tuple[Collisions, np.ndarray | None]:
     """Exact verdicts and distances (N, P) exact wherever they can be a minimum of a column set.
 
@@ -45,7 +47,8 @@ def evaluate_minima(
         stop_at: A set's search stops once its minimum is proven at or below this [m] (a caller
             that needs a minimum only if it exceeds a value: a drilling plan's placement against
             the best clearance so far); the set's smallest returned value is then at or below
-            ``stop_at`` and need not be exact. Default: no stop, every minimum exact.
+            ``stop_at`` and need not be exact. One value for every set or one a set. Default:
+            no stop, every minimum exact.
 
     Returns:
         The verdicts (``evaluate(..., exact=False)``) and, when no pair collides, the distances
@@ -80,7 +83,8 @@ def evaluate_minima(
         if rows.size:
             lower, upper[rows, j] = grid_bounds(parts[name], geom.grid, rows)
             dist[rows, j] = np.maximum(dist[rows, j], lower)
-    for cols in column_sets:
+    stops = np.broadcast_to(np.asarray(stop_at, dtype=float), (len(column_sets),))
+    for cols, stop in zip(column_sets, stops, strict=True):
         sub = np.zeros(p, dtype=bool)
         sub[cols] = True
         exact_values = dist[:, sub][known[:, sub]]
@@ -96,7 +100,7 @@ def evaluate_minima(
         # a NaN bound, which argmin would take first and stop at, asks nothing either.
         order = np.argsort(bound, kind="stable") if not np.isnan(bound).any() else ()
         for flat in order:
-            if not (best > stop_at and bound[flat] <= best):
+            if not (best > stop and bound[flat] <= best):
                 break
             i, j = divmod(int(flat), p)
             known[i, j] = True
