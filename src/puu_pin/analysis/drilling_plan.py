@@ -422,21 +422,14 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin, cl
     # the bone pairs (what the plan reports). The bit approaches the bone and enters its hole by
     # design: its safety is the drilling check (on the line, not past the depth, exposed part
     # clear), not a clearance, so its column is left out.
-    # no column set: the verdicts only (exact), no distance asked of coal
-    all_cols = list(range(len(local.pairs)))
+    # No column set: the verdicts only (exact), no distance asked of coal. With ``beat``, the
+    # bone set's search stops once it is proven no clearer than ``beat`` (a placement that cannot
+    # replace the best one needs nothing else); one that is clearer gets the same minima and
+    # pairs as without it (the same sets in the same order, never stopped).
+    sets = [list(range(len(local.pairs))), bone_cols] if clearances else []
+    stops = (-np.inf, -np.inf if beat is None else beat)[: len(sets)]
     ignore = (local.index(("drill_bit", "bone")),)
-    # With ``beat``, the bone set's search stops once it is proven no clearer than ``beat`` (a
-    # placement that cannot replace the best one needs nothing else); one that is clearer gets
-    # the same minima and pairs as without it (the same sets in the same order, never stopped).
-    report, dist = evaluate_minima(
-        local,
-        coords,
-        sol.d,
-        [all_cols, bone_cols] if clearances else [],
-        drill=line,
-        ignore=ignore,
-        stop_at=(-np.inf, -np.inf if beat is None else beat) if clearances else -np.inf,
-    )
+    report, dist = evaluate_minima(local, coords, sol.d, sets, drill=line, ignore=ignore, stop_at=stops)
     if dist is not None and clearances and beat is not None and not dist[:, bone_cols].min() > beat:
         candidate.feasible = True
         return candidate, None
