@@ -12,6 +12,8 @@ minimum. The minima, and the entries holding them, are those of ``evaluate(..., 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import coal
 import numpy as np
 
@@ -31,6 +33,7 @@ def evaluate_minima(
     column_sets: list[list[int]],
     drill: DrillLine | None = None,
     ignore: tuple[int, ...] = (),
+    stop_at: float | Sequence[float] = -np.inf,
 ) -> tuple[Collisions, np.ndarray | None]:
     """Exact verdicts and distances (N, P) exact wherever they can be a minimum of a column set.
 
@@ -41,6 +44,11 @@ def evaluate_minima(
         column_sets: Lists of pair columns whose smallest distance is wanted exactly.
         drill: A planned hole (see :func:`~puu_pin.collision.queries.evaluate`).
         ignore: Columns left out of the minima: set to +inf in the returned distances.
+        stop_at: A set's search stops once its minimum is proven at or below this [m] (a caller
+            that needs a minimum only if it exceeds a value: a drilling plan's placement against
+            the best clearance so far); the set's smallest returned value is then at or below
+            ``stop_at`` and need not be exact. One value for every set or one a set. Default:
+            no stop, every minimum exact.
 
     Returns:
         The verdicts (``evaluate(..., exact=False)``) and, when no pair collides, the distances
@@ -75,7 +83,8 @@ def evaluate_minima(
         if rows.size:
             lower, upper[rows, j] = grid_bounds(parts[name], geom.grid, rows)
             dist[rows, j] = np.maximum(dist[rows, j], lower)
-    for cols in column_sets:
+    stops = np.broadcast_to(np.asarray(stop_at, dtype=float), (len(column_sets),))
+    for cols, stop in zip(column_sets, stops, strict=True):
         sub = np.zeros(p, dtype=bool)
         sub[cols] = True
         exact_values = dist[:, sub][known[:, sub]]
@@ -86,12 +95,14 @@ def evaluate_minima(
         # whose bound equals it is still asked, so ties end as with exact=True). The entry
         # holding the minimum is always asked, its bound being at most the minimum, so
         # ``best`` ends as that exact value.
-        bound = np.where(~known & sub[None, :], dist, np.inf)
-        while True:
-            i, j = divmod(int(np.argmin(bound)), p)
-            if not bound[i, j] <= best:
+        bound = np.where(~known & sub[None, :], dist, np.inf).ravel()
+        # The open entries in one stable sort: the order of repeated argmins (ties by position);
+        # a NaN bound, which argmin would take first and stop at, asks nothing either.
+        order = np.argsort(bound, kind="stable") if not np.isnan(bound).any() else ()
+        for flat in order:
+            if not (best > stop and bound[flat] <= best):
                 break
-            bound[i, j] = np.inf
+            i, j = divmod(int(flat), p)
             known[i, j] = True
             part = parts[bone_col[j]]
             if not np.isfinite(part.lower[i]):
