@@ -63,7 +63,10 @@ def stack_rows(jacobian: np.ndarray, with_axis: bool, axis_weight: float) -> np.
 
 def analyse(rows: np.ndarray) -> Identifiability:
     """The identifiability of a scaled stacked Jacobian (rows, 30)."""
-    _, s, vt = np.linalg.svd(rows, full_matrices=True)
+    # A tall Jacobian's thin SVD already has every right singular vector: the full one only adds
+    # a (rows, rows) U that is never used (20x the time at 900 rows). A wide one needs the full
+    # V for its null space.
+    _, s, vt = np.linalg.svd(rows, full_matrices=rows.shape[0] < rows.shape[1])
     sv = np.zeros(vt.shape[0])
     sv[: s.size] = s
     rank = int(np.sum(sv > RTOL * sv[0]))

@@ -54,13 +54,43 @@ def plan_calibration_poses(
     chosen: list[int] = []
     free = np.ones(len(d), dtype=bool)
     for _ in range(n):
-        trial = M + info_c
-        eig = np.linalg.eigvalsh(trial)
         full = np.linalg.eigvalsh(M)[0] > eps
-        score = eig[:, 0] if full else np.log(eig + eps).sum(axis=1)
-        score[~free] = -np.inf
-        k = int(np.argmax(score))
+        k = _best_smallest_eigenvalue(M, A, info_c, free) if full else _best_log_det(M, info_c, free, eps)
         chosen.append(k)
         free[k] = False
         M = M + info_c[k]
     return d[chosen]
+
+
+def _best_log_det(M: np.ndarray, info_c: np.ndarray, free: np.ndarray, eps: float) -> int:
+    """The free candidate whose information most raises log det(M + info + eps) (first of equals)."""
+    score = np.log(np.linalg.eigvalsh(M + info_c) + eps).sum(axis=1)
+    score[~free] = -np.inf
+    return int(np.argmax(score))
+
+
+def _best_smallest_eigenvalue(M: np.ndarray, A: np.ndarray, info_c: np.ndarray, free: np.ndarray) -> int:
+    """The free candidate k with the largest smallest eigenvalue of M + A_k^T A_k (first of equals).
+
+    The same choice as decomposing every candidate's matrix, for a fraction of the cost: with
+    (lam_j, v_j) the eigenpairs of M, each v_j bounds the smallest eigenvalue from above,
+    lam_min(M + A_k^T A_k) <= lam_j + |A_k v_j|^2 (Rayleigh), so only the candidates whose bound
+    reaches the best exact score found so far are decomposed, highest bound first. The bound is
+    raised by a margin far above eigvalsh's rounding so that rounding cannot prune the winner; the
+    scores compared are eigvalsh's, bit for bit those of the full batch.
+    """
+    lam, vectors = np.linalg.eigh(M)
+    bound = (lam + (np.abs(A @ vectors) ** 2).sum(axis=1)).min(axis=1)
+    bound += 1e-9 * (abs(lam[-1]) + np.einsum("kii->k", info_c))
+    order = np.flatnonzero(free)[np.argsort(-bound[free], kind="stable")]
+    best_score, best = -np.inf, -1
+    batch = 8
+    for start in range(0, len(order), batch):
+        ks = order[start : start + batch]
+        if bound[ks[0]] < best_score:
+            break
+        scores = np.linalg.eigvalsh(M + info_c[ks])[:, 0]
+        for k, score in zip(ks, scores, strict=True):
+            if score > best_score or (score == best_score and k < best):
+                best_score, best = score, int(k)
+    return best
