@@ -333,7 +333,12 @@ class Viewer:
         self.viewer.set_animation(animation, play=play)
 
     def play(
-        self, trajectory: Any, dt: float | None = None, realtime: bool = True, record: bool = True
+        self,
+        trajectory: Any,
+        dt: float | None = None,
+        realtime: bool = True,
+        record: bool = True,
+        live: bool | None = None,
     ) -> np.ndarray:
         """Play a path live, closed in every frame, and (by default) record it as an animation.
 
@@ -343,6 +348,10 @@ class Viewer:
             dt: Frame period [s]; default the trajectory's sample period, else 1/30 s.
             realtime: Wait between frames so the live view runs at 1/dt frames per second.
             record: Also store the path as a meshcat animation (exported by :meth:`static_html`).
+            live: Send every frame to the live view (default: when ``realtime``). Else the view
+                goes straight to the last frame, with the colliding bodies it would have ended
+                with: the state (and the recorded animation) that every frame sent as fast as
+                possible ends in, at a fraction of the messages (an export, the study's scene).
 
         Returns:
             The closed configurations (N, nq).
@@ -353,13 +362,19 @@ class Viewer:
             raise ValueError(f"dt must be a positive number of seconds; got {dt!r}")
         qs = configurations(self.mechanism, d)
         hits = self.colliding_bodies(d) if self.highlight_collisions else [set() for _ in qs]
-        for k, q in enumerate(qs):
-            start = time.perf_counter()
-            self._display(q)
-            if hits[k] != self._red_shown:
-                self.highlight(hits[k])
-            if realtime:
-                time.sleep(max(0.0, dt - (time.perf_counter() - start)))
+        if realtime if live is None else live:
+            for k, q in enumerate(qs):
+                start = time.perf_counter()
+                self._display(q)
+                if hits[k] != self._red_shown:
+                    self.highlight(hits[k])
+                if realtime:
+                    time.sleep(max(0.0, dt - (time.perf_counter() - start)))
+        else:
+            self._display(qs[-1])
+            # every frame would have ended on the last change of the red bodies, hits[-1]
+            if any(hit != self._red_shown for hit in hits):
+                self.highlight(hits[-1])
         self.q = qs[-1]
         if record:
             self._record(qs, hits, dt)
