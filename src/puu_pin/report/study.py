@@ -10,11 +10,13 @@ an "Interrupted" section and ``results.json`` has ``"status": "interrupted"`` (e
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import html
 import json
 import tempfile
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from tqdm import tqdm
@@ -116,7 +118,43 @@ def _run_sections(
     scan: object | None = None,
 ) -> tuple[Path, list[Section]]:
     """:func:`run_study`'s loop over the sections, with its figures handed to ``writer``."""
-    ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick, writer=writer, scan=scan)
+    with frozen_heap() as freeze:
+        ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick, writer=writer, scan=scan)
+        freeze()  # and the robot, which lives as long as the study
+        return _run_loop(design, out_dir, quick, progress, selected, writer, ctx)
+
+
+@contextlib.contextmanager
+def frozen_heap() -> Iterator[Callable[[], None]]:
+    """Keep the objects that exist now out of the garbage collector's passes until the end.
+
+    By the first section the heap holds the imports and the robot (about 150,000 objects): every
+    full collection the sections' figures and arrays trigger would walk them all again, 0.2-0.4 s
+    each, about 1 s a study. Frozen (:func:`gc.freeze`; the function yielded freezes the objects
+    made since, too), they are skipped; unfrozen at the end, any of them that became garbage is collected as
+    before. Nothing else changes. A caller that froze objects itself keeps them frozen: then
+    nothing is done here.
+    """
+    if gc.get_freeze_count():
+        yield lambda: None
+        return
+    gc.freeze()
+    try:
+        yield gc.freeze
+    finally:
+        gc.unfreeze()
+
+
+def _run_loop(
+    design: Design,
+    out_dir: Path,
+    quick: bool,
+    progress: bool,
+    selected: list[tuple[str, Callable[[StudyContext], Section]]],
+    writer: FigureWriter,
+    ctx: StudyContext,
+) -> tuple[Path, list[Section]]:
+    """The sections of :func:`_run_sections`, with the report and ``results.json`` after each."""
     if any(name == "scene" for name, _ in selected):
         # The meshcat server takes about a second to start: launched now, it is ready when the
         # scene (the last section) needs it, instead of the study waiting for it there.
@@ -221,4 +259,4 @@ def writable_directory(out: str | Path) -> Path:
     return path
 
 
-__all__ = ["SECTIONS", "run_study", "writable_directory"]
+__all__ = ["SECTIONS", "frozen_heap", "run_study", "writable_directory"]
