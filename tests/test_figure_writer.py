@@ -64,6 +64,23 @@ def test_the_worker_writes_the_bytes_the_study_process_writes(tmp_path):
     assert _gone_within([writer.worker_pid], 5)
 
 
+def test_a_wait_for_the_last_figures_draws_the_newest_here_with_the_same_bytes(tmp_path):
+    writer = FigureWriter(use_worker=True)
+    try:
+        seeds = range(10, 18)
+        indices = [writer.submit(_figure(s), tmp_path / f"w{s}.png", 90, None) for s in seeds]
+        writer.finish(indices[-1])  # the worker is on the first ones: the newest are taken here
+        assert writer.drawn_here >= 1
+        for s, index in zip(seeds, indices, strict=True):
+            writer.finish(index)
+            _figure(s).savefig(tmp_path / f"s{s}.png", dpi=90)
+            assert (tmp_path / f"w{s}.png").read_bytes() == (tmp_path / f"s{s}.png").read_bytes()
+        assert writer.drawn_here < len(indices)  # the worker drew the others
+    finally:
+        writer.close()
+    assert _gone_within([writer.worker_pid], 5)
+
+
 def test_what_the_worker_cannot_do_is_drawn_here(tmp_path):
     writer = FigureWriter(use_worker=True)
     try:

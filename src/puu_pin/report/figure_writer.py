@@ -15,9 +15,9 @@ The worker is used when at least two cores are available to this process and
 
 from __future__ import annotations
 
+import collections
 import os
 import pickle
-import queue
 import subprocess
 import sys
 import threading
@@ -83,13 +83,20 @@ class FigureWriter:
 
     def __init__(self, use_worker: bool | None = None) -> None:
         self._process: subprocess.Popen | None = None
-        self._outbox: queue.Queue[bytes | None] = queue.Queue()
+        # Pickled figures not yet taken by the sender, oldest first; a study waiting for the last
+        # ones draws from the newest end itself (finish), so both processes draw at the end.
+        self._outbox: collections.deque[tuple[int, bytes]] = collections.deque()
+        self._closing = False
+        self._in_flight = 0  # taken by the sender, not answered yet: the worker is busy
         self._changed = threading.Condition()
         self._pending: dict[int, tuple[Figure, Path, int, str | None, str | Path | None]] = {}
         self._written: set[int] = set()
         self._refused: set[int] = set()
         self._dead = False
         self._count = 0
+        self.drawn_here = 0
+        """How many figures this process drew itself (none could be sent, or it took them while
+        waiting for the worker)."""
         self._threads: list[threading.Thread] = []
         if use_worker if use_worker is not None else worker_wanted():
             self._start()
@@ -121,7 +128,14 @@ class FigureWriter:
         # A thread: a pickled figure (0.1-1.3 MB) fills the pipe while the worker draws the previous one.
         assert self._process is not None and self._process.stdin is not None
         stdin = self._process.stdin
-        while (blob := self._outbox.get()) is not None:
+        while True:
+            with self._changed:
+                while not self._outbox and not self._closing:
+                    self._changed.wait()
+                if not self._outbox:
+                    break
+                _, blob = self._outbox.popleft()
+                self._in_flight += 1
             try:
                 write_frame(stdin, blob)
             except (OSError, ValueError):  # the worker is gone: what it did not confirm is drawn here
@@ -144,6 +158,7 @@ class FigureWriter:
                     error = str(failure)
             with self._changed:
                 (self._refused if error else self._written).add(index)
+                self._in_flight -= 1
                 self._changed.notify_all()
         self._mark_dead()
 
@@ -175,7 +190,9 @@ class FigureWriter:
             self._written.add(index)
             return index
         self._pending[index] = (fig, Path(path), dpi, bbox_inches, root)
-        self._outbox.put(blob)
+        with self._changed:
+            self._outbox.append((index, blob))
+            self._changed.notify_all()
         return index
 
     def written(self, index: int) -> bool:
@@ -184,17 +201,37 @@ class FigureWriter:
             return index in self._written
 
     def finish(self, index: int) -> None:
-        """Wait until figure ``index``'s file is complete; draw it here if the worker did not."""
+        """Wait until figure ``index``'s file is complete; draw it here if the worker did not.
+
+        While it waits for a busy worker, this process draws the newest figures the worker has
+        not been sent yet (it takes the oldest first): the last figures of a study are drawn by
+        both processes. An idle worker is left to take the next one.
+        """
+        while True:
+            with self._changed:
+                if index in self._written or index in self._refused or self._dead:
+                    break
+                stolen = self._outbox.pop()[0] if self._outbox and self._in_flight else None
+                if stolen is None:
+                    self._changed.wait(timeout=0.2)  # a timeout: Ctrl-C is handled between waits
+                    continue
+            self._draw_here(stolen)
         with self._changed:
-            while index not in self._written and index not in self._refused and not self._dead:
-                self._changed.wait(timeout=0.2)  # a timeout: Ctrl-C is handled between waits
             done = index in self._written
-        entry = self._pending.pop(index, None)
-        if not done and entry is not None:
+        if not done:
+            self._draw_here(index)
+        self._pending.pop(index, None)
+
+    def _draw_here(self, index: int) -> None:
+        """Draw figure ``index`` in this process (not sent, refused, or the worker is gone)."""
+        entry = self._pending.get(index)
+        if entry is not None:
             fig, path, dpi, bbox_inches, root = entry
             save_figure(fig, path, dpi, bbox_inches, root)
-            with self._changed:
-                self._written.add(index)
+            self.drawn_here += 1
+        with self._changed:
+            self._written.add(index)
+            self._changed.notify_all()
 
     def abort(self) -> None:
         """Stop the worker now (an interrupt); :meth:`finish` then draws what it left here."""
@@ -207,7 +244,7 @@ class FigureWriter:
         process.wait()
         # A file the worker confirmed is complete (it replies after savefig returns); any other
         # it may have left half written, and finish() writes it again here.
-        self._outbox.put(None)
+        self._end_sender()
         self._join()
 
     def close(self) -> None:
@@ -215,13 +252,19 @@ class FigureWriter:
         process = self._process
         if process is None:
             return
-        self._outbox.put(None)
+        self._end_sender()
         try:
             process.wait(timeout=_CLOSE_TIMEOUT_S)
         except subprocess.TimeoutExpired:
             process.kill()
             process.wait()
         self._join()
+
+    def _end_sender(self) -> None:
+        # the sender sends what is left, then closes the worker's input
+        with self._changed:
+            self._closing = True
+            self._changed.notify_all()
 
     def _join(self) -> None:
         # The process has ended: both threads stop at once (end of its output, closed input).
