@@ -102,10 +102,27 @@ def run_study(
     # computes, each kernel in one process only (report/compile_ahead.py).
     ahead = Ahead(design.mobility, wanted=not only)
     try:
-        return _run_sections(design, out_dir, quick, progress, selected, writer, scan)
+        with one_blas_thread():
+            return _run_sections(design, out_dir, quick, progress, selected, writer, scan)
     finally:
         ahead.close()
         writer.close()
+
+
+def one_blas_thread() -> contextlib.AbstractContextManager:
+    """BLAS and LAPACK on one thread in this process while the study runs (restored after).
+
+    The study's other processes (figures, kernels compiled ahead, the meshcat server) and any
+    other load keep the second core busy, and OpenBLAS threads waiting for a busy core make a
+    small decomposition hundreds of times slower: an SVD of the calibration's (900, 30) Jacobian
+    takes 0.3 s on two threads on a loaded 2-core machine, 1 ms on one; the whole study went
+    from 89 to 31 s wall on that machine (docs/performance.md). The study's arrays are small,
+    so one thread loses nothing where the machine is idle. Every result is the same
+    (``bench/compare_results.py``: 0 differences).
+    """
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def _run_sections(
@@ -259,4 +276,4 @@ def writable_directory(out: str | Path) -> Path:
     return path
 
 
-__all__ = ["SECTIONS", "frozen_heap", "run_study", "writable_directory"]
+__all__ = ["SECTIONS", "frozen_heap", "one_blas_thread", "run_study", "writable_directory"]
