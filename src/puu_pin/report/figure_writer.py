@@ -3,7 +3,8 @@
 Drawing a figure (matplotlib's layout, text extents and Agg rasterising) is about 40 % of a quick
 study, and it needs nothing the study computes afterwards. :class:`FigureWriter` starts one
 worker process (:mod:`puu_pin.report.figure_worker`) and hands it each figure, pickled; the
-study keeps computing and only waits for a file when the report needs its bytes. A figure
+study keeps computing and only waits for a file when the report needs its bytes (and while it
+waits for a busy worker, it draws the newest figures not yet sent itself). A figure
 pickled and drawn in the worker gives the same PNG bytes as drawn in the study's process (same
 matplotlib, fonts and settings; tested), and anything the worker cannot do (a figure that does
 not pickle, an error while drawing, a worker that died or never started) is drawn in the

@@ -6,6 +6,8 @@ reported as failed and the others still run, so a late error never loses the fin
 An interrupt (Ctrl-C, SIGTERM) keeps the finished sections too: ``report.html`` then opens with
 an "Interrupted" section and ``results.json`` has ``"status": "interrupted"`` (else
 ``"running"`` between sections, ``"complete"`` at the end). Progress is shown with tqdm.
+While it runs, BLAS uses one thread in this process and the heap of its imports and robot is
+frozen (:func:`one_blas_thread`, :func:`frozen_heap`); both are undone when it returns.
 """
 
 from __future__ import annotations
