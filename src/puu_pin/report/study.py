@@ -118,9 +118,9 @@ def one_blas_thread() -> contextlib.AbstractContextManager:
     other load keep the second core busy, and OpenBLAS threads waiting for a busy core make a
     small decomposition hundreds of times slower: an SVD of the calibration's (900, 30) Jacobian
     takes 0.3 s on two threads on a loaded 2-core machine, 1 ms on one; the whole study went
-    from 89 to 31 s wall on that machine (docs/performance.md). The study's arrays are small,
-    so one thread loses nothing where the machine is idle. Every result is the same
-    (``bench/compare_results.py``: 0 differences).
+    from 89 to 31 s wall on that machine (docs/performance.md). The study's decompositions are
+    small (that SVD is 1 ms on one thread), so a second thread has little to offer even on an
+    idle machine. Every result is the same (``bench/compare_results.py``: 0 differences).
     """
     from threadpoolctl import threadpool_limits
 
