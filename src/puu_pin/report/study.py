@@ -6,15 +6,19 @@ reported as failed and the others still run, so a late error never loses the fin
 An interrupt (Ctrl-C, SIGTERM) keeps the finished sections too: ``report.html`` then opens with
 an "Interrupted" section and ``results.json`` has ``"status": "interrupted"`` (else
 ``"running"`` between sections, ``"complete"`` at the end). Progress is shown with tqdm.
+While it runs, BLAS uses one thread in this process and the heap of its imports and robot is
+frozen (:func:`one_blas_thread`, :func:`frozen_heap`); both are undone when it returns.
 """
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import html
 import json
 import tempfile
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from tqdm import tqdm
@@ -100,10 +104,27 @@ def run_study(
     # computes, each kernel in one process only (report/compile_ahead.py).
     ahead = Ahead(design.mobility, wanted=not only)
     try:
-        return _run_sections(design, out_dir, quick, progress, selected, writer, scan)
+        with one_blas_thread():
+            return _run_sections(design, out_dir, quick, progress, selected, writer, scan)
     finally:
         ahead.close()
         writer.close()
+
+
+def one_blas_thread() -> contextlib.AbstractContextManager:
+    """BLAS and LAPACK on one thread in this process while the study runs (restored after).
+
+    The study's other processes (figures, kernels compiled ahead, the meshcat server) and any
+    other load keep the second core busy, and OpenBLAS threads waiting for a busy core make a
+    small decomposition hundreds of times slower: an SVD of the calibration's (900, 30) Jacobian
+    takes 0.3 s on two threads on a loaded 2-core machine, 1 ms on one; the whole study went
+    from 89 to 31 s wall on that machine (docs/performance.md). The study's decompositions are
+    small (that SVD is 1 ms on one thread), so a second thread has little to offer even on an
+    idle machine. Every result is the same (``bench/compare_results.py``: 0 differences).
+    """
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
 
 
 def _run_sections(
@@ -116,7 +137,43 @@ def _run_sections(
     scan: object | None = None,
 ) -> tuple[Path, list[Section]]:
     """:func:`run_study`'s loop over the sections, with its figures handed to ``writer``."""
-    ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick, writer=writer, scan=scan)
+    with frozen_heap() as freeze:
+        ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick, writer=writer, scan=scan)
+        freeze()  # and the robot, which lives as long as the study
+        return _run_loop(design, out_dir, quick, progress, selected, writer, ctx)
+
+
+@contextlib.contextmanager
+def frozen_heap() -> Iterator[Callable[[], None]]:
+    """Keep the objects that exist now out of the garbage collector's passes until the end.
+
+    By the first section the heap holds the imports and the robot (about 150,000 objects): every
+    full collection the sections' figures and arrays trigger would walk them all again, 0.2-0.4 s
+    each, about 1 s a study. Frozen (:func:`gc.freeze`; the function yielded freezes the objects
+    made since, too), they are skipped; unfrozen at the end, any of them that became garbage is collected as
+    before. Nothing else changes. A caller that froze objects itself keeps them frozen: then
+    nothing is done here.
+    """
+    if gc.get_freeze_count():
+        yield lambda: None
+        return
+    gc.freeze()
+    try:
+        yield gc.freeze
+    finally:
+        gc.unfreeze()
+
+
+def _run_loop(
+    design: Design,
+    out_dir: Path,
+    quick: bool,
+    progress: bool,
+    selected: list[tuple[str, Callable[[StudyContext], Section]]],
+    writer: FigureWriter,
+    ctx: StudyContext,
+) -> tuple[Path, list[Section]]:
+    """The sections of :func:`_run_sections`, with the report and ``results.json`` after each."""
     if any(name == "scene" for name, _ in selected):
         # The meshcat server takes about a second to start: launched now, it is ready when the
         # scene (the last section) needs it, instead of the study waiting for it there.
@@ -221,4 +278,4 @@ def writable_directory(out: str | Path) -> Path:
     return path
 
 
-__all__ = ["SECTIONS", "run_study", "writable_directory"]
+__all__ = ["SECTIONS", "frozen_heap", "one_blas_thread", "run_study", "writable_directory"]
