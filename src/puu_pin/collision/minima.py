@@ -45,13 +45,17 @@ def evaluate_minima(
     Returns:
         The verdicts (``evaluate(..., exact=False)``) and, when no pair collides, the distances
         [m]: exact for the robot pairs and for every bone entry that could hold a minimum, lower
-        bounds above those minima elsewhere; None when a pair collides.
+        bounds above those minima elsewhere; None when a pair collides. With no column set (the
+        verdicts only) the distances are those of the broad phase: lower bounds wherever it
+        proved a pair beyond the clearance, robot pairs included.
     """
     pl = placements(scene.design, coords, d)
     bone_col = {j: pair[0] for j, pair in enumerate(scene.pairs) if pair[1] == "bone"}
     parts = _bone_parts(scene, pl, tuple(bone_col.values())) if scene.bone is not None else {}
-    # Robot pairs exact (closed form, cheap), bone pairs by the broad phase: exact verdicts.
-    report = assemble(scene, pl, True, False, drill, parts)
+    # Bone pairs by the broad phase: exact verdicts. Robot pairs exact (closed form, cheap) when a
+    # minimum is wanted; for the verdicts only, a pair proved beyond the clearance keeps its bound
+    # (the same verdict: the exact distance is at least the bound).
+    report = assemble(scene, pl, bool(column_sets), False, drill, parts)
     if report.colliding.any():
         return report, None
     dist = report.distances.distance.copy()

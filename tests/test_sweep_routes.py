@@ -1,0 +1,145 @@
+"""The sweep's fast collision routes against the routes they replace (issue 22, third round)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import coal
+import numpy as np
+import pytest
+
+from puu_pin import Design
+from puu_pin.collision import drill_line, minima, queries
+from puu_pin.collision.bone_model import coal_distance, distance_request
+from puu_pin.collision.segments import frame_z_along
+from puu_pin.kinematics import solve
+
+
+def _bit_in_hole_reference(scene, pl, line, rows):
+    """The route before the spanning cylinder: one coal query for each row's exposed part."""
+    geom = scene.bone
+    top, tip, radius = pl.segments(scene)["drill_bit"]
+    u, e = np.asarray(line.direction, dtype=float), np.asarray(line.entry, dtype=float)
+    ok = np.zeros(pl.p.shape[0], dtype=bool)
+
+    def off_line(x):
+        rel = x - e
+        along = rel @ u
+        return np.linalg.norm(rel - along[:, None] * u, axis=1), along
+
+    off_tip, depth_tip = off_line(tip)
+    off_top, depth_top = off_line(top)
+    aligned = (off_tip <= line.tolerance) & (off_top <= line.tolerance)
+    aligned &= depth_tip <= line.depth + line.tolerance
+    request, result = distance_request(), coal.DistanceResult()
+    Rb, tb = geom.bone.rotation, geom.bone.translation
+    for i in rows[aligned[rows]]:
+        stop = -line.mouth
+        if depth_top[i] >= stop:
+            ok[i] = True
+            continue
+        s_b, e_b = (e + depth_top[i] * u - tb) @ Rb, (e + min(depth_tip[i], stop) * u - tb) @ Rb
+        exposed = coal.Cylinder(radius, float(np.linalg.norm(e_b - s_b)))
+        rot = frame_z_along((e_b - s_b)[None])[0]
+        ok[i] = coal_distance(exposed, rot, 0.5 * (s_b + e_b), geom.bvh, request, result) > scene.clearance
+    return ok
+
+
+def _recorded_bit_calls(monkeypatch, designs):
+    """Every ``bit_in_hole`` call of the coverage criterion on ``designs``: (scene, pl, line, rows)."""
+    from puu_pin.studies.criteria import Case, drilling_coverage
+
+    calls = []
+    fast = queries.bit_in_hole
+
+    def record(scene, pl, line, rows):
+        calls.append((scene, pl, line, rows.copy()))
+        return fast(scene, pl, line, rows)
+
+    monkeypatch.setattr(queries, "bit_in_hole", record)
+    for design in designs:
+        drilling_coverage(Case(design))
+    monkeypatch.setattr(queries, "bit_in_hole", fast)
+    return calls
+
+
+def test_bit_in_hole_is_the_row_by_row_reference(monkeypatch):
+    """Same verdicts as one query a row, on the coverage's feeds, the spanning cylinder's
+    shortcut and the row-by-row fallback both exercised (clearances set at and around the
+    exposed parts' distances)."""
+    calls = _recorded_bit_calls(monkeypatch, [Design(), Design(leg_length=0.08, theta0=1.3)])
+    assert len(calls) >= 5
+    fallbacks = []
+    row_by_row = drill_line._exposed_clear
+
+    def counted(*args):
+        fallbacks.append(1)
+        return row_by_row(*args)
+
+    monkeypatch.setattr(drill_line, "_exposed_clear", counted)
+    exposed_rows = 0
+    for scene, pl, line, rows in calls:
+        reference = _bit_in_hole_reference(scene, pl, line, rows)
+        np.testing.assert_array_equal(drill_line.bit_in_hole(scene, pl, line, rows), reference)
+        exposed_rows += int(reference.sum())
+        # Clearances near and past this feed's exposed-part distance: verdicts flip, the same ones.
+        for clearance in (5e-5, 1e-4, 2e-4, 3e-4):
+            moved = dataclasses.replace(scene, clearance=clearance)
+            np.testing.assert_array_equal(
+                drill_line.bit_in_hole(moved, pl, line, rows), _bit_in_hole_reference(moved, pl, line, rows)
+            )
+    assert exposed_rows > 20
+    assert fallbacks  # some clearance left the spanning cylinder within the margin or colliding
+    assert len(fallbacks) < 5 * len(calls)  # and the shortcut decided the others
+
+
+def test_verdicts_only_minima_are_the_exact_verdicts():
+    """evaluate_minima with no column set (robot pairs by their bounds) against exact=True."""
+    from puu_pin.collision import default_scene, evaluate, evaluate_minima
+
+    design = Design()
+    scene = default_scene(design)
+    rng = np.random.default_rng(11)
+    n = 400
+    coords = np.column_stack(
+        [
+            rng.uniform(-0.3, 0.3, n),
+            rng.uniform(-0.3, 0.3, n),
+            design.home_height + rng.uniform(-0.03, 0.03, n),
+        ]
+    )
+    sol = solve(design, alpha=coords[:, 0], beta=coords[:, 1], z=coords[:, 2])
+    coords, d = coords[sol.ok], sol.d[sol.ok]
+    exact = evaluate(scene, coords, d, exact=True)
+    clear = ~exact.colliding.any(axis=1)
+    assert clear.sum() > 50 and (~clear).sum() > 0
+    for rows in (np.arange(len(coords)), np.flatnonzero(clear)):
+        report, dist = evaluate_minima(scene, coords[rows], d[rows], [])
+        np.testing.assert_array_equal(report.colliding, exact.colliding[rows])
+        if dist is None:
+            assert exact.colliding[rows].any()
+            continue
+        reference = exact.distances.distance[rows]
+        assert np.all(dist <= reference)  # lower bounds where not exact
+        # the robot pairs the broad phase kept as bounds are all beyond the clearance
+        robot = [k for k, (_, b) in enumerate(scene.pairs) if b != "bone"]
+        bounded = dist[:, robot] != reference[:, robot]
+        assert np.all(dist[:, robot][bounded] > scene.clearance)
+        assert bounded.any()
+
+
+@pytest.mark.parametrize("changes", [{}, {"leg_length": 0.06, "theta0": 1.35}, {"stroke": 0.03}])
+def test_sweep_rows_are_those_of_the_reference_routes(monkeypatch, changes):
+    """Every default criterion of a design, fast routes against the ones they replace."""
+    from puu_pin.studies import CRITERIA, DEFAULT_CRITERIA
+    from puu_pin.studies.criteria import Case
+
+    def values():
+        case = Case(Design(**changes))
+        return [CRITERIA[n].function(case) for n in DEFAULT_CRITERIA]
+
+    fast = values()
+    assemble = minima.assemble
+    monkeypatch.setattr(queries, "bit_in_hole", _bit_in_hole_reference)
+    monkeypatch.setattr(minima, "assemble", lambda scene, pl, _robot, *a: assemble(scene, pl, True, *a))
+    assert values() == fast
