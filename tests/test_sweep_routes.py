@@ -6,11 +6,14 @@ import dataclasses
 
 import coal
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from puu_pin import Design
-from puu_pin.collision import drill_line, minima, queries
+from puu_pin.analysis import drilling_plan as drill_plan
+from puu_pin.collision import BoneError, drill_line, minima, place_bone, queries
 from puu_pin.collision.bone_model import coal_distance, distance_request
+from puu_pin.collision.scene import base_shapes
 from puu_pin.collision.segments import frame_z_along
 from puu_pin.kinematics import solve
 
@@ -143,3 +146,89 @@ def test_sweep_rows_are_those_of_the_reference_routes(monkeypatch, changes):
     monkeypatch.setattr(queries, "bit_in_hole", _bit_in_hole_reference)
     monkeypatch.setattr(minima, "assemble", lambda scene, pl, _robot, *a: assemble(scene, pl, True, *a))
     assert values() == fast
+
+
+def _base_check_reference(scene):
+    """The bone check before the sampled bounds: the centre bound, then coal and the inside test."""
+    geometry = scene.bone
+    bone_tf = coal.Transform3s(geometry.placement.rotation, geometry.placement.translation)
+    shapes = base_shapes(scene.dims)
+    Rb, tb = geometry.placement.rotation, geometry.placement.translation
+    at_centres, _ = geometry.grid.bounds(np.array([(p.translation - tb) @ Rb for _, p in shapes.values()]))
+    for (name, (shape, placement)), lower in zip(shapes.items(), at_centres, strict=True):
+        shape.computeLocalAABB()
+        if lower - shape.aabb_radius > 1e-9:
+            continue
+        distance = coal.distance(
+            shape,
+            coal.Transform3s(placement.rotation, placement.translation),
+            geometry.bvh,
+            bone_tf,
+            coal.DistanceRequest(),
+            coal.DistanceResult(),
+        )
+        inside = lower <= 0.0 and geometry.bone.contains(placement.translation[None, :])[0]
+        if distance <= 0.0 or inside:
+            return f"{name} {'lies inside the bone' if inside and distance > 0 else 'intersects the bone'}"
+    return ""
+
+
+def _base_check_message(scene, rotation, translation):
+    try:
+        place_bone(scene, rotation, translation, tabulate=False)
+    except BoneError as error:
+        return str(error).split("base: ", 1)[1].split(";")[0]
+    return ""
+
+
+@pytest.mark.parametrize("changes", [{}, {"leg_length": 0.06, "theta0": 1.35}])
+def test_base_check_sampled_bounds_name_the_same_shape(monkeypatch, changes):
+    """The coverage's placements and random ones near and through the base: the same verdict and
+    the same shape and wording as the check without the sampled bounds."""
+    from puu_pin.studies.criteria import Case, drilling_coverage
+
+    case = Case(Design(**changes))
+    placed = []
+    fast = drill_plan.place_bone
+
+    def record(scene, rotation, translation, tabulate=True):
+        placed.append((scene, rotation, translation))
+        return fast(scene, rotation, translation, tabulate)
+
+    monkeypatch.setattr(drill_plan, "place_bone", record)
+    drilling_coverage(case)
+    monkeypatch.setattr(drill_plan, "place_bone", fast)
+    scene = case.scene
+    bone = scene.bone.bone
+    rng = np.random.default_rng(21)
+    for _ in range(150):
+        rotation = pin.exp3(rng.normal(size=3) * 0.3) @ bone.rotation
+        translation = bone.translation + rng.uniform([-0.06, -0.06, -0.09], [0.06, 0.06, 0.04])
+        placed.append((scene, rotation, translation))
+    # and the bone lowered through the beams, on and off the base's centre
+    for dz in np.linspace(-0.12, 0.0, 25):
+        for dx in (0.0, 0.03, scene.dims.base_radius):
+            placed.append((scene, bone.rotation, bone.translation + np.array([dx, 0.0, dz])))
+    words: dict[str, int] = {}
+    queries_fast = []
+    distance = coal.distance
+
+    def counted(*args):
+        queries_fast.append(1)
+        return distance(*args)
+
+    for base_scene, rotation, translation in placed:
+        monkeypatch.setattr(coal, "distance", counted)
+        got = _base_check_message(base_scene, rotation, translation)
+        monkeypatch.setattr(coal, "distance", distance)
+        moved = dataclasses.replace(
+            base_scene.bone,
+            bone=dataclasses.replace(base_scene.bone.bone, rotation=rotation, translation=translation),
+            placement=pin.SE3(rotation, translation),
+        )
+        assert got == _base_check_reference(dataclasses.replace(base_scene, bone=moved))
+        word = got.split(" ", 1)[-1] if got else "clear"
+        words[word] = words.get(word, 0) + 1
+    assert words["clear"] > 20 and words["intersects the bone"] > 20
+    # the sampled bounds decided most shapes: far fewer coal queries than placements
+    assert len(queries_fast) < len(placed)

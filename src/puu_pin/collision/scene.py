@@ -27,6 +27,9 @@ from puu_pin.kinematics import rail_point
 MAX_CLEARANCE = 0.05
 """Largest safety clearance [m] (50 mm, the size of the robot's parts): beyond it no pose is clear."""
 
+SAMPLE_CELL = 0.002
+"""Largest spacing [m] of the samples of a base shape whose grid bounds the bone check reads."""
+
 PROGRESS_FACES = 100_000
 """A bone of at least this many triangles shows a progress bar while its scene is built (seconds)."""
 
@@ -53,6 +56,7 @@ class Scene:
     clearance: float = 0.0
     slider_table: SliderTable | None = None
     _index: dict[tuple[str, str], int] = field(default_factory=dict, repr=False)
+    _base_shapes: tuple | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         self._index = {p: k for k, p in enumerate(self.pairs)}
@@ -178,33 +182,90 @@ def base_shapes(dims: Dimensions) -> dict[str, tuple[coal.ShapeBase, pin.SE3]]:
     return out
 
 
+@dataclass(frozen=True)
+class _BaseShape:
+    """A base shape for the bone check: coal's shape, its world placement and grid samples.
+
+    Every point of the shape lies within ``reach`` of one of ``samples`` (world, (K, 3)), all of
+    which lie in the shape.
+    """
+
+    name: str
+    shape: coal.ShapeBase
+    placement: pin.SE3
+    samples: np.ndarray
+    reach: float
+
+
+def _base_check_shapes(scene: Scene) -> tuple[_BaseShape, ...]:
+    """The base shapes of ``scene``'s dimensions with their samples, built once per design.
+
+    Kept on the scene and shared with the scenes :func:`place_bone` makes from it (a drilling
+    plan places the bone a dozen times). Samples at most ``SAMPLE_CELL`` apart: a rail's axis
+    (its points within the radius and half a step of one), a beam's volume on a lattice of cells
+    (within half a cell's diagonal).
+    """
+    dims = scene.dims
+    if scene._base_shapes is not None and scene._base_shapes[0] is dims:
+        return scene._base_shapes[1]
+    out = []
+    for name, (shape, placement) in base_shapes(dims).items():
+        shape.computeLocalAABB()
+        if isinstance(shape, coal.Capsule):
+            k = max(1, math.ceil(2 * dims.rail_half_length / SAMPLE_CELL))
+            z = ((np.arange(k) + 0.5) / k * 2 - 1) * dims.rail_half_length
+            local = np.column_stack([np.zeros(k), np.zeros(k), z])
+            reach = dims.rail_half_length / k + dims.rail_radius
+        else:
+            half = dims.beam_half_extents
+            counts = [max(1, math.ceil(2 * h / SAMPLE_CELL)) for h in half]
+            axes = [((np.arange(n) + 0.5) / n * 2 - 1) * h for n, h in zip(counts, half, strict=True)]
+            local = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+            reach = float(np.linalg.norm(half / np.array(counts)))
+        samples = local @ placement.rotation.T + placement.translation
+        out.append(_BaseShape(name, shape, placement, np.ascontiguousarray(samples), reach))
+    scene._base_shapes = (dims, tuple(out))  # dims: a scene given other dimensions builds its own
+    return scene._base_shapes[1]
+
+
 def _check_bone_clear_of_base(scene: Scene) -> None:
     geometry = scene.bone
     assert geometry is not None
     request = coal.DistanceRequest()
     result = coal.DistanceResult()
     bone_tf = coal.Transform3s(geometry.placement.rotation, geometry.placement.translation)
-    shapes = base_shapes(scene.dims)
+    shapes = _base_check_shapes(scene)
     Rb, tb = geometry.placement.rotation, geometry.placement.translation
     # The grid's lower bound of the signed distance at each shape's centre: when positive the
     # centre lies outside the bone (no inside test), and when it also exceeds the shape's
     # bounding radius no point of the shape reaches the bone (no coal query either). A drilling
     # plan tries a dozen placements.
-    at_centres, _ = geometry.grid.bounds(np.array([(p.translation - tb) @ Rb for _, p in shapes.values()]))
-    for (name, (shape, placement)), lower in zip(shapes.items(), at_centres, strict=True):
-        shape.computeLocalAABB()
+    at_centres, _ = geometry.grid.bounds(np.array([(s.placement.translation - tb) @ Rb for s in shapes]))
+    for base, lower in zip(shapes, at_centres, strict=True):
+        name, shape, placement = base.name, base.shape, base.placement
         if lower - shape.aabb_radius > 1e-9:
             continue
-        result.clear()  # a reused DistanceResult keeps an old, smaller distance otherwise
-        distance = coal.distance(
-            shape,
-            coal.Transform3s(placement.rotation, placement.translation),
-            geometry.bvh,
-            bone_tf,
-            request,
-            result,
-        )
-        inside = lower <= 0.0 and geometry.bone.contains(placement.translation[None, :])[0]
+        # Then the grid at the shape's samples: the smallest lower bound less their reach proves
+        # the whole shape clear; a sample surely inside the bone (upper bound < 0) with the centre
+        # surely outside means the shape crosses the surface, which coal would find (distance
+        # <= 0, the bounds being millimetres from 0).
+        points = ((base.samples - tb) @ Rb)[None]
+        low, up = geometry.grid.part_bounds(points, np.ones(points.shape[1], dtype=np.bool_))
+        if low[0] - base.reach > 1e-9:
+            continue
+        if up[0] < 0.0 and lower > 0.0:
+            distance, inside = 0.0, False
+        else:
+            result.clear()  # a reused DistanceResult keeps an old, smaller distance otherwise
+            distance = coal.distance(
+                shape,
+                coal.Transform3s(placement.rotation, placement.translation),
+                geometry.bvh,
+                bone_tf,
+                request,
+                result,
+            )
+            inside = lower <= 0.0 and geometry.bone.contains(placement.translation[None, :])[0]
         if distance <= 0.0 or inside:
             where = "lies inside the bone" if inside and distance > 0 else "intersects the bone"
             raise BoneError(
