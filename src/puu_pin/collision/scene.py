@@ -8,6 +8,7 @@ moves the bone and keeps its geometry. The parts, shapes and pairs are those of
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -186,8 +187,8 @@ def base_shapes(dims: Dimensions) -> dict[str, tuple[coal.ShapeBase, pin.SE3]]:
 class _BaseShape:
     """A base shape for the bone check: coal's shape, its world placement and grid samples.
 
-    Every point of the shape lies within ``reach`` of one of ``samples`` (world, (K, 3)), all of
-    which lie in the shape.
+    Every point of the shape lies within ``reach`` of one of ``samples`` ((K, 3) in the shape's
+    frame), all of which lie in the shape.
     """
 
     name: str
@@ -197,13 +198,27 @@ class _BaseShape:
     reach: float
 
 
+@functools.lru_cache(maxsize=64)
+def _shape_samples(half: tuple[float, float, float], radius: float) -> tuple[np.ndarray, float]:
+    """Samples (K, 3) at most :data:`SAMPLE_CELL` apart in a box of half sizes ``half``, and their reach.
+
+    A capsule (``radius`` > 0, ``half`` (0, 0, half length)) is sampled on its axis: each of its
+    points within the radius and half a step of one. A box on a lattice of cell centres: each of
+    its points within half a cell's diagonal of one.
+    """
+    h = np.array(half)
+    counts = [max(1, math.ceil(2 * v / SAMPLE_CELL)) if v > 0 else 1 for v in half]
+    axes = [((np.arange(n) + 0.5) / n * 2 - 1) * v for n, v in zip(counts, half, strict=True)]
+    local = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    local.flags.writeable = False  # shared by every design of these sizes
+    return local, float(np.linalg.norm(h / np.array(counts))) + radius
+
+
 def _base_check_shapes(scene: Scene) -> tuple[_BaseShape, ...]:
     """The base shapes of ``scene``'s dimensions with their samples, built once per design.
 
     Kept on the scene and shared with the scenes :func:`place_bone` makes from it (a drilling
-    plan places the bone a dozen times). Samples at most ``SAMPLE_CELL`` apart: a rail's axis
-    (its points within the radius and half a step of one), a beam's volume on a lattice of cells
-    (within half a cell's diagonal).
+    plan places the bone a dozen times).
     """
     dims = scene.dims
     if scene._base_shapes is not None and scene._base_shapes[0] is dims:
@@ -212,18 +227,10 @@ def _base_check_shapes(scene: Scene) -> tuple[_BaseShape, ...]:
     for name, (shape, placement) in base_shapes(dims).items():
         shape.computeLocalAABB()
         if isinstance(shape, coal.Capsule):
-            k = max(1, math.ceil(2 * dims.rail_half_length / SAMPLE_CELL))
-            z = ((np.arange(k) + 0.5) / k * 2 - 1) * dims.rail_half_length
-            local = np.column_stack([np.zeros(k), np.zeros(k), z])
-            reach = dims.rail_half_length / k + dims.rail_radius
+            local, reach = _shape_samples((0.0, 0.0, float(dims.rail_half_length)), float(dims.rail_radius))
         else:
-            half = dims.beam_half_extents
-            counts = [max(1, math.ceil(2 * h / SAMPLE_CELL)) for h in half]
-            axes = [((np.arange(n) + 0.5) / n * 2 - 1) * h for n, h in zip(counts, half, strict=True)]
-            local = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
-            reach = float(np.linalg.norm(half / np.array(counts)))
-        samples = local @ placement.rotation.T + placement.translation
-        out.append(_BaseShape(name, shape, placement, np.ascontiguousarray(samples), reach))
+            local, reach = _shape_samples(tuple(float(v) for v in dims.beam_half_extents), 0.0)
+        out.append(_BaseShape(name, shape, placement, local, reach))
     scene._base_shapes = (dims, tuple(out))  # dims: a scene given other dimensions builds its own
     return scene._base_shapes[1]
 
@@ -249,7 +256,8 @@ def _check_bone_clear_of_base(scene: Scene) -> None:
         # the whole shape clear; a sample surely inside the bone (upper bound < 0) with the centre
         # surely outside means the shape crosses the surface, which coal would find (distance
         # <= 0, the bounds being millimetres from 0).
-        points = ((base.samples - tb) @ Rb)[None]
+        # shape frame -> bone frame in one product: x_B = (R_p x + t_p - t_b) R_b
+        points = (base.samples @ (placement.rotation.T @ Rb) + (placement.translation - tb) @ Rb)[None]
         low, up = geometry.grid.part_bounds(points, np.ones(points.shape[1], dtype=np.bool_))
         if low[0] - base.reach > 1e-9:
             continue
