@@ -232,3 +232,64 @@ def test_base_check_sampled_bounds_name_the_same_shape(monkeypatch, changes):
     assert words["clear"] > 20 and words["intersects the bone"] > 20
     # the sampled bounds decided most shapes: far fewer coal queries than placements
     assert len(queries_fast) < len(placed)
+
+
+def _classify_failures_reference(design, idx, branch, gap2, d, angles, check_limits, reason, leg, margin):
+    """The classification before the lazy passive angles: every failing pose's angles at once."""
+    from puu_pin.kinematics.legs import BRANCH, REACH, STROKE, U_JOINT
+
+    limits = np.array([design.proximal_u_limit] * 2 + [design.distal_u_limit] * 2)[None, :, None]
+    checks = [(REACH, design.leg_length - np.sqrt(gap2[:, idx]))]
+    if check_limits:
+        checks.append((STROKE, design.stroke - np.abs(d[:, idx])))
+        checks.append((U_JOINT, np.min(limits - np.abs(angles), axis=1)))
+    pending = np.ones(idx.size, dtype=bool)
+    if branch is not None:
+        bad = branch[idx] <= 0.0
+        reason[idx[bad]] = BRANCH
+        margin[idx[bad]] = branch[idx[bad]]
+        pending &= ~bad
+    for code, margins in checks:
+        margins = np.where(np.isnan(margins), -np.inf, margins)
+        worst_leg = np.argmin(margins, axis=0)
+        worst = margins[worst_leg, np.arange(idx.size)]
+        hit = pending & ((worst <= 0.0) if code == REACH else (worst < 0.0))
+        reason[idx[hit]] = code
+        leg[idx[hit]] = worst_leg[hit]
+        margin[idx[hit]] = worst[hit]
+        pending &= ~hit
+    if check_limits and pending.any():
+        reason[idx[pending]] = U_JOINT
+        leg[idx[pending]] = worst_leg[pending]
+        margin[idx[pending]] = np.minimum(worst[pending], 0.0)
+
+
+@pytest.mark.parametrize("mobility", ["2R1T", "3T"])
+@pytest.mark.parametrize("check_limits", [True, False])
+def test_ik_failures_classified_with_lazy_angles_as_before(monkeypatch, mobility, check_limits):
+    """The numpy IK's failure classes, legs and margins (the workspace's statuses) with the
+    passive angles computed only for the poses left to the U-joint check: the same bits as
+    with every failing pose's angles, on a wide grid where every failure kind occurs."""
+    from puu_pin.kinematics import inverse
+    from puu_pin.kinematics.legs import BRANCH, REACH, STROKE, U_JOINT
+
+    design = Design(mobility=mobility)
+    rng = np.random.default_rng(3)
+    n = 60_000
+    wide = 1.6 if mobility == "2R1T" else design.leg_length * 1.2
+    c0, c1 = rng.uniform(-wide, wide, n), rng.uniform(-wide, wide, n)
+    c2 = design.home_height + rng.uniform(-1.2, 1.2, n) * design.stroke
+    fast = inverse.solve_flat_reference(design, c0, c1, c2, check_limits, False)
+
+    def old(design, idx, branch, gap2, d, angles_of, check_limits, reason, leg, margin):
+        angles = angles_of(np.arange(idx.size))
+        _classify_failures_reference(design, idx, branch, gap2, d, angles, check_limits, reason, leg, margin)
+
+    monkeypatch.setattr(inverse, "_classify_failures", old)
+    slow = inverse.solve_flat_reference(design, c0, c1, c2, check_limits, False)
+    for name in ("d", "reason", "leg", "margin"):
+        np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name))
+    kinds = {int(k) for k in np.unique(slow.reason)}
+    expected = {0, REACH} | ({STROKE, U_JOINT} if check_limits else set())
+    expected |= {BRANCH} if mobility == "2R1T" else set()
+    assert expected <= kinds, kinds

@@ -245,50 +245,61 @@ def _solve_block(design: Design, c0, c1, c2, check_limits: bool, with_angles: bo
         ang = np.transpose(all_angles, (2, 0, 1))
     if any_failed.any():
         idx = np.flatnonzero(any_failed)
-        if with_angles:
-            angles = all_angles[:, :, idx]
-        else:
+
+        def angles_of(sel: np.ndarray) -> np.ndarray:
+            """(3, 4, len(sel)) passive angles of the failing poses ``idx[sel]``."""
+            if with_angles:
+                return all_angles[:, :, idx[sel]]
+            j = idx[sel]
             with np.errstate(invalid="ignore"):
-                angles = _passive_angles(
-                    design, c0[idx], c1[idx], g[:, idx], None if tau is None else tau[:, idx], hv[:, idx]
-                )
-        _classify_failures(design, idx, branch, gap2, d, angles, check_limits, reason, leg, margin)
+                t = None if tau is None else tau[:, j]
+                return _passive_angles(design, c0[j], c1[j], g[:, j], t, hv[:, j])
+
+        _classify_failures(design, idx, branch, gap2, d, angles_of, check_limits, reason, leg, margin)
     out = d.T.copy()
     out[any_failed] = np.nan
     return out, reason, leg, margin, ang
 
 
-def _classify_failures(design, idx, branch, gap2, d, angles, check_limits, reason, leg, margin):
-    """Fill reason, leg and margin of the failing poses idx, in the order branch, reach, stroke, U."""
-    limits = np.array([design.proximal_u_limit] * 2 + [design.distal_u_limit] * 2)[None, :, None]
-    checks = [
-        (REACH, design.leg_length - np.sqrt(gap2[:, idx])),
-    ]
-    if check_limits:
-        checks.append((STROKE, design.stroke - np.abs(d[:, idx])))
-        checks.append((U_JOINT, np.min(limits - np.abs(angles), axis=1)))
+def _classify_failures(design, idx, branch, gap2, d, angles_of, check_limits, reason, leg, margin):
+    """Fill reason, leg and margin of the failing poses idx, in the order branch, reach, stroke, U.
+
+    ``angles_of(sel)`` gives the passive angles of the poses ``idx[sel]``: asked only for those
+    that fail no earlier check (they are the U-joint's; most failures of a wide grid are reach).
+    """
     pending = np.ones(idx.size, dtype=bool)
     if branch is not None:
         bad = branch[idx] <= 0.0
         reason[idx[bad]] = BRANCH
         margin[idx[bad]] = branch[idx[bad]]
         pending &= ~bad
-    for code, margins in checks:
+    checks = [(REACH, np.arange(idx.size), lambda sel: design.leg_length - np.sqrt(gap2[:, idx[sel]]))]
+    if check_limits:
+        limits = np.array([design.proximal_u_limit] * 2 + [design.distal_u_limit] * 2)[None, :, None]
+        checks.append((STROKE, None, lambda sel: design.stroke - np.abs(d[:, idx[sel]])))
+        checks.append((U_JOINT, None, lambda sel: np.min(limits - np.abs(angles_of(sel)), axis=1)))
+    for code, sel, margins_of in checks:
+        sel = np.flatnonzero(pending) if sel is None else sel
+        if sel.size == 0:
+            continue  # nothing left to classify (and no fallback below: none pending)
+        margins = margins_of(sel)
         margins = np.where(np.isnan(margins), -np.inf, margins)
         worst_leg = np.argmin(margins, axis=0)
-        worst = margins[worst_leg, np.arange(idx.size)]
-        hit = pending & ((worst <= 0.0) if code == REACH else (worst < 0.0))
-        reason[idx[hit]] = code
-        leg[idx[hit]] = worst_leg[hit]
-        margin[idx[hit]] = worst[hit]
-        pending &= ~hit
+        worst = margins[worst_leg, np.arange(sel.size)]
+        hit = pending[sel] & ((worst <= 0.0) if code == REACH else (worst < 0.0))
+        reason[idx[sel[hit]]] = code
+        leg[idx[sel[hit]]] = worst_leg[hit]
+        margin[idx[sel[hit]]] = worst[hit]
+        pending[sel[hit]] = False
     if check_limits and pending.any():
         # Failed, yet no margin is negative: the trig-free U-joint test (|m20| <= L sin(limit),
         # the cross at 90 deg) failed by one rounding where the clipped angle gives a margin of 0.
-        # Still a U-joint failure (d is NaN), with the margin 0 the angles give.
-        reason[idx[pending]] = U_JOINT
-        leg[idx[pending]] = worst_leg[pending]
-        margin[idx[pending]] = np.minimum(worst[pending], 0.0)
+        # Still a U-joint failure (d is NaN), with the margin 0 the angles give. ``sel`` is the
+        # U-joint check's (every pose still pending was in it).
+        rest = pending[sel]
+        reason[idx[sel[rest]]] = U_JOINT
+        leg[idx[sel[rest]]] = worst_leg[rest]
+        margin[idx[sel[rest]]] = np.minimum(worst[rest], 0.0)
 
 
 def solve(design: Design, check_limits: bool = True, with_angles: bool = False, **coords) -> IKResult:
