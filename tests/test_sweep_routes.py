@@ -293,3 +293,33 @@ def test_ik_failures_classified_with_lazy_angles_as_before(monkeypatch, mobility
     expected = {0, REACH} | ({STROKE, U_JOINT} if check_limits else set())
     expected |= {BRANCH} if mobility == "2R1T" else set()
     assert expected <= kinds, kinds
+
+
+def test_grid_part_bounds_numpy_route_is_the_compiled_one():
+    """part_bounds(compiled=False) (the base check's route before numba is loaded): the same bits."""
+    from puu_pin.collision import default_scene
+
+    grid = default_scene(Design()).bone.grid
+    rng = np.random.default_rng(4)
+    centre = 0.5 * (grid.box_lo + grid.box_hi)
+    points = centre + rng.uniform(-0.15, 0.15, size=(40, 500, 3))
+    interior = rng.uniform(size=500) < 0.7
+    compiled, numpy_route = grid.part_bounds(points, interior), grid.part_bounds(points, interior, False)
+    for a, b in zip(compiled, numpy_route, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_scene_without_numba_checks_the_base_by_numpy():
+    """A scene built in a fresh process loads no numba for its base check."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from puu_pin import Design\n"
+        "from puu_pin.collision import build_scene, load_bone\n"
+        "build_scene(Design(), load_bone())\n"
+        "print('numba' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

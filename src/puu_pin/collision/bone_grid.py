@@ -65,18 +65,20 @@ class DistanceGrid:
         upper = np.where(inside, value + self.slack, np.inf)
         return lower, upper
 
-    def part_bounds(self, points: np.ndarray, interior: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def part_bounds(
+        self, points: np.ndarray, interior: np.ndarray, compiled: bool = True
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The smallest lower bound and smallest interior upper bound per row of points [m].
 
         ``points`` (R, K, 3) in B; the upper minimum runs over the samples ``interior`` (K,)
         (+inf if none). These are the minima of :meth:`bounds` over K, the same bits: rows whose
         samples are all finite are looked up by :mod:`puu_pin.collision.compiled_bone_grid`, the rest
-        by :meth:`bounds`.
+        by :meth:`bounds`; everything by :meth:`bounds` with ``compiled`` False (no numba).
         """
         points = np.ascontiguousarray(points, dtype=float)
         interior = np.ascontiguousarray(interior, dtype=np.bool_)
         rows = points.shape[0]
-        if rows == 0 or points.shape[1] == 0:
+        if rows == 0 or points.shape[1] == 0 or not compiled:
             return self._part_bounds_numpy(points, interior)
         from puu_pin.collision import compiled_bone_grid  # numba: loaded on the first lookup only
 

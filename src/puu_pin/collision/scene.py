@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import sys
 from dataclasses import dataclass, field
 
 import coal
@@ -27,6 +28,8 @@ from puu_pin.kinematics import rail_point
 
 MAX_CLEARANCE = 0.05
 """Largest safety clearance [m] (50 mm, the size of the robot's parts): beyond it no pose is clear."""
+
+_GRID_KERNEL = "puu_pin.collision.compiled_bone_grid"
 
 SAMPLE_CELL = 0.002
 """Largest spacing [m] of the samples of a base shape whose grid bounds the bone check reads."""
@@ -258,7 +261,11 @@ def _check_bone_clear_of_base(scene: Scene) -> None:
         # <= 0, the bounds being millimetres from 0).
         # shape frame -> bone frame in one product: x_B = (R_p x + t_p - t_b) R_b
         points = (base.samples @ (placement.rotation.T @ Rb) + (placement.translation - tb) @ Rb)[None]
-        low, up = geometry.grid.part_bounds(points, np.ones(points.shape[1], dtype=np.bool_))
+        # numba is not loaded for this check alone (its import, and a kernel to compile on a cold
+        # cache, would cost more than the check saves and put the kernel on the study's path
+        # before the compile-ahead process has it); the numpy route gives the same bits.
+        compiled = _GRID_KERNEL in sys.modules
+        low, up = geometry.grid.part_bounds(points, np.ones(points.shape[1], dtype=np.bool_), compiled)
         if low[0] - base.reach > 1e-9:
             continue
         if up[0] < 0.0 and lower > 0.0:
