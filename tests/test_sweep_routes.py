@@ -323,3 +323,27 @@ def test_scene_without_numba_checks_the_base_by_numpy():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_study_command_starts_the_compile_ahead_process_before_the_study_imports(tmp_path):
+    """``puu-pin study`` makes its compile-ahead process before it imports the study (and with
+    it every layer): the stamp's folder comes from a standard-library module."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from puu_pin.report import compile_ahead\n"
+        "class Probe:\n"
+        "    def __init__(self, mobility, wanted=True):\n"
+        "        compile_ahead._stamp_path()\n"
+        "        loaded = [m for m in ('puu_pin.report.study', 'puu_pin.collision', 'matplotlib')\n"
+        "                  if m in sys.modules]\n"
+        "        print('loaded', loaded, mobility, wanted, flush=True)\n"
+        "        raise SystemExit(0)\n"
+        "compile_ahead.Ahead = Probe\n"
+        "from puu_pin.cli.main import main\n"
+        f"main(['study', '--quick', '--out', {str(tmp_path / 'out')!r}])\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert "loaded [] 2R1T True" in out.stdout, (out.stdout, out.stderr)

@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from puu_pin.cache_folder import CACHE_ENV, cache_dir
 from puu_pin.collision.bone_grid import (
     GRID_MARGIN,
     GRID_NODES,
@@ -50,23 +51,6 @@ from puu_pin.version import __version__
 
 FORMAT = 2
 """Version of the cached file's layout and of the grid's construction (part of the hash)."""
-
-CACHE_ENV = "PUU_PIN_CACHE_DIR"
-"""Environment variable naming the cache folder (``off`` or empty: no disk cache)."""
-
-
-def cache_dir() -> Path | None:
-    """The folder of the cached grids, or None when the disk cache is off."""
-    value = os.environ.get(CACHE_ENV)
-    if value is not None:
-        return None if value.strip() in ("", "off") else Path(value).expanduser()
-    base = os.environ.get("XDG_CACHE_HOME")
-    if not base:
-        try:
-            base = str(Path.home() / ".cache")
-        except RuntimeError:  # no home folder to be found: no disk cache
-            return None
-    return Path(base) / "puu_pin"
 
 
 def grid_key(mesh, pitch: float = GRID_PITCH, margin: float = GRID_MARGIN) -> str:

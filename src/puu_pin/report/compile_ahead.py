@@ -67,7 +67,7 @@ def _stamp_path() -> Path | None:
     """The stamp of this environment, in the grid cache folder (None: no disk cache, no stamp)."""
     from importlib.metadata import PackageNotFoundError, version
 
-    from puu_pin.collision.grid_cache import cache_dir
+    from puu_pin.cache_folder import cache_dir  # stdlib only: no layer imported for the stamp
 
     folder = cache_dir()
     if folder is None:

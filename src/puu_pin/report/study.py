@@ -71,6 +71,7 @@ def run_study(
     progress: bool = True,
     only: list[str] | None = None,
     scan: object | None = None,
+    ahead: Ahead | None = None,
 ) -> tuple[Path, list[Section]]:
     """Run every section of the study and write ``report.html`` into ``out``.
 
@@ -82,6 +83,8 @@ def run_study(
         only: Names of the sections to run (default all); unknown names raise ValueError.
         scan: A :class:`puu_pin.imaging.RegisteredScan`: the scan section plans into its bone and
             the drilling section and the 3D scene use that plan (default: the procedural bone).
+        ahead: The compile-ahead process the caller started (and closes) before importing this
+            module, so that it starts before the study's imports; default: one started here.
 
     Returns:
         The report path and the sections (a failed section has ``error`` set).
@@ -98,11 +101,14 @@ def run_study(
     writer = FigureWriter()
     # A fresh environment's numba kernels are compiled by another process while this one
     # computes, each kernel in one process only (report/compile_ahead.py).
-    ahead = Ahead(design.mobility, wanted=not only)
+    # The caller may have started it already, before this module's imports (the CLI does).
+    own = ahead is None
+    ahead = Ahead(design.mobility, wanted=not only) if ahead is None else ahead
     try:
         return _run_sections(design, out_dir, quick, progress, selected, writer, scan)
     finally:
-        ahead.close()
+        if own:
+            ahead.close()
         writer.close()
 
 

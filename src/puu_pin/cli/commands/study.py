@@ -27,12 +27,26 @@ def add_options(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace, design: Design) -> int:
     """Run ``puu-pin study`` on ``design``; returns the exit status."""
-    from puu_pin.report.study import run_study
+    # The compile-ahead process (stdlib imports only) first: it then starts before the study's
+    # imports (every layer, about a second) instead of after them, and has a kernel ready sooner.
+    from puu_pin.report.compile_ahead import Ahead
 
-    scan = scan_from_args(args)  # read and registered before any section runs
-    report, sections = run_study(
-        design, args.out, quick=args.quick, progress=not args.no_progress, only=args.only, scan=scan
-    )
+    ahead = Ahead(design.mobility, wanted=not args.only)
+    try:
+        from puu_pin.report.study import run_study
+
+        scan = scan_from_args(args)  # read and registered before any section runs
+        report, sections = run_study(
+            design,
+            args.out,
+            quick=args.quick,
+            progress=not args.no_progress,
+            only=args.only,
+            scan=scan,
+            ahead=ahead,
+        )
+    finally:
+        ahead.close()
     failed = [s for s in sections if s.error]
     for section in sections:
         state = f"FAILED: {section.error}" if section.error else "ok"
