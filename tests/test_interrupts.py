@@ -229,7 +229,7 @@ def test_an_interrupt_inside_the_workspace_section_stops_the_study(tmp_path, mon
     # The workspace run keeps its finished blocks but must not swallow the signal: the study
     # stops there, marks both files interrupted, and the command exits 143.
     from puu_pin.analysis import workspace_grid
-    from puu_pin.cli.interrupts import Terminated
+    from puu_pin.stop_signals import Terminated
 
     def terminated(*args, **kwargs):
         raise Terminated()

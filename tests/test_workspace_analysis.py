@@ -11,11 +11,11 @@ import puu_pin
 from puu_pin.analysis import workspace_grid as ws
 from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION
 from puu_pin.analysis.workspace_result import COLLISION, NOT_EVALUATED, REACHABLE, SINGULAR, WorkspaceResult
-from puu_pin.cli.interrupts import Terminated
 from puu_pin.collision.queries import default_scene, evaluate
 from puu_pin.kinematics import inverse as ik
 from puu_pin.kinematics.singularities import singularity
 from puu_pin.report.plots.workspace import plot_cloud, plot_slices
+from puu_pin.stop_signals import Terminated
 
 
 @pytest.fixture(scope="module")

@@ -1,10 +1,12 @@
 """Interrupts of a ``puu-pin`` command: Ctrl-C (SIGINT) and SIGTERM end it with one line.
 
 Python turns SIGINT into :class:`KeyboardInterrupt`; :func:`terminate_as_interrupt` makes SIGTERM
-raise :class:`Terminated`, a :class:`KeyboardInterrupt` too, so both unwind the same way: every
-``with`` block and ``finally`` runs (the meshcat server is stopped, a study marks its report
-interrupted, a Dask cluster is closed), then :func:`puu_pin.cli.main.main` prints one line and
-returns :func:`exit_status` (130 for SIGINT, 143 for SIGTERM, the shell's 128 + signal number).
+raise :class:`~puu_pin.stop_signals.Terminated`, a :class:`KeyboardInterrupt` too, and notes
+both (a raise that lands in a finalizer is dropped by Python; the note is not), so both unwind
+the same way: every ``with`` block and ``finally`` runs (the meshcat server is stopped, a study
+marks its report interrupted, a Dask cluster is closed), then :func:`puu_pin.cli.main.main`
+prints one line and returns :func:`exit_status` (130 for SIGINT, 143 for SIGTERM, the shell's
+128 + signal number).
 """
 
 from __future__ import annotations
@@ -16,17 +18,7 @@ import sys
 from collections.abc import Iterator
 from types import FrameType
 
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised like Ctrl-C so that the same clean-up runs.
-
-    Attributes:
-        signum: The signal's number.
-    """
-
-    def __init__(self, signum: int = signal.SIGTERM) -> None:
-        self.signum = int(signum)
-        super().__init__(f"signal {self.signum}")
+from puu_pin.stop_signals import Terminated, clear, note
 
 
 def exit_status(interrupt: KeyboardInterrupt) -> int:
@@ -56,18 +48,35 @@ def closed_pipe() -> int:
 
 
 def _raise_terminated(signum: int, frame: FrameType | None) -> None:
+    note(signum)  # kept, in case this raise lands in a finalizer and Python drops it
     raise Terminated(signum)
+
+
+def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
+    note(signum)
+    raise KeyboardInterrupt  # what Python's own SIGINT handler raises
 
 
 @contextlib.contextmanager
 def terminate_as_interrupt() -> Iterator[None]:
-    """Within the block, SIGTERM raises :class:`Terminated` (main thread only; else a no-op)."""
+    """Within the block, SIGTERM raises Terminated and SIGINT KeyboardInterrupt, each noted first.
+
+    The notes (:mod:`puu_pin.stop_signals`) are cleared on entry and exit. Main thread only,
+    else a no-op. A SIGINT that the caller ignores (``SIG_IGN``, as a background job's) stays ignored.
+    """
     try:
-        previous = signal.signal(signal.SIGTERM, _raise_terminated)
-    except ValueError:  # not the main thread: leave the signal alone
+        previous_term = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread: leave the signals alone
         yield
         return
+    previous_int = signal.getsignal(signal.SIGINT)
+    if previous_int is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _raise_interrupt)
+    clear()
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        clear()
+        signal.signal(signal.SIGTERM, previous_term)
+        if previous_int is signal.default_int_handler:
+            signal.signal(signal.SIGINT, previous_int)

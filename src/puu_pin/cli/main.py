@@ -37,6 +37,7 @@ from puu_pin.cli.commands import (
 )
 from puu_pin.cli.interrupts import closed_pipe, exit_status, terminate_as_interrupt
 from puu_pin.exceptions import PuuPinError
+from puu_pin.stop_signals import raise_noted
 from puu_pin.version import __version__
 
 SUBCOMMANDS: tuple[Command, ...] = (
@@ -131,7 +132,9 @@ def _main(argv: Sequence[str] | None = None) -> int:
         return stop.code if isinstance(stop.code, int) else (0 if stop.code is None else USAGE_ERROR)
     try:
         with terminate_as_interrupt():
-            return int(args.run(args) or 0)
+            status = int(args.run(args) or 0)
+            raise_noted()  # a signal whose raise Python dropped (in a finalizer) still stops
+            return status
     except (PuuPinError, ValueError) as error:
         print(f"puu-pin {args.command}: error: {error}", file=sys.stderr)
         return USAGE_ERROR

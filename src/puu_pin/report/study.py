@@ -47,6 +47,7 @@ from puu_pin.report.sections import (
     workspace_section,
 )
 from puu_pin.robot import Robot
+from puu_pin.stop_signals import raise_noted
 from puu_pin.version import __version__, dependency_versions
 from puu_pin.viz import launch_server, stop_server
 
@@ -190,6 +191,7 @@ def _run_loop(
     try:
         for name, build in tqdm(selected, desc="study", unit="section", disable=not progress):
             ctx.section = name
+            raise_noted()  # a stop signal whose raise Python dropped (in a finalizer) stops here
             try:
                 sections.append(build(ctx))
             except Exception as error:  # a failed section must not lose the others

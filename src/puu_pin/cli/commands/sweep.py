@@ -23,6 +23,7 @@ from puu_pin.cli.sweep_args import (
     where,
 )
 from puu_pin.design import Design
+from puu_pin.stop_signals import clear
 
 if TYPE_CHECKING:
     from puu_pin.studies import SweepTable
@@ -144,6 +145,7 @@ def run(args: argparse.Namespace, base: Design) -> int:
             **execution_from_args(args),
         )
     except KeyboardInterrupt as interrupt:  # Ctrl-C or SIGTERM: 130 or 143
+        clear()  # handled here: main must not raise it again
         print(f"puu-pin sweep: interrupted; the finished chunks are in {args.out}/chunks, rerun the same "
               "command to compute only the rest", file=sys.stderr)
         return exit_status(interrupt)

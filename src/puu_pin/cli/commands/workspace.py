@@ -19,6 +19,7 @@ from puu_pin.design import Design
 from puu_pin.exceptions import AsBuiltUnsupportedError
 from puu_pin.output_files import make_folder, write_text
 from puu_pin.robot import load
+from puu_pin.stop_signals import clear
 
 if TYPE_CHECKING:
     import numpy as np
@@ -118,6 +119,7 @@ def run(args: argparse.Namespace, design: Design) -> int:
         if result is None:  # before the first block: nothing to keep
             raise
         interrupted = exit_status(interrupt)
+        clear()  # handled here: main must not raise it again
     summary = result.summary()
     if out is not None:
         make_folder(out)
