@@ -134,7 +134,7 @@ def run(args: argparse.Namespace, design: Design) -> int:
         _print(result, summary, out)
     if interrupted:
         print(
-            f"puu-pin workspace: stopped ({result.error}) after {result.n_done} of {len(result.status)} "
+            f"puu-pin workspace: interrupted after {result.n_done} of {len(result.status)} "
             "samples; the finished part is kept",
             file=sys.stderr,
         )
