@@ -212,10 +212,12 @@ def test_a_signal_during_a_workspace_run_is_128_plus_it_with_the_finished_part_k
         stderr=subprocess.PIPE,
         text=True,
     )
-    # Wait for 4 s of its CPU time, not of the clock: on a loaded machine 4 s of wall time may
-    # not reach the grid (imports, robot and scene take about 2 s of CPU; the grid about 20).
-    deadline = time.monotonic() + 60
-    while _cpu_seconds(process.pid) < 4.0 and time.monotonic() < deadline and process.poll() is None:
+    # Wait for 8 s of its CPU time, not of the clock: on a loaded machine 8 s of wall time may
+    # not reach the grid. Imports, robot and scene take about 2 s of CPU; with numba's cache still
+    # empty (a fresh CI venv) the first block compiles the IK and collision kernels, 3-4 s more
+    # (at 4 s a CI run had no block done); the whole grid takes 11-20 s.
+    deadline = time.monotonic() + 90
+    while _cpu_seconds(process.pid) < 8.0 and time.monotonic() < deadline and process.poll() is None:
         time.sleep(0.1)
     process.send_signal(signum)
     _, err = process.communicate(timeout=60)
