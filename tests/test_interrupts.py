@@ -249,7 +249,11 @@ def test_an_interrupt_inside_the_workspace_section_stops_the_study(tmp_path, mon
 
 
 def _alarm(signum, frame):
-    raise KeyboardInterrupt  # what Python's own SIGINT handler raises in the main thread
+    # A real Ctrl-C: SIGINT to this process, so the command's own handler (which notes the signal
+    # before it raises, cli/interrupts.py) takes it as it takes a user's. Raising here instead
+    # would bypass that note, and an interrupt Python drops in a finalizer would let the command
+    # run on: not what a user's Ctrl-C does.
+    os.kill(os.getpid(), signal.SIGINT)
 
 
 @pytest.mark.parametrize("command", COMMANDS)
