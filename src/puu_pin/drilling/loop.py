@@ -29,7 +29,7 @@ from puu_pin.description import Mechanism
 from puu_pin.drilling.detectors import Detector
 from puu_pin.dynamics import inverse_dynamics_sample, solver_cache
 from puu_pin.dynamics import simulate as simulate_dynamics
-from puu_pin.kinematics import acceleration as closure_acceleration
+from puu_pin.kinematics.manifold import checked_acceleration, pass_acceleration, rate_pass
 
 FIXED_POINT_ITERATIONS = 3
 """Iterations of the tip under its own load, w = W(s(rigid + C w)) (C dW/ds ~ 0.01: 3 suffice)."""
@@ -160,7 +160,7 @@ def run_loop(setup: LoopSetup) -> LoopRecord:
     s = setup
     mech = s.mechanism
     ws = solver_cache(mech)
-    model, data = mech.model, mech.model.createData()
+    model, data = mech.model, mech.data  # rate_pass's data: the step's one pass over the tree
     tool = mech.frame_id("drill_tip")
     act, act_q = np.asarray(mech.actuated_v), np.asarray(mech.actuated_q)
     C, e, u, d_start = s.compliance, s.entry, s.direction, s.d_start
@@ -182,7 +182,10 @@ def run_loop(setup: LoopSetup) -> LoopRecord:
     def controller(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         nonlocal s_cmd, v_cmd, alarm, stop, w, made_of, k
         # ndarray.dot, not @: on these small arrays matmul's dispatch costs 3x the product
-        pin.forwardKinematics(model, data, q, v)
+        # one Jacobian time variation at (q, v) serves the tip (its forward kinematics), the
+        # closure acceleration and the Jacobians the inverse dynamics needs (the same bits as
+        # forwardKinematics, computeJointJacobians and the constraints' Jacobian each would give)
+        closed = rate_pass(mech, q, v)
         p_rigid = pin.updateFramePlacement(model, data, tool).translation.copy()
         v_tip = float(pin.getFrameVelocity(model, data, tool, pin.LOCAL_WORLD_ALIGNED).linear.dot(u))
         w_k, made = w, made_of
@@ -212,9 +215,15 @@ def run_loop(setup: LoopSetup) -> LoopRecord:
         else:
             v_next = min(max(v_cmd + a_cmd * dt, 0.0), feed)
         d_ddot = -a_cmd + kd * (-v_cmd - v.take(act)) + kp * (d_start - s_cmd - q.take(act_q))
-        q_ddot = closure_acceleration(mech, q, v, d_ddot)
+        fast = pass_acceleration(mech, v, d_ddot) if closed else None
         # the load fed forward is the process wrench: a low-passed sensor's, without its noise
-        force = inverse_dynamics_sample(ws, q, v, q_ddot, tool_wrench=w_k)
+        if fast is None:  # not clearly closed, or near Type II: the checked route answers or raises
+            q_ddot = checked_acceleration(mech, q, v, d_ddot)
+            force = inverse_dynamics_sample(ws, q, v, q_ddot, tool_wrench=w_k)
+        else:
+            q_ddot, Jc = fast
+            j_tool = pin.getFrameJacobian(model, data, tool, pin.LOCAL_WORLD_ALIGNED)
+            force = inverse_dynamics_sample(ws, q, v, q_ddot, tool_wrench=w_k, jacobians=(Jc, j_tool))
         force = np.minimum(np.maximum(force, -limit), limit)
         depth[k], thrust_r[k], torque_r[k], measured_r[k] = s_tip, thrust, torque, measured
         cmd_r[k], s_cmd_r[k] = v_cmd, s_cmd - standoff

@@ -216,6 +216,7 @@ def inverse_dynamics_sample(
     q_ddot: np.ndarray,
     tool_wrench: np.ndarray | None = None,
     max_condition: float = MAX_CONDITION,
+    jacobians: tuple[np.ndarray, np.ndarray | None] | None = None,
 ) -> np.ndarray:
     """Fast path for one state: f (3,) [N].
 
@@ -225,6 +226,19 @@ def inverse_dynamics_sample(
     :func:`~puu_pin.dynamics.solver.solver_cache` of the mechanism; ``tool_wrench`` (6,) as in
     :func:`inverse_dynamics_state`.
 
+    Args:
+        ws: The solver cache.
+        q: (nq,) configuration.
+        q_dot: (nv,) velocity [m/s, rad/s].
+        q_ddot: (nv,) acceleration [m/s^2, rad/s^2].
+        tool_wrench: (6,) at ``drill_tip``, world frame, or None.
+        max_condition: Type II threshold.
+        jacobians: (Jc (12, nv), J_tool (6, nv) or None) at this q, when the caller has them from
+            its own pass (Pinocchio's ``getConstraintsJacobian`` and the tool frame's
+            LOCAL_WORLD_ALIGNED ``getFrameJacobian`` after ``computeJointJacobians(q)`` or
+            :func:`~puu_pin.kinematics.manifold.rate_pass`, which give the same bits): this
+            function then skips its own Jacobian pass. J_tool may be None without a tool wrench.
+
     Raises:
         SingularPoseError: A Type II pose (condition above ``max_condition``).
         InvalidValueError: A NaN or infinite entry in the state or the wrench (one test of the
@@ -232,12 +246,17 @@ def inverse_dynamics_sample(
     """
     model, data = ws.model, ws.data
     tau = pin.rnea(model, data, q, q_dot, q_ddot)
-    pin.computeJointJacobians(model, data, q)
-    ws.cms[0].calc(model, data, ws.cds[0])
-    ws.cms[1].calc(model, data, ws.cds[1])
-    Jc = pin.getConstraintsJacobian(model, data, ws.cms, ws.cds)
-    if tool_wrench is not None:
-        tau = tau - pin.getFrameJacobian(model, data, ws.tool_id, LWA).T @ tool_wrench
+    if jacobians is None:
+        pin.computeJointJacobians(model, data, q)
+        ws.cms[0].calc(model, data, ws.cds[0])
+        ws.cms[1].calc(model, data, ws.cds[1])
+        Jc = pin.getConstraintsJacobian(model, data, ws.cms, ws.cds)
+        if tool_wrench is not None:
+            tau = tau - pin.getFrameJacobian(model, data, ws.tool_id, LWA).T @ tool_wrench
+    else:
+        Jc, j_tool = jacobians
+        if tool_wrench is not None:
+            tau = tau - j_tool.T @ tool_wrench
     if not math.isfinite(tau.sum()):  # before the Type II test, which NaN would fail too
         raise InvalidValueError(
             "inverse_dynamics_sample's state (q, q_dot, q_ddot, tool_wrench)",

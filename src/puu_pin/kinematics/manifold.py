@@ -345,12 +345,47 @@ def fast_acceleration(
     c = _rate_constants(mechanism)
     if not (_is_vector(q, model.nq) and _is_vector(q_dot, model.nv) and _is_vector(d_ddot, c.act.size)):
         return None  # lists, other shapes or types: the checked route's conversions and errors
-    data = mechanism.data
+    if not rate_pass(mechanism, q, q_dot):
+        return None
+    out = pass_acceleration(mechanism, q_dot, d_ddot)
+    return None if out is None else out[0]
+
+
+def rate_pass(mechanism: Mechanism, q: np.ndarray, q_dot: np.ndarray) -> bool:
+    """One ``computeJointJacobiansTimeVariation`` at (q, q_dot) on ``mechanism.data``; q clearly closed?
+
+    The pass leaves in ``mechanism.data`` the forward kinematics (joint placements and velocities:
+    the same bits as ``forwardKinematics(q, q_dot)``), the joint Jacobians J (the same bits as
+    ``computeJointJacobians(q)``) and their time variation dJ, and each weld's constraint data.
+    A caller that needs the tip's placement or velocity, the closure acceleration
+    (:func:`pass_acceleration`) and the closure Jacobian at one state reads them all from this
+    one pass. q (nq,) and q_dot (nv,) float arrays (not checked: :func:`fast_acceleration` checks).
+
+    Returns:
+        True where every weld passes :func:`clearly_closed`'s test, False otherwise (then the
+        checked route must answer).
+    """
+    model, data = mechanism.model, mechanism.data
     pin.computeJointJacobiansTimeVariation(model, data, q, q_dot)
-    for cm, cd in c.pairs:
+    for cm, cd in _rate_constants(mechanism).pairs:
         cm.calc(model, data, cd)
         if not cd.c1Mc2.isIdentity(IDENTITY_PRECISION):
-            return None
+            return False
+    return True
+
+
+def pass_acceleration(
+    mechanism: Mechanism, q_dot: np.ndarray, d_ddot: np.ndarray
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """(q_ddot (nv,), Jc (12, nv)) from the :func:`rate_pass` that returned True at (q, q_dot), or None.
+
+    :func:`fast_acceleration`'s solve (see there), reading the pass left in ``mechanism.data``;
+    Jc is Pinocchio's closure Jacobian at q (LOCAL frame of each weld's frame 1), the same bits
+    as ``getConstraintsJacobian`` after ``computeJointJacobians(q)``. None where the solve fails or
+    the Type II test does not clearly pass (the checked route answers or raises).
+    """
+    model, data = mechanism.model, mechanism.data
+    c = _rate_constants(mechanism)
     Jc = pin.getConstraintsJacobian(model, data, mechanism.constraint_models, mechanism.constraint_datas)
     n, na = c.pas.size, c.act.size
     Jx = Jc.take(c.perm, axis=1)  # [Jc_p, Jc_a]
@@ -378,7 +413,7 @@ def fast_acceleration(
     out = np.empty(model.nv)
     out[c.act] = d_ddot
     out[c.pas] = x[:, n + na]
-    return out
+    return out, Jc
 
 
 def _is_vector(a: Any, n: int) -> bool:
