@@ -12,7 +12,9 @@ rate by pow), alternated in one process and timed best of ``--repeats``:
 
 For each: the whole ``simulate`` (loop and heat), the loop alone (``heat=False``), the closure
 acceleration of one step (``kinematics.acceleration``'s fast route against the checked route
-the reference loop takes, on 400 of the run's states) and the heat solve alone
+the reference loop takes, on 400 of the run's states), a step's passes (the loop's one shared
+Jacobian pass against a pass for each of the tip, the acceleration and the inverse dynamics,
+on the same states) and the heat solve alone
 (``heat_of_run`` on the run's depth and power), in seconds, the ratio reference / fast, and the
 largest difference of the results relative to each array's largest value. With
 ``--section`` also the study's section itself (``run_study(..., only=["drilling_hole"])``: the
@@ -163,6 +165,61 @@ def step_line(run, robot, samples: int = 400, repeats: int = 5) -> None:
     print(
         f"  {'closure acceleration, a call':<26}{fast * 1e6:8.1f} us reference {ref * 1e6:8.1f} us  "
         f"ratio {ref / fast:5.2f}  max difference {worst:.2g} ({samples} of the run's states)"
+    )
+    shared_line(robot, states, repeats)
+
+
+def shared_line(robot, states, repeats: int) -> None:
+    """A control step's kinematics and inverse dynamics: the loop's one pass against one pass each.
+
+    Separate (the loop before issue 22's fourth round): the controller's ``forwardKinematics``
+    and tip reads, ``fast_acceleration`` (its own Jacobian time variation) and
+    ``inverse_dynamics_sample`` (its own ``computeJointJacobians`` and constraint Jacobian).
+    Shared (``drilling/loop.py`` now): ``rate_pass`` once, the tip read from it,
+    ``pass_acceleration`` and ``inverse_dynamics_sample(..., jacobians=...)``. The forces must be
+    the same bits.
+    """
+    import pinocchio as pin
+
+    from puu_pin.dynamics import inverse_dynamics_sample, solver_cache
+    from puu_pin.kinematics.manifold import fast_acceleration, pass_acceleration, rate_pass
+
+    mech = robot.mechanism
+    ws = solver_cache(mech)
+    model, own = mech.model, mech.model.createData()
+    tool, lwa = mech.frame_id("drill_tip"), pin.LOCAL_WORLD_ALIGNED
+    wrench = np.array([0.0, 0.0, 30.0, 0.0, 0.0, 0.05])
+
+    def separate():
+        out = []
+        for q, v, d_ddot in states:
+            pin.forwardKinematics(model, own, q, v)
+            pin.updateFramePlacement(model, own, tool)
+            pin.getFrameVelocity(model, own, tool, lwa)
+            a = fast_acceleration(mech, q, v, d_ddot)
+            out.append(inverse_dynamics_sample(ws, q, v, a, tool_wrench=wrench))
+        return out
+
+    def shared():
+        out, data = [], mech.data
+        for q, v, d_ddot in states:
+            rate_pass(mech, q, v)
+            pin.updateFramePlacement(model, data, tool)
+            pin.getFrameVelocity(model, data, tool, lwa)
+            a, Jc = pass_acceleration(mech, v, d_ddot)
+            jac = (Jc, pin.getFrameJacobian(model, data, tool, lwa))
+            out.append(inverse_dynamics_sample(ws, q, v, a, tool_wrench=wrench, jacobians=jac))
+        return out
+
+    fast = ref = np.inf
+    for _ in range(repeats):
+        t_fast, out_fast = timed(shared)
+        t_ref, out_ref = timed(separate)
+        fast, ref = min(fast, t_fast / len(states)), min(ref, t_ref / len(states))
+    same = all(np.array_equal(a, b) for a, b in zip(out_fast, out_ref, strict=True))
+    print(
+        f"  {'step passes, shared':<26}{fast * 1e6:8.1f} us reference {ref * 1e6:8.1f} us  "
+        f"ratio {ref / fast:5.2f}  forces {'bit-equal' if same else 'DIFFER'}"
     )
 
 
