@@ -128,26 +128,31 @@ def _fmt(value: float | None) -> str:
     return "none" if value is None else f"{value:.3f}"
 
 
+_COLUMNS = (
+    ["t_s", "depth_m", "thrust_N", "thrust_measured_N", "torque_Nm", "feed_command_m_s"]
+    + [f"tip_{a}_m" for a in "xyz"]
+    + [f"f{i}_N" for i in (1, 2, 3)]
+    + [f"d{i}_m" for i in (1, 2, 3)]
+)
+"""The columns of ``drill.csv``."""
+
+_ROW = ",".join(["%.6f"] + ["%.9e"] * (len(_COLUMNS) - 1)) + "\r\n"  # csv.writer's line end
+
+
 def write_run(run: DrillingRun, folder: str | Path) -> tuple[Path, Path]:
-    """``drill.csv`` (one row per sample, SI units in the column names) and ``drill.json``."""
+    """``drill.csv`` (one row per sample, SI units in the column names) and ``drill.json``.
+
+    The rows are formatted in one pass over Python floats (``%.6f`` for the time, ``%.9e`` for the
+    rest, csv's CRLF line end): the bytes of ``csv.writer`` writing each value formatted
+    alone, which no number's text needs quoting for (tests/test_drilling_csv.py holds it to
+    that route).
+    """
     folder = Path(folder)
     csv_path, json_path = folder / "drill.csv", folder / "drill.json"
+    scalars = (run.t, run.depth, run.thrust, run.thrust_measured, run.torque, run.feed_command)
+    table = np.column_stack([*scalars, run.tip, run.actuator_forces, run.d])
     with open_output(csv_path, "w", root=folder, newline="") as handle:  # never through a link
-        writer = csv.writer(handle)
-        writer.writerow(
-            ["t_s", "depth_m", "thrust_N", "thrust_measured_N", "torque_Nm", "feed_command_m_s"]
-            + [f"tip_{a}_m" for a in "xyz"]
-            + [f"f{i}_N" for i in (1, 2, 3)]
-            + [f"d{i}_m" for i in (1, 2, 3)]
-        )
-        for k in range(run.t.size):
-            writer.writerow(
-                [f"{run.t[k]:.6f}"]
-                + [f"{x:.9e}" for x in (run.depth[k], run.thrust[k], run.thrust_measured[k], run.torque[k])]
-                + [f"{run.feed_command[k]:.9e}"]
-                + [f"{x:.9e}" for x in run.tip[k]]
-                + [f"{x:.9e}" for x in run.actuator_forces[k]]
-                + [f"{x:.9e}" for x in run.d[k]]
-            )
+        csv.writer(handle).writerow(_COLUMNS)
+        handle.writelines(_ROW % tuple(row) for row in table.tolist())
     write_text(json_path, json.dumps(run.summary(), indent=2), root=folder)
     return csv_path, json_path
