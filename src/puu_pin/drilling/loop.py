@@ -165,6 +165,7 @@ def run_loop(setup: LoopSetup) -> LoopRecord:
     act, act_q = np.asarray(mech.actuated_v), np.asarray(mech.actuated_q)
     C, e, u, d_start = s.compliance, s.entry, s.direction, s.d_start
     u0, u1, u2 = u.tolist()
+    start = d_start.tolist()
     n = s.t.size
     dt = float(s.t[1] - s.t[0])
     feed, accel, deceleration, latency, standoff = s.feed, s.accel, s.deceleration, s.latency, s.standoff
@@ -214,7 +215,11 @@ def run_loop(setup: LoopSetup) -> LoopRecord:
             a_cmd, v_next = -v_cmd / dt, 0.0
         else:
             v_next = min(max(v_cmd + a_cmd * dt, 0.0), feed)
-        d_ddot = -a_cmd + kd * (-v_cmd - v.take(act)) + kp * (d_start - s_cmd - q.take(act_q))
+        # the servo on Python floats: numpy's elementwise operations in the same order, the same bits
+        va, qa = v.take(act).tolist(), q.take(act_q).tolist()
+        d_ddot = np.array(
+            [-a_cmd + kd * (-v_cmd - va[i]) + kp * (start[i] - s_cmd - qa[i]) for i in (0, 1, 2)]
+        )
         fast = pass_acceleration(mech, v, d_ddot) if closed else None
         # the load fed forward is the process wrench: a low-passed sensor's, without its noise
         if fast is None:  # not clearly closed, or near Type II: the checked route answers or raises
