@@ -144,7 +144,10 @@ def test_sweep_rows_are_those_of_the_reference_routes(monkeypatch, changes):
     fast = values()
     assemble = minima.assemble
     monkeypatch.setattr(queries, "bit_in_hole", _bit_in_hole_reference)
-    monkeypatch.setattr(minima, "assemble", lambda scene, pl, _robot, *a: assemble(scene, pl, True, *a))
+    # The reference computes the robot pairs exactly, itself (not the cached ones of the feed).
+    monkeypatch.setattr(
+        minima, "assemble", lambda scene, pl, _exact, *a, **_k: assemble(scene, pl, True, *a[:3])
+    )
     assert values() == fast
 
 

@@ -8,10 +8,17 @@ lower bound is above the smallest exact value of its column set cannot be that s
 coal is asked only for the others, smallest bound first, until no bound is at or below the exact
 minimum. The minima, and the entries holding them, are those of ``evaluate(..., exact=True)``
 (the same coal queries; the tests compare them); the other entries stay bounds.
+
+A drilling plan asks for many placements of the base along few feeds (its direction map: 88
+placements reaching the IK, 3 distinct feeds): the moving parts' placements and the robot pairs'
+distances depend on the feed alone, not on where the bone is, so they are kept for the last
+:data:`ROBOT_CACHE_SIZE` feeds (see :func:`_robot_part` for the key).
 """
 
 from __future__ import annotations
 
+import threading
+from collections import OrderedDict
 from collections.abc import Sequence
 
 import coal
@@ -20,10 +27,59 @@ import numpy as np
 from puu_pin.collision.bone_model import coal_distance, distance_request
 from puu_pin.collision.bone_pairs import _bone_parts, grid_bounds
 from puu_pin.collision.drill_line import DrillLine
-from puu_pin.collision.moving_parts import placements
+from puu_pin.collision.moving_parts import Placements, placements
 from puu_pin.collision.queries import assemble
 from puu_pin.collision.results import Collisions
+from puu_pin.collision.robot_pairs import robot_distances
 from puu_pin.collision.scene import Scene
+
+ROBOT_CACHE_SIZE = 8
+"""Feeds whose placements and robot-pair distances :func:`evaluate_minima` keeps (least recent out)."""
+
+_robot_cache: OrderedDict[tuple, tuple] = OrderedDict()
+_robot_lock = threading.Lock()  # a sweep's threads may plan at once
+
+
+def _robot_part(
+    scene: Scene, coords: np.ndarray, d: np.ndarray, exact: bool
+) -> tuple[Placements, dict[tuple[str, str], np.ndarray]]:
+    """The placements at a feed and its robot pairs' distances, computed once a feed.
+
+    ``placements`` reads the design, the coordinates and the displacements; ``robot_distances``
+    those placements and the scene's dimensions, design (its leg length), clearance and
+    ``exact``. The key holds every one of them: the design, clearance and ``exact`` by value,
+    the coordinates and displacements by their bytes and shapes, the dimensions (a frozen
+    dataclass of arrays, not hashable by value) by identity, checked on a hit. The bone is not
+    read. The arrays handed out are read-only (shared by every placement of the feed).
+    """
+    coords = np.array(coords, dtype=float, order="C")  # own copies: frozen below, keyed by bytes
+    d = np.array(d, dtype=float, order="C")
+    key = (
+        scene.design,
+        float(scene.clearance),
+        bool(exact),
+        coords.shape,
+        d.shape,
+        coords.tobytes(),
+        d.tobytes(),
+    )
+    with _robot_lock:
+        hit = _robot_cache.get(key)
+        if hit is not None and hit[0] is scene.dims:
+            _robot_cache.move_to_end(key)
+            return hit[1], hit[2]
+    pl = placements(scene.design, coords, d)
+    with np.errstate(invalid="ignore"):
+        robot = robot_distances(scene, pl, exact)
+    for value in (*vars(pl).values(), *robot.values()):
+        if isinstance(value, np.ndarray):
+            value.flags.writeable = False
+    with _robot_lock:
+        _robot_cache[key] = (scene.dims, pl, robot)
+        _robot_cache.move_to_end(key)
+        while len(_robot_cache) > ROBOT_CACHE_SIZE:
+            _robot_cache.popitem(last=False)
+    return pl, robot
 
 
 def evaluate_minima(
@@ -57,13 +113,13 @@ def evaluate_minima(
         verdicts only) the distances are those of the broad phase: lower bounds wherever it
         proved a pair beyond the clearance, robot pairs included.
     """
-    pl = placements(scene.design, coords, d)
+    pl, robot = _robot_part(scene, coords, d, bool(column_sets))
     bone_col = {j: pair[0] for j, pair in enumerate(scene.pairs) if pair[1] == "bone"}
     parts = _bone_parts(scene, pl, tuple(bone_col.values())) if scene.bone is not None else {}
     # Bone pairs by the broad phase: exact verdicts. Robot pairs exact (closed form, cheap) when a
     # minimum is wanted; for the verdicts only, a pair proved beyond the clearance keeps its bound
     # (the same verdict: the exact distance is at least the bound).
-    report = assemble(scene, pl, bool(column_sets), False, drill, parts)
+    report = assemble(scene, pl, bool(column_sets), False, drill, parts, robot)
     if report.colliding.any():
         return report, None
     dist = report.distances.distance.copy()

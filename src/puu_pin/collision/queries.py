@@ -57,19 +57,22 @@ def assemble(
     bone_exact: bool,
     drill: DrillLine | None = None,
     parts: dict | None = None,
+    robot: dict | None = None,
 ) -> Collisions:
     """:func:`evaluate` from the placements, with the robot and the bone pairs' exactness apart.
 
-    ``parts`` are the bone parts of :func:`~puu_pin.collision.bone_pairs.bone_distances`, when
-    the caller has them already.
+    ``parts`` are the bone parts of :func:`~puu_pin.collision.bone_pairs.bone_distances`, and
+    ``robot`` the robot pairs' distances (:func:`~puu_pin.collision.robot_pairs.robot_distances`
+    of ``pl`` with ``robot_exact``), when the caller has them already.
     """
     n = pl.p.shape[0]
     valid = np.all(np.isfinite(pl.d), axis=1) & np.all(np.isfinite(pl.p), axis=1)
     pairs = scene.pairs
     distance = np.full((n, len(pairs)), np.nan)
     known = np.ones((n, len(pairs)), dtype=bool)
-    with np.errstate(invalid="ignore"):
-        robot = robot_distances(scene, pl, robot_exact)
+    if robot is None:
+        with np.errstate(invalid="ignore"):
+            robot = robot_distances(scene, pl, robot_exact)
     rows = np.flatnonzero(valid)
     bone = bone_distances(scene, pl, bone_exact, rows, parts) if scene.bone is not None else {}
     for j, pair in enumerate(pairs):
