@@ -18,6 +18,7 @@ number is the model's at the stated design and limits.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -292,12 +293,29 @@ def _interval(
     return Interval(low, high, z_low, z_high, _reason_text(why_lo[0]), _reason_text(why_hi[0]))
 
 
+TILT_CACHE_SIZE = 128
+"""Designs whose :func:`max_tilt` is kept (least recent out): a study asks for 30 designs 54 times."""
+
+
 def max_tilt(design: Design, u_joints: bool) -> dict[str, float]:
     """Largest tilt [deg] about x and about y over all heights, each with the other angle 0.
 
     Returns ``{"x_deg", "y_deg", "x_range_deg", "y_range_deg"}``; the maximum tilt is the larger
-    magnitude of the two ends.
+    magnitude of the two ends. Computed once a (design, ``u_joints``) and kept (the claims
+    section's designs are among the paper studies' sweep's); each call gets its own dict.
     """
+    # The design's repr besides the design: equal designs hash alike, and its repr tells apart
+    # what == does not (0.0 and -0.0), so a hit is a design with the very same numbers.
+    return dict(_max_tilt_cached(design, bool(u_joints), repr(design)))
+
+
+@functools.lru_cache(maxsize=TILT_CACHE_SIZE)
+def _max_tilt_cached(design: Design, u_joints: bool, _text: str) -> dict[str, float]:
+    return _max_tilt(design, u_joints)
+
+
+def _max_tilt(design: Design, u_joints: bool) -> dict[str, float]:
+    """:func:`max_tilt` computed (the cache's route, and its reference in the tests)."""
     d = design if u_joints else unlimited(design)
     a, b = _intervals(d, ("alpha", "beta"), "any", "exact").values()
     return {
