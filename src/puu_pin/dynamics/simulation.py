@@ -167,7 +167,14 @@ def _check_stroke(mechanism: Mechanism, d: np.ndarray, t: float, k: int) -> None
     Raises:
         UnreachablePoseError: Naming the leg, the overshoot (margin, m), the time and the sample.
     """
-    over = np.abs(d) - mechanism.design.stroke
+    stroke = mechanism.design.stroke
+    # Python floats first (a step's check, 1 us against 10 with numpy): |x| <= stroke at every
+    # leg is exactly |x| - stroke <= 0 (a difference of doubles is 0 only when they are equal);
+    # a NaN fails it and takes numpy's route below, which does not raise for it either.
+    d0, d1, d2 = d.tolist()
+    if abs(d0) <= stroke and abs(d1) <= stroke and abs(d2) <= stroke:
+        return
+    over = np.abs(d) - stroke
     if over.max() > 0:
         leg = int(np.argmax(over))
         detail = f"the motion left the stroke at t = {t:.6g} s, d = {d[leg]:.6g} m"
