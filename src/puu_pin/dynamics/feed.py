@@ -133,26 +133,36 @@ def run_feed(
     return FeedDynamics(trajectory, tool, result, envelope(result, trajectory.t), load, apply_load)
 
 
+_FEED_COLUMNS = (
+    ["t_s", "phase"]
+    + [f"d{i}_m" for i in (1, 2, 3)]
+    + [f"f{i}_N" for i in (1, 2, 3)]
+    + [f"power{i}_W" for i in (1, 2, 3)]
+    + ["depth_m", "thrust_N", "torque_Nm"]
+)
+"""The columns of :func:`write_feed_csv`'s file."""
+
+_FEED_ROW = "%.6f,%s," + ",".join(["%.9e"] * (len(_FEED_COLUMNS) - 2)) + "\r\n"  # csv.writer's line end
+
+
 def write_feed_csv(path: str | Path, feed: FeedDynamics) -> Path:
-    """One row per sample: time, phase, d, f, power and the load, SI units in the column names."""
+    """One row per sample: time, phase, d, f, power and the load, SI units in the column names.
+
+    The rows are formatted in one pass over Python floats (``%.6f`` for the time, ``%.9e`` for
+    the numbers, csv's CRLF line end): the bytes of ``csv.writer`` writing each value formatted
+    alone, which neither a number's text nor a phase name needs quoting for
+    (tests/test_feed_csv.py holds it to that route).
+    """
     path = Path(path)
     traj, res, tool = feed.trajectory, feed.result, feed.tool
+    n = len(traj)
     power = res.force * res.d_dot
+    table = np.column_stack(
+        [res.d[:n], res.force[:n], power[:n], tool.depth[:n], tool.wrench[:n, 2], tool.wrench[:n, 5]]
+    )
+    phases = [PHASES[k] for k in traj.phase[:n].tolist()]
+    rows = zip(traj.t[:n].tolist(), phases, table.tolist(), strict=True)
     with open_output(path, "w", newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(
-            ["t_s", "phase"]
-            + [f"d{i}_m" for i in (1, 2, 3)]
-            + [f"f{i}_N" for i in (1, 2, 3)]
-            + [f"power{i}_W" for i in (1, 2, 3)]
-            + ["depth_m", "thrust_N", "torque_Nm"]
-        )
-        for k in range(len(traj)):
-            writer.writerow(
-                [f"{traj.t[k]:.6f}", PHASES[traj.phase[k]]]
-                + [f"{x:.9e}" for x in res.d[k]]
-                + [f"{x:.9e}" for x in res.force[k]]
-                + [f"{x:.9e}" for x in power[k]]
-                + [f"{tool.depth[k]:.9e}", f"{tool.wrench[k, 2]:.9e}", f"{tool.wrench[k, 5]:.9e}"]
-            )
+        csv.writer(handle).writerow(_FEED_COLUMNS)
+        handle.writelines(_FEED_ROW % (t, phase, *values) for t, phase, values in rows)
     return path
