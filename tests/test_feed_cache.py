@@ -117,3 +117,31 @@ def test_key_and_bounds():
     for k in range(minima.ROBOT_CACHE_SIZE + 3):
         minima._robot_part(scene, coords, d + k * 1e-9, True)
     assert len(minima._robot_cache) == minima.ROBOT_CACHE_SIZE
+
+
+def test_feed_poses_against_computing_them():
+    """The plan's IK and 1/kappa, kept by feed, against the calls they replace."""
+    from puu_pin.analysis import feed_poses as fp
+    from puu_pin.analysis.conditioning import condition_number
+    from puu_pin.kinematics import velocity_maps
+
+    fp._cache.clear()
+    for design in (Design(), Design(leg_length=0.06), Design(mobility="3T")):
+        for z in (np.linspace(0.05, 0.08, 9), np.linspace(0.05, 0.3, 9)):  # reachable, and not all
+            coords = np.column_stack([np.zeros_like(z), np.zeros_like(z), z])
+            sol, inv_kappa = fp.feed_poses(design, coords)
+            again = fp.feed_poses(design, coords.copy())
+            assert again[0] is sol  # a hit
+            ref = ik.solve(design, **{n: coords[:, k] for k, n in enumerate(design.coordinates)})
+            for name in ("d", "reason", "leg", "margin"):
+                np.testing.assert_array_equal(getattr(sol, name), getattr(ref, name))
+            if ref.ok.all():
+                expected = 1.0 / condition_number(design, velocity_maps(design, coords, ref.d).J)
+                np.testing.assert_array_equal(inv_kappa, expected)
+                assert not inv_kappa.flags.writeable
+            else:
+                assert inv_kappa is None
+    assert len(fp._cache) == 6
+    for k in range(fp.FEED_CACHE_SIZE + 2):
+        fp.feed_poses(Design(), np.array([[0.0, 0.0, 0.05 + 1e-4 * k]]))
+    assert len(fp._cache) == fp.FEED_CACHE_SIZE

@@ -36,12 +36,12 @@ import numpy as np
 import pinocchio as pin
 import trimesh
 
-from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION, condition_number
+from puu_pin.analysis.conditioning import MIN_INVERSE_CONDITION
+from puu_pin.analysis.feed_poses import feed_poses
 from puu_pin.collision import BoneError, DrillLine, Scene, default_scene, evaluate_minima, place_bone
 from puu_pin.design import Design
 from puu_pin.exceptions import AsBuiltUnsupportedError, PuuPinError
 from puu_pin.kinematics import inverse as ik
-from puu_pin.kinematics import velocity_maps
 
 MIN_DEPTH = 1e-4
 """Shortest hole [m]: entry and target closer than this are one point."""
@@ -391,9 +391,8 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin, cl
         )
         return candidate, None
     coords = np.column_stack([np.zeros_like(z), np.zeros_like(z), z])
-    names = design.coordinates
-    sol = ik.solve(design, **{n: coords[:, k] for k, n in enumerate(names)})
-    if not sol.ok.all():
+    sol, inv_kappa = feed_poses(design, coords)  # kept by feed: a plan's placements share few
+    if inv_kappa is None:
         k = int(np.flatnonzero(~sol.ok)[0])
         leg = int(sol.leg[k])
         who = f"leg {leg + 1}: " if leg >= 0 else ""
@@ -401,7 +400,6 @@ def _try(robot, scene, plan, e_w, u_w, feed, c_mid, yaw, mode, mouth, margin, cl
             f"unreachable at tip depth {feed[k] * 1e3:+.2f} mm: {who}{ik.REASONS[int(sol.reason[k])]}"
         )
         return candidate, None
-    inv_kappa = 1.0 / condition_number(design, velocity_maps(design, coords, sol.d).J)
     if np.min(inv_kappa) < margin:
         k = int(np.argmin(inv_kappa))
         candidate.reason = (
