@@ -1,20 +1,28 @@
 """One inverse-dynamics sample from actuator states: the fast path of ``Robot.inverse_dynamics``.
 
-The same mathematics as :func:`puu_pin.dynamics.joint_space.inverse_dynamics` for one sample
-(d, d_dot, d_ddot): the closed q from the kinematics layer's compiled FK kernel, Pinocchio's
-closure Jacobian, Jacobian time variation and RNEA on the solver's own data, and the small
-linear algebra in the compiled kernels of :mod:`puu_pin.dynamics.compiled_joint_space`. The
-passive block is inverted once and serves q_dot, q_ddot and the multipliers. Everything
-constant (the closure models and datas as Python objects, the packed indices, the FK kernel
-and its parameters, work arrays) is built once per mechanism, and a call makes no Python call
-it can do without (each costs 0.3-1 us, as much as the arithmetic).
+The same result as :func:`puu_pin.dynamics.joint_space.inverse_dynamics` for one sample
+(d, d_dot, d_ddot), by another route: the kinematics layer's closed-form motion of the nominal
+legs (:func:`puu_pin.kinematics.compiled_motion.leg_motion`, one compiled call) gives the closed
+q, q_dot, q_ddot, G = dq/dd (nv x 3) and the tool tip's twist per actuator rate; then one
+``pin.rnea`` gives tau, and the power balance the forces,
+
+    f = G^T (tau - J_tool^T w) = G^T tau - (J_tool G)^T w,
+
+which is the multiplier route's f = tau_a - Jc_a^T Jc_p^-T tau_p (the actuated rows of G are the
+identity and its passive rows -Jc_p^-1 Jc_a, so G^T tau is that expression). No Pinocchio
+Jacobian is needed. Everything constant (the parameters, the tool offset, work arrays and their
+views) is built once per mechanism, and a call makes no Python call it can do without (each costs
+0.3-1 us, as much as the arithmetic).
 
 It answers only what it can answer exactly as the batched route does. For anything else (arrays
-of another shape or type, a pose that fails, a non-finite rate, a weld not clearly closed, a
-Type II pose) :func:`sample_forces` returns None and the caller runs the batched route, which
-gives the result or the typed error. The welds are checked with
-``c1Mc2.isIdentity(IDENTITY_PRECISION)``, which implies the batched route's weld residual below
-its tolerance (see :func:`puu_pin.kinematics.manifold.clearly_closed`).
+of another shape or type, an as-built design, a pose the FK kernel leaves to the Python route, a
+non-finite rate, a weld not clearly closed, a Type II pose or one within a relative 1e-9 of the
+threshold) :func:`sample_forces` returns None and the caller runs the batched route, which gives
+the result or the typed error. The kernel's Type II figure is the batched route's (the 1-norm
+condition of the scaled passive closure block, see the kinematics kernel's docstring). The welds
+are checked after the RNEA (which places every joint) with ``c1Mc2.isIdentity
+(IDENTITY_PRECISION)``, which implies the batched route's weld residual below its tolerance (see
+:func:`puu_pin.kinematics.manifold.clearly_closed`).
 """
 
 from __future__ import annotations
@@ -26,7 +34,7 @@ import numpy as np
 import pinocchio as pin
 
 from puu_pin.description import Mechanism
-from puu_pin.dynamics.solver import LWA, MAX_CONDITION, SolverCache, solver_cache
+from puu_pin.dynamics.solver import MAX_CONDITION, SolverCache, solver_cache
 from puu_pin.kinematics import IDENTITY_PRECISION, compiled_pose_kernel
 
 FLOAT = np.dtype(float)
@@ -37,41 +45,55 @@ class _Workspace:
     """The constant parts of the one-sample path of one mechanism."""
 
     ws: SolverCache
-    kernels: Any  # the module compiled_joint_space (numba, imported on first use)
-    fk: tuple  # compiled_pose_kernel(design): (kernel, p, tol, iterations, angle_step)
+    kernel: Any  # kinematics.compiled_motion.leg_motion (numba, imported on first use)
+    p: np.ndarray  # compiled_motion.motion_parameters
+    max_condition: float
     closures: tuple  # ((cm, cd), (cm, cd)) as Python objects
-    ci: np.ndarray  # SolverCache.ci
-    leg_q: np.ndarray
-    # work arrays, overwritten by every call (as the solver's Pinocchio data is)
-    pose: np.ndarray
+    # the work array, overwritten by every call (as the solver's Pinocchio data is), and views
+    W: np.ndarray  # the kernel's output: G^T, q_dot, q_ddot, the tool map, the condition, q
     q: np.ndarray
-    W: np.ndarray  # the kernels' work array: Jc_p^-1, q_dot, q_ddot, the row scaling
-    v: np.ndarray  # its row q_dot
-    a: np.ndarray  # its row q_ddot
+    Gt: np.ndarray  # G^T (3, nv)
+    v: np.ndarray  # q_dot
+    a: np.ndarray  # q_ddot
+    tool: np.ndarray  # (3, 6): row k the tool tip's world twist per unit d_dot_k
 
 
-def _workspace(mechanism: Mechanism) -> _Workspace:
+def tool_offset(mechanism: Mechanism) -> np.ndarray:
+    """``drill_tip``'s origin from leg 1's distal U-joint centre, in that leg's end frame [m].
+
+    A constant of the tree (the platform rides on leg 1's end); read from the model's placements.
+    """
+    model = mechanism.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    tip = data.oMf[model.getFrameId("drill_tip")]
+    return data.oMi[model.getJointId("distal_1b")].actInv(tip).translation.copy()
+
+
+def _workspace(mechanism: Mechanism, max_condition: float) -> _Workspace:
     cached = mechanism.__dict__.get("_one_sample_workspace")
-    if cached is None:
+    if cached is None or cached.max_condition != max_condition:
         # lazy: numba (about 0.3 s to import) stays out of ``import puu_pin.dynamics``
-        from puu_pin.dynamics import compiled_joint_space as kernels
+        from puu_pin.kinematics import compiled_motion
 
         ws = solver_cache(mechanism)
-        nv, nr = ws.model.nv, ws.pas.size
-        W = np.zeros((nr + 3, nv))
-        W[nr + 2, :nr] = ws.row_scale
+        _solve, p, tol, iterations, angle_step = compiled_pose_kernel(mechanism.design)
+        nv = ws.model.nv
+        W = np.zeros(compiled_motion.W_SIZE)
+        g, v, a, t = compiled_motion.G_ROWS, compiled_motion.V_ROW, compiled_motion.A_ROW, compiled_motion.TOOL_ROWS
+        settings = (tol, iterations, angle_step, max_condition)
         cached = _Workspace(
             ws=ws,
-            kernels=kernels,
-            fk=compiled_pose_kernel(mechanism.design),
+            kernel=compiled_motion.leg_motion,
+            p=compiled_motion.motion_parameters(p, tool_offset(mechanism), settings, mechanism.leg_q),
+            max_condition=max_condition,
             closures=tuple((ws.cms[k], ws.cds[k]) for k in range(len(ws.cms))),
-            ci=ws.ci,
-            leg_q=np.ascontiguousarray(mechanism.leg_q, dtype=np.int64),
-            pose=np.empty(6),
-            q=np.empty(ws.model.nq),
             W=W,
-            v=W[nr],
-            a=W[nr + 1],
+            q=W[compiled_motion.Q : compiled_motion.Q + nv],
+            Gt=W[g : g + 3 * nv].reshape(3, nv),
+            v=W[v : v + nv],
+            a=W[a : a + nv],
+            tool=W[t : t + 18].reshape(3, 6),
         )
         mechanism.__dict__["_one_sample_workspace"] = cached
     return cached
@@ -111,34 +133,27 @@ def sample_forces(
         )
         or mechanism.design.as_built
     ):
-        return None  # the kernels hold the nominal closed form; the batched route takes the rest
-    w = mechanism.__dict__.get("_one_sample_workspace") or _workspace(mechanism)
+        return None  # the kernel holds the nominal closed form; the batched route takes the rest
+    w = mechanism.__dict__.get("_one_sample_workspace")
+    if w is None or w.max_condition != max_condition:
+        w = _workspace(mechanism, max_condition)
     if tool_wrench is not None and not (_is_vector(tool_wrench, 6) and np.isfinite(tool_wrench).all()):
         return None
-    ws, kernels = w.ws, w.kernels
+    q = w.q
+    if w.kernel(w.p, d, d_dot, d_ddot, w.W):
+        return None  # not OK (0): the pose, a rate or the Type II test needs the batched route
+    ws = w.ws
     model, data = ws.model, ws.data
-    q, W, ci = w.q, w.W, w.ci
-    solve_pose, p, tol, iterations, angle_step = w.fk
-    if solve_pose(p, d, w.leg_q, w.pose, q, tol, iterations, angle_step):
-        return None  # not OK (0): the pose needs the Python route
+    tau = pin.rnea(model, data, q, w.v, w.a)
     (cm0, cd0), (cm1, cd1) = w.closures
-    pin.computeJointJacobians(model, data, q)
-    cm0.calc(model, data, cd0)
+    cm0.calc(model, data, cd0)  # on the placements the RNEA has just computed
     cm1.calc(model, data, cd1)
     if not (cd0.c1Mc2.isIdentity(IDENTITY_PRECISION) and cd1.c1Mc2.isIdentity(IDENTITY_PRECISION)):
         return None
-    Jc = pin.getConstraintsJacobian(model, data, ws.cms, ws.cds)
+    f = w.Gt.dot(tau)  # .dot: half the call cost of @ on these sizes
     if tool_wrench is not None:
-        Jt = pin.getFrameJacobian(model, data, ws.tool_id, LWA)
-    if kernels.velocity_kernel(Jc, d_dot, d_ddot, ci, max_condition, W):
-        return None  # not OK (0): a non-finite rate or a Type II pose
-    v = w.v
-    pin.computeJointJacobiansTimeVariation(model, data, q, v)
-    kernels.acceleration_kernel(data.dJ, cd0.oMc1.homogeneous, cd1.oMc1.homogeneous, Jc, d_ddot, ci, W)
-    tau = pin.rnea(model, data, q, v, w.a)
-    if tool_wrench is not None:
-        tau = tau - Jt.T @ tool_wrench
-    return kernels.forces_kernel(tau, Jc, ci, W)
+        f -= w.tool @ tool_wrench
+    return f
 
 
 def _is_vector(a, n: int) -> bool:

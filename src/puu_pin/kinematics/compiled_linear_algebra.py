@@ -11,10 +11,12 @@ from numba import njit
 
 
 @njit(cache=True, error_model="numpy")
-def invert(a, out):
-    """Invert: out = a^-1 by Gauss-Jordan elimination with partial pivoting; False if a is singular."""
-    n = a.shape[0]
-    m = a.copy()
+def invert(m, out):
+    """Invert: out = m^-1 by Gauss-Jordan elimination with partial pivoting; False if m is singular.
+
+    m is overwritten (the caller's copy, if it needs one: a call allocates nothing).
+    """
+    n = m.shape[0]
     out[:, :] = 0.0
     for i in range(n):
         out[i, i] = 1.0

@@ -65,11 +65,31 @@ MARGIN = 1e-9
 """Relative margin below the Type II threshold: a condition this close to it is left to the
 checked route, whose LAPACK figure may differ from this one in the last bits."""
 
-G_ROWS, V_ROW, A_ROW, TOOL_ROWS, COND = 0, 45, 60, 75, 93
-"""Offsets in the output array ``W`` of :func:`leg_motion`: G^T (3, nv) row-major, q_dot (nv,),
-q_ddot (nv,), the tool twist per actuator rate (3, 6) row-major, the condition."""
+P_TOOL, P_SETTINGS, P_LEG_Q, P_SIZE = 20, 23, 27, 42
+"""Offsets in the parameter array of :func:`leg_motion` (:func:`motion_parameters`)."""
 
-W_SIZE = 94
+G_ROWS, V_ROW, A_ROW, TOOL_ROWS, COND, POSE, Q, SCRATCH = 0, 45, 60, 75, 93, 94, 100, 115
+"""Offsets in the work array ``W`` of :func:`leg_motion`: G^T (3, nv) row-major, q_dot (nv,),
+q_ddot (nv,), the tool twist per actuator rate (3, 6) row-major, the condition, the pose (6,),
+q (nv,), then the kernel's scratch (its arrays, so that a call allocates nothing)."""
+
+W_SIZE = SCRATCH + 36 + 9 + 27 + 9 + 144 + 144 + 12 + 12 + 18 + 9
+
+
+def motion_parameters(fk_p: np.ndarray, tool: np.ndarray, settings: tuple, leg_q: np.ndarray) -> np.ndarray:
+    """The one float array :func:`leg_motion` reads (numba's dispatch costs about 0.2 us an argument).
+
+    Args:
+        fk_p: :func:`~puu_pin.kinematics.compiled_scalar.fk_parameters` of the design (20,).
+        tool: (3,) the tool tip's offset from leg 1's distal U-joint centre, in that leg's end
+            frame [m].
+        settings: The FK's tolerance [m], iterations and angle step [rad], and the Type II
+            threshold on the condition.
+        leg_q: (3, 5) indices of each leg's joints in q (and v: nq = nv).
+    """
+    p = np.concatenate([fk_p, tool, np.asarray(settings, dtype=float), np.asarray(leg_q, dtype=float).ravel()])
+    assert p.size == P_SIZE and fk_p.size == P_TOOL
+    return p
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -88,12 +108,14 @@ def _turn(F, axis, angle):
 
 
 @njit(cache=True, error_model="numpy")
-def _leg_frames(p, q, leg_q, d, U, Lv, Fe, A):
-    """Axes U (3 legs, 4, 3), rod vectors Lv (3, 3), end frames Fe (3, 3, 3), joints A (3, 3)."""
+def _leg_frames(p, q, leg_q, d, U, Lv, Fe, A, F):
+    """Axes U (3 legs, 4, 3), rod vectors Lv (3, 3), end frames Fe (3, 3, 3), joints A (3, 3).
+
+    F (3, 3) is scratch.
+    """
     R, L, psi = p[1], p[2], p[6] - 0.5 * math.pi
     two_r = p[7] != 0.0
     ax_b, ax_da, ax_db = (2, 1, 0) if two_r else (0, 0, 1)
-    F = np.empty((3, 3))
     for k, (c, s) in enumerate(((C0, S0), (C1, S1), (C2, S2))):
         F[0, 0], F[0, 1], F[0, 2] = c, -s, 0.0
         F[1, 0], F[1, 1], F[1, 2] = s, c, 0.0
@@ -122,6 +144,16 @@ def _put(M, row, col, v0, v1, v2, F, scale):
     M[row + 2, col] = scale * (F[0, 2] * v0 + F[1, 2] * v1 + F[2, 2] * v2)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _column(leg):
+    """The first column of leg ``leg``'s passive rates in M: legs 2, 3, then 1.
+
+    Legs 2 and 3 each reach one weld's rows only: with their columns first, the elimination
+    leaves the other weld's rows alone until leg 1's columns (half the work of the inverse).
+    """
+    return 4 * ((leg + 2) % 3)
+
+
 @njit(cache=True, error_model="numpy")
 def _closure_block(U, Lv, Fe, A, inv_L, M):
     """M (12, 12): the scaled passive closure block in the anchor frames (module docstring)."""
@@ -138,7 +170,7 @@ def _closure_block(U, Lv, Fe, A, inv_L, M):
                 if leg == 0:  # shifted from a_1 to a_k
                     sx, sy, sz = _cross(u0, u1, u2, r0, r1, r2)
                     lx, ly, lz = lx + sx, ly + sy, lz + sz
-                col = 4 * leg + j
+                col = _column(leg) + j
                 _put(M, row, col, lx, ly, lz, F, sign * inv_L)
                 _put(M, row + 3, col, u0, u1, u2, F, sign)
 
@@ -166,49 +198,55 @@ def _biases(U, Lv, th, B):
 
 
 @njit(cache=True, error_model="numpy")
-def leg_motion(p, d, d_dot, d_ddot, leg_q, settings, pose, q, W):
+def leg_motion(p, d, d_dot, d_ddot, W):
     """q, q_dot, q_ddot, G = dq/dd and the tool twist map of the nominal robot at one sample.
 
     Args:
-        p: :func:`~puu_pin.kinematics.compiled_scalar.fk_parameters` followed by the tool tip's
-            offset from leg 1's distal U-joint centre in that leg's end frame (3) [m].
+        p: :func:`motion_parameters`.
         d: (3,) actuator displacements [m]; d_dot (3,) [m/s]; d_ddot (3,) [m/s^2].
-        leg_q: (3, 5) indices of each leg's joints in q (and v: nq = nv).
-        settings: (4,) the FK's tolerance [m], iterations and angle step [rad], and the Type II
-            threshold on the condition.
-        pose: (6,) filled with the platform pose (x, y, z, alpha, beta, gamma).
-        q: (15,) filled with the closed configuration.
         W: (W_SIZE,) filled at the offsets of :data:`G_ROWS` ...: G^T, q_dot, q_ddot, the world
-            twist (linear at the tool tip; angular) of ``drill_tip`` per unit actuator rate, and
-            the 1-norm condition of the scaled passive closure block.
+            twist (linear at the tool tip; angular) of ``drill_tip`` per unit actuator rate,
+            the 1-norm condition of the scaled passive closure block, the platform pose (x, y,
+            z, alpha, beta, gamma) and the closed configuration q.
 
     Returns:
         OK; FALLBACK when the FK leaves the pose to the Python route or a rate is not finite;
-        SINGULAR when the condition is above ``settings[3] * (1 - MARGIN)``.
+        SINGULAR when the condition is above the threshold times (1 - MARGIN).
     """
-    if solve_pose(p, d, leg_q, pose, q, settings[0], int(settings[1]), settings[2]):
+    leg_q = np.empty((3, 5), dtype=np.int64)
+    for k in range(3):
+        for j in range(5):
+            leg_q[k, j] = int(p[P_LEG_Q + 5 * k + j])
+    q = W[Q : Q + NV]
+    s = P_SETTINGS
+    if solve_pose(p, d, leg_q, W[POSE : POSE + 6], q, p[s], int(p[s + 1]), p[s + 2]):
         return FALLBACK
     for k in range(3):
         if not (math.isfinite(d_dot[k]) and math.isfinite(d_ddot[k])):
             return FALLBACK
-    U = np.empty((3, 4, 3))
-    Lv = np.empty((3, 3))
-    Fe = np.empty((3, 3, 3))
-    A = np.empty((3, 3))
-    _leg_frames(p, q, leg_q, d, U, Lv, Fe, A)
+    o = SCRATCH
+    U = W[o : o + 36].reshape((3, 4, 3))
+    Lv = W[o + 36 : o + 45].reshape((3, 3))
+    Fe = W[o + 45 : o + 72].reshape((3, 3, 3))
+    A = W[o + 72 : o + 81].reshape((3, 3))
+    M = W[o + 81 : o + 225].reshape((12, 12))
+    Mi = W[o + 225 : o + 369].reshape((12, 12))
+    rhs = W[o + 369 : o + 381]
+    th = W[o + 381 : o + 393].reshape((3, 4))
+    B = W[o + 393 : o + 411].reshape((3, 2, 3))
+    F = W[o + 411 : o + 420].reshape((3, 3))
+    _leg_frames(p, q, leg_q, d, U, Lv, Fe, A, F)
     inv_L = 1.0 / p[2]
-    M = np.empty((12, 12))
     _closure_block(U, Lv, Fe, A, inv_L, M)
-    Mi = np.empty((12, 12))
-    if not invert(M, Mi):
+    norm = norm1(M)
+    if not invert(M, Mi):  # M is overwritten
         W[COND] = math.inf
         return SINGULAR
-    cond = norm1(M) * norm1(Mi)
+    cond = norm * norm1(Mi)
     W[COND] = cond
-    if not cond <= settings[3] * (1.0 - MARGIN):
+    if not cond <= p[s + 3] * (1.0 - MARGIN):
         return SINGULAR
     # G: actuator k's column of the right-hand side is (d_1' - d_k') e_z on the linear rows
-    rhs = np.empty(12)
     W[: V_ROW + 2 * NV] = 0.0
     for a in range(3):
         for w in range(2):
@@ -220,15 +258,13 @@ def leg_motion(p, d, d_dot, d_ddot, leg_q, settings, pose, q, W):
             for j in range(4):
                 t = 0.0
                 for i in range(12):
-                    t += Mi[4 * k + j, i] * rhs[i]
+                    t += Mi[_column(k) + j, i] * rhs[i]
                 W[G_ROWS + a * NV + leg_q[k, j + 1]] = t
-    th = np.empty((3, 4))
     for i in range(NV):
         W[V_ROW + i] = W[G_ROWS + i] * d_dot[0] + W[G_ROWS + NV + i] * d_dot[1] + W[G_ROWS + 2 * NV + i] * d_dot[2]
     for k in range(3):
         for j in range(4):
             th[k, j] = W[V_ROW + leg_q[k, j + 1]]
-    B = np.empty((3, 2, 3))
     _biases(U, Lv, th, B)
     wp0, wp1, wp2 = 0.0, 0.0, 0.0
     for j in range(4):
@@ -251,7 +287,7 @@ def leg_motion(p, d, d_dot, d_ddot, leg_q, settings, pose, q, W):
         for j in range(4):
             t = 0.0
             for i in range(12):
-                t += Mi[4 * k + j, i] * rhs[i]
+                t += Mi[_column(k) + j, i] * rhs[i]
             W[A_ROW + leg_q[k, j + 1]] = t
     _tool_map(p, U, Lv, Fe, leg_q, W)
     return OK
@@ -269,7 +305,7 @@ def _put_vec(out, row, v0, v1, v2, F):
 def _tool_map(p, U, Lv, Fe, leg_q, W):
     """The tool tip's world twist (linear; angular) per unit actuator rate, into W[TOOL_ROWS:]."""
     F = Fe[0]
-    o0, o1, o2 = p[-3], p[-2], p[-1]
+    o0, o1, o2 = p[P_TOOL], p[P_TOOL + 1], p[P_TOOL + 2]
     t0 = F[0, 0] * o0 + F[0, 1] * o1 + F[0, 2] * o2  # tip - a_1, world
     t1 = F[1, 0] * o0 + F[1, 1] * o1 + F[1, 2] * o2
     t2 = F[2, 0] * o0 + F[2, 1] * o1 + F[2, 2] * o2
