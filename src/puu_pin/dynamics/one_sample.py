@@ -80,7 +80,12 @@ def _workspace(mechanism: Mechanism, max_condition: float) -> _Workspace:
         _solve, p, tol, iterations, angle_step = compiled_pose_kernel(mechanism.design)
         nv = ws.model.nv
         W = np.zeros(compiled_motion.W_SIZE)
-        g, v, a, t = compiled_motion.G_ROWS, compiled_motion.V_ROW, compiled_motion.A_ROW, compiled_motion.TOOL_ROWS
+        g, v, a, t = (
+            compiled_motion.G_ROWS,
+            compiled_motion.V_ROW,
+            compiled_motion.A_ROW,
+            compiled_motion.TOOL_ROWS,
+        )
         settings = (tol, iterations, angle_step, max_condition)
         cached = _Workspace(
             ws=ws,

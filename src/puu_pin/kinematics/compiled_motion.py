@@ -51,8 +51,8 @@ import math
 import numpy as np
 from numba import njit
 
-from puu_pin.kinematics.compiled_scalar import C0, C1, C2, S0, S1, S2, solve_pose
 from puu_pin.kinematics.compiled_linear_algebra import invert, norm1
+from puu_pin.kinematics.compiled_scalar import C0, C1, C2, S0, S1, S2, solve_pose
 
 OK, FALLBACK, SINGULAR = 0, 1, 3
 """Status of :func:`leg_motion`: done, take the checked route, or a Type II pose (condition
@@ -87,7 +87,9 @@ def motion_parameters(fk_p: np.ndarray, tool: np.ndarray, settings: tuple, leg_q
             threshold on the condition.
         leg_q: (3, 5) indices of each leg's joints in q (and v: nq = nv).
     """
-    p = np.concatenate([fk_p, tool, np.asarray(settings, dtype=float), np.asarray(leg_q, dtype=float).ravel()])
+    p = np.concatenate(
+        [fk_p, tool, np.asarray(settings, dtype=float), np.asarray(leg_q, dtype=float).ravel()]
+    )
     assert p.size == P_SIZE and fk_p.size == P_TOOL
     return p
 
@@ -203,7 +205,9 @@ def leg_motion(p, d, d_dot, d_ddot, W):
 
     Args:
         p: :func:`motion_parameters`.
-        d: (3,) actuator displacements [m]; d_dot (3,) [m/s]; d_ddot (3,) [m/s^2].
+        d: (3,) actuator displacements [m].
+        d_dot: (3,) actuator rates [m/s].
+        d_ddot: (3,) actuator accelerations [m/s^2].
         W: (W_SIZE,) filled at the offsets of :data:`G_ROWS` ...: G^T, q_dot, q_ddot, the world
             twist (linear at the tool tip; angular) of ``drill_tip`` per unit actuator rate,
             the 1-norm condition of the scaled passive closure block, the platform pose (x, y,
@@ -261,7 +265,9 @@ def leg_motion(p, d, d_dot, d_ddot, W):
                     t += Mi[_column(k) + j, i] * rhs[i]
                 W[G_ROWS + a * NV + leg_q[k, j + 1]] = t
     for i in range(NV):
-        W[V_ROW + i] = W[G_ROWS + i] * d_dot[0] + W[G_ROWS + NV + i] * d_dot[1] + W[G_ROWS + 2 * NV + i] * d_dot[2]
+        W[V_ROW + i] = (
+            W[G_ROWS + i] * d_dot[0] + W[G_ROWS + NV + i] * d_dot[1] + W[G_ROWS + 2 * NV + i] * d_dot[2]
+        )
     for k in range(3):
         for j in range(4):
             th[k, j] = W[V_ROW + leg_q[k, j + 1]]
@@ -281,7 +287,9 @@ def leg_motion(p, d, d_dot, d_ddot, W):
         lin1 = B[0, 0, 1] - B[k, 0, 1] + x1 + y1
         lin2 = B[0, 0, 2] - B[k, 0, 2] + x2 + y2 + d_ddot[0] - d_ddot[k]
         _put_vec(rhs, 6 * w, lin0 * inv_L, lin1 * inv_L, lin2 * inv_L, Fe[k])
-        _put_vec(rhs, 6 * w + 3, B[0, 1, 0] - B[k, 1, 0], B[0, 1, 1] - B[k, 1, 1], B[0, 1, 2] - B[k, 1, 2], Fe[k])
+        _put_vec(
+            rhs, 6 * w + 3, B[0, 1, 0] - B[k, 1, 0], B[0, 1, 1] - B[k, 1, 1], B[0, 1, 2] - B[k, 1, 2], Fe[k]
+        )
     for k in range(3):
         W[A_ROW + leg_q[k, 0]] = d_ddot[k]
         for j in range(4):
