@@ -1,4 +1,4 @@
-"""The one-sample inverse dynamics (compiled kernels) against the batched route it replaces."""
+"""The one-sample inverse dynamics (the closed-form leg motion kernel) against the batched route."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 
 import puu_pin
 from puu_pin import dynamics
-from puu_pin.dynamics import compiled_joint_space, one_sample, sample_forces
+from puu_pin.dynamics import one_sample, sample_forces
 from puu_pin.exceptions import KinematicsError, SingularPoseError, UnreachablePoseError
 
 
@@ -85,52 +85,40 @@ def test_the_kernels_hand_back_what_they_cannot_answer():
     assert sample_forces(mech, d.tolist(), d_dot, d_ddot) is None
     assert sample_forces(mech, np.array([1.0, 0.0, 0.0]), d_dot, d_ddot) is None  # beyond the stroke
     assert sample_forces(mech, d, d_dot, d_ddot, np.full(6, np.inf)) is None
-    # Type II in the kernel: a singular passive block is refused, whatever max_condition
-    ws = dynamics.solver_cache(mech)
-    ci = np.concatenate([ws.act, ws.pas, np.zeros(30, int)])
-    W = np.zeros((15, 15))
-    W[14, :12] = ws.row_scale
-    Jc, zero = np.zeros((12, 15)), np.zeros(3)
-    status = compiled_joint_space.velocity_kernel(Jc, zero, zero, ci, 1e300, W)
-    assert status == compiled_joint_space.SINGULAR
-    status = compiled_joint_space.velocity_kernel(Jc, zero, np.full(3, np.nan), ci, 1e8, W)
-    assert status == compiled_joint_space.NOT_FINITE
+    as_built = puu_pin.load(deviations={"leg_1.base": [1e-4, 0.0, 0.0]})
+    assert sample_forces(as_built.mechanism, d, d_dot, d_ddot) is None
+    np.testing.assert_allclose(
+        as_built.inverse_dynamics(d, d_dot, d_ddot),
+        dynamics.inverse_dynamics(as_built.mechanism, d, d_dot, d_ddot).force[0],
+        rtol=1e-12,
+    )
 
 
 def test_an_open_weld_takes_the_batched_route(monkeypatch):
-    """A configuration that does not close (here: the FK kernel's q moved) is the batched route's."""
+    """A weld the kernel does not find closed to the precision is the batched route's.
+
+    (The kernel's weld test is Pinocchio's c1Mc2 test: tests/test_compiled_motion.py.)
+    """
+    from puu_pin.kinematics import compiled_motion
+
     robot = puu_pin.load()
     mech = robot.mechanism
     d, d_dot, d_ddot = np.array([0.01, -0.005, 0.003]), np.zeros(3), np.zeros(3)
     assert sample_forces(mech, d, d_dot, d_ddot) is not None
-    w = one_sample._workspace(mech)
-    kernel, *rest = w.fk
-
-    def opened(p, d, leg_q, pose, q, *args):
-        status = kernel(p, d, leg_q, pose, q, *args)
-        q[leg_q[1, 1]] += 1e-6  # leg 2's proximal angle: its weld opens by about 1e-7
-        return status
-
-    monkeypatch.setattr(w, "fk", (opened, *rest))
+    w = one_sample._workspace(mech, dynamics.MAX_CONDITION)
+    p = w.p.copy()
+    p[compiled_motion.P_SETTINGS + 4] = 0.0  # no weld is closed to 0: every one is "open"
+    monkeypatch.setattr(w, "p", p)
     assert sample_forces(mech, d, d_dot, d_ddot) is None
+    np.testing.assert_allclose(
+        robot.inverse_dynamics(d, d_dot, d_ddot),
+        dynamics.inverse_dynamics(mech, d, d_dot, d_ddot).force[0],
+        rtol=1e-12,
+    )
 
 
-def test_the_kernel_inverse_is_the_inverse():
-    """Gauss-Jordan with partial pivoting against LAPACK, on well and badly scaled matrices."""
-    rng = np.random.default_rng(5)
-    out = np.empty((12, 12))
-    for scale in (1.0, 1e-4, 1e4):
-        for _ in range(20):
-            a = rng.normal(0.0, 1.0, (12, 12)) * scale ** rng.uniform(0.0, 1.0, 12)[:, None]
-            assert compiled_joint_space._invert(a, out)
-            ref = np.linalg.inv(a)
-            cond = np.linalg.cond(a, 1)
-            np.testing.assert_allclose(out, ref, rtol=0, atol=1e-13 * cond * np.abs(ref).max())
-    assert not compiled_joint_space._invert(np.zeros((12, 12)), out)
-
-
-def test_the_drift_from_dj_is_the_joint_motion_drift():
-    """The kernels' q_ddot (drift from data.dJ) against the batched route's (from the joint motions)."""
+def test_the_kernel_rates_are_the_batched_routes():
+    """The kernel's q_dot and q_ddot (closed form) against the batched route's (Pinocchio's closure)."""
     robot = puu_pin.load()
     mech = robot.mechanism
     rng = np.random.default_rng(2)
@@ -143,7 +131,7 @@ def test_the_drift_from_dj_is_the_joint_motion_drift():
         except (UnreachablePoseError, KinematicsError):
             continue
         assert sample_forces(mech, d, d_dot, d_ddot) is not None
-        w = one_sample._workspace(mech)
+        w = one_sample._workspace(mech, dynamics.MAX_CONDITION)
         np.testing.assert_allclose(w.v, ref.q_dot[0], rtol=0, atol=1e-13 * np.abs(ref.q_dot).max())
         np.testing.assert_allclose(w.a, ref.q_ddot[0], rtol=0, atol=1e-12 * np.abs(ref.q_ddot).max())
         done += 1
@@ -179,8 +167,7 @@ def test_batches_and_details_keep_the_batched_route():
     np.testing.assert_allclose(batch, np.stack([one, one]), rtol=1e-12, atol=1e-12)
 
 
-def test_the_kernel_passive_inverse_is_the_batched_one():
-    """The batched passive inverse and condition (LAPACK) against the kernel's Gauss-Jordan, and its error."""
+def test_the_batched_passive_inverse_names_its_singular_sample():
     from puu_pin.dynamics import solver
 
     robot = puu_pin.load()
@@ -190,15 +177,6 @@ def test_the_kernel_passive_inverse_is_the_batched_one():
     d = d[robot.fk(d, on_failure="nan").mask]
     Q = robot.configuration(d)
     kin = solver.kinematic_pass(ws, Q, platform=False, tool=False)
-    jp_inv, cond = solver.passive_inverse(ws, kin["Jc"], 1e8)
-    W = np.zeros((15, 15))
-    W[14, :12] = ws.row_scale
-    for k in range(Q.shape[0]):
-        status = compiled_joint_space.velocity_kernel(kin["Jc"][k], np.zeros(3), np.zeros(3), ws.ci, 1e8, W)
-        assert status == compiled_joint_space.OK
-        np.testing.assert_allclose(W[:12, :12], jp_inv[k], rtol=0, atol=1e-12 * np.abs(jp_inv[k]).max())
-        cond_k = compiled_joint_space._passive_inverse(kin["Jc"][k], ws.ci, ws.row_scale, np.empty((12, 12)))
-        assert cond_k == pytest.approx(cond[k], rel=1e-12)
     Jc = kin["Jc"].copy()
     Jc[3] = 0.0  # a singular block at sample 3
     with pytest.raises(SingularPoseError, match="at sample 3") as error:

@@ -79,7 +79,7 @@ def test_rates_and_accelerations_are_fk_derivatives(robot):
     mech, run = robot.mechanism, _kernel(robot)
     done = 0
     for d, d_dot, d_ddot in _states(robot, 30, 2):
-        status, q, G, v, a, _tool, _cond = run(d, d_dot, d_ddot)
+        status, _q, G, v, a, _tool, _cond = run(d, d_dot, d_ddot)
         if status != compiled_motion.OK:
             continue
         h = 1e-3
@@ -92,7 +92,7 @@ def test_rates_and_accelerations_are_fk_derivatives(robot):
             return (q_at(h) - q_at(-h)) / (2 * h)
 
         def second(h):
-            return (q_at(h) - 2 * q + q_at(-h)) / (h * h)
+            return (q_at(h) - 2 * q_at(0.0) + q_at(-h)) / (h * h)
 
         v_fd = (4 * rate(h / 2) - rate(h)) / 3
         a_fd = (4 * second(h / 2) - second(h)) / 3
@@ -130,7 +130,11 @@ def test_type_ii_verdict_is_the_batched_routes():
     """Thresholds just above, at and below a pose's condition: the same verdicts, and the margin."""
     robot = puu_pin.load()
     mech = robot.mechanism
-    d, d_dot, d_ddot = np.array([0.01, -0.005, 0.003]), np.array([0.02, -0.01, 0.03]), np.array([0.5, -0.2, 0.1])
+    d, d_dot, d_ddot = (
+        np.array([0.01, -0.005, 0.003]),
+        np.array([0.02, -0.01, 0.03]),
+        np.array([0.5, -0.2, 0.1]),
+    )
     cond = dynamics.inverse_dynamics(mech, d, d_dot, d_ddot).condition[0]
     above = dynamics.sample_forces(mech, d, d_dot, d_ddot, max_condition=cond * (1 + 1e-6))
     assert above is not None
@@ -173,3 +177,33 @@ def test_the_inverse_is_lapacks():
             assert invert(a.copy(), out)
             np.testing.assert_allclose(out, ref, rtol=0, atol=1e-13 * cond * np.abs(ref).max())
     assert not invert(np.zeros((12, 12)), out)
+
+
+def test_the_weld_test_is_pinocchios(robot):
+    """The kernel's c1Mc2 - I from the legs' frames against Pinocchio's, on opened welds."""
+    mech = robot.mechanism
+    w = one_sample._workspace(mech, 1e8)
+    model, data = mech.model, mech.model.createData()
+    cms = mech.constraint_models
+    cds = [cm.createData() for cm in cms]
+    leg_q = np.ascontiguousarray(mech.leg_q, dtype=np.int64)
+    U, Lv, Fe, A, F = (
+        np.empty((3, 4, 3)),
+        np.empty((3, 3)),
+        np.empty((3, 3, 3)),
+        np.empty((3, 3)),
+        np.empty((3, 3)),
+    )
+    rng = np.random.default_rng(4)
+    status, q, *_ = _kernel(robot)(np.array([0.01, -0.005, 0.003]), np.zeros(3), np.zeros(3))
+    assert status == compiled_motion.OK
+    for eps in (0.0, 1e-12, 1e-9, 1e-7, 1e-4):
+        qp = q + rng.normal(0.0, eps, q.size)
+        compiled_motion._leg_frames(w.p, qp, leg_q, U, Lv, Fe, A, F)
+        err = compiled_motion.weld_error(w.p, Fe, A, F)
+        pin.forwardKinematics(model, data, qp)
+        ref = 0.0
+        for cm, cd in zip(cms, cds, strict=True):
+            cm.calc(model, data, cd)
+            ref = max(ref, np.abs(cd.c1Mc2.homogeneous[:3] - np.eye(4)[:3]).max())
+        assert err == pytest.approx(ref, rel=1e-6, abs=1e-15)

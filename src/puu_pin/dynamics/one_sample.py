@@ -19,9 +19,9 @@ of another shape or type, an as-built design, a pose the FK kernel leaves to the
 non-finite rate, a weld not clearly closed, a Type II pose or one within a relative 1e-9 of the
 threshold) :func:`sample_forces` returns None and the caller runs the batched route, which gives
 the result or the typed error. The kernel's Type II figure is the batched route's (the 1-norm
-condition of the scaled passive closure block, see the kinematics kernel's docstring). The welds
-are checked after the RNEA (which places every joint) with ``c1Mc2.isIdentity
-(IDENTITY_PRECISION)``, which implies the batched route's weld residual below its tolerance (see
+condition of the scaled passive closure block, see the kinematics kernel's docstring). The
+kernel checks the welds as ``c1Mc2.isIdentity(IDENTITY_PRECISION)`` does, on the legs' own
+frames, which implies the batched route's weld residual below its tolerance (see
 :func:`puu_pin.kinematics.manifold.clearly_closed`).
 """
 
@@ -48,7 +48,6 @@ class _Workspace:
     kernel: Any  # kinematics.compiled_motion.leg_motion (numba, imported on first use)
     p: np.ndarray  # compiled_motion.motion_parameters
     max_condition: float
-    closures: tuple  # ((cm, cd), (cm, cd)) as Python objects
     # the work array, overwritten by every call (as the solver's Pinocchio data is), and views
     W: np.ndarray  # the kernel's output: G^T, q_dot, q_ddot, the tool map, the condition, q
     q: np.ndarray
@@ -86,13 +85,12 @@ def _workspace(mechanism: Mechanism, max_condition: float) -> _Workspace:
             compiled_motion.A_ROW,
             compiled_motion.TOOL_ROWS,
         )
-        settings = (tol, iterations, angle_step, max_condition)
+        settings = (tol, iterations, angle_step, max_condition, IDENTITY_PRECISION)
         cached = _Workspace(
             ws=ws,
             kernel=compiled_motion.leg_motion,
             p=compiled_motion.motion_parameters(p, tool_offset(mechanism), settings, mechanism.leg_q),
             max_condition=max_condition,
-            closures=tuple((ws.cms[k], ws.cds[k]) for k in range(len(ws.cms))),
             W=W,
             q=W[compiled_motion.Q : compiled_motion.Q + nv],
             Gt=W[g : g + 3 * nv].reshape(3, nv),
@@ -144,17 +142,10 @@ def sample_forces(
         w = _workspace(mechanism, max_condition)
     if tool_wrench is not None and not (_is_vector(tool_wrench, 6) and np.isfinite(tool_wrench).all()):
         return None
-    q = w.q
     if w.kernel(w.p, d, d_dot, d_ddot, w.W):
-        return None  # not OK (0): the pose, a rate or the Type II test needs the batched route
-    ws = w.ws
-    model, data = ws.model, ws.data
-    tau = pin.rnea(model, data, q, w.v, w.a)
-    (cm0, cd0), (cm1, cd1) = w.closures
-    cm0.calc(model, data, cd0)  # on the placements the RNEA has just computed
-    cm1.calc(model, data, cd1)
-    if not (cd0.c1Mc2.isIdentity(IDENTITY_PRECISION) and cd1.c1Mc2.isIdentity(IDENTITY_PRECISION)):
-        return None
+        return None  # not OK (0): the pose, a rate, a weld or the Type II test needs the batched route
+    model, data = w.ws.model, w.ws.data
+    tau = pin.rnea(model, data, w.q, w.v, w.a)
     f = w.Gt.dot(tau)  # .dot: half the call cost of @ on these sizes
     if tool_wrench is not None:
         f -= w.tool @ tool_wrench

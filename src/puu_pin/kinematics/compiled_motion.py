@@ -65,7 +65,7 @@ MARGIN = 1e-9
 """Relative margin below the Type II threshold: a condition this close to it is left to the
 checked route, whose LAPACK figure may differ from this one in the last bits."""
 
-P_TOOL, P_SETTINGS, P_LEG_Q, P_SIZE = 20, 23, 27, 42
+P_TOOL, P_SETTINGS, P_LEG_Q, P_SIZE = 20, 23, 28, 43
 """Offsets in the parameter array of :func:`leg_motion` (:func:`motion_parameters`)."""
 
 G_ROWS, V_ROW, A_ROW, TOOL_ROWS, COND, POSE, Q, SCRATCH = 0, 45, 60, 75, 93, 94, 100, 115
@@ -83,8 +83,8 @@ def motion_parameters(fk_p: np.ndarray, tool: np.ndarray, settings: tuple, leg_q
         fk_p: :func:`~puu_pin.kinematics.compiled_scalar.fk_parameters` of the design (20,).
         tool: (3,) the tool tip's offset from leg 1's distal U-joint centre, in that leg's end
             frame [m].
-        settings: The FK's tolerance [m], iterations and angle step [rad], and the Type II
-            threshold on the condition.
+        settings: The FK's tolerance [m], iterations and angle step [rad], the Type II
+            threshold on the condition, and the largest accepted entry of a weld's c1Mc2 - I.
         leg_q: (3, 5) indices of each leg's joints in q (and v: nq = nv).
     """
     p = np.concatenate(
@@ -110,7 +110,7 @@ def _turn(F, axis, angle):
 
 
 @njit(cache=True, error_model="numpy")
-def _leg_frames(p, q, leg_q, d, U, Lv, Fe, A, F):
+def _leg_frames(p, q, leg_q, U, Lv, Fe, A, F):
     """Axes U (3 legs, 4, 3), rod vectors Lv (3, 3), end frames Fe (3, 3, 3), joints A (3, 3).
 
     F (3, 3) is scratch.
@@ -135,7 +135,52 @@ def _leg_frames(p, q, leg_q, d, U, Lv, Fe, A, F):
             U[k, 3, r] = F[r, ax_db]
         _turn(F, ax_db, q[leg_q[k, 4]])
         Fe[k] = F
-        A[k, 0], A[k, 1], A[k, 2] = R * c + Lv[k, 0], R * s + Lv[k, 1], d[k] + Lv[k, 2]
+        A[k, 0], A[k, 1], A[k, 2] = R * c + Lv[k, 0], R * s + Lv[k, 1], q[leg_q[k, 0]] + Lv[k, 2]
+
+
+@njit(cache=True, error_model="numpy")
+def weld_error(p, Fe, A, F):
+    """The largest entry of c1Mc2 - I over the two welds, from the legs' frames (F: scratch).
+
+    Frame 1 is the platform anchor (the platform rides on leg 1's end: R_p = Fe_1 Ry(-psi), the
+    anchor k at R_p (r_k - r_1) from a_1, turned by Rz(phi_k) Ry(psi)), frame 2 leg k's end
+    (Fe_k at a_k). The test of Pinocchio's ``c1Mc2.isIdentity(precision)``, on these frames.
+    """
+    r, psi = p[0], p[6] - 0.5 * math.pi
+    Fp = F
+    for i in range(3):
+        for j in range(3):
+            Fp[i, j] = Fe[0, i, j]
+    _turn(Fp, 1, -psi)  # the platform's orientation R_p
+    worst = 0.0
+    for k, (c, s) in ((1, (C1, S1)), (2, (C2, S2))):
+        # the anchor's position from a_1, world: R_p r (c_k - c_1, s_k - s_1, 0)
+        x, y = r * (c - C0), r * (s - S0)
+        dp0 = A[k, 0] - A[0, 0] - (Fp[0, 0] * x + Fp[0, 1] * y)
+        dp1 = A[k, 1] - A[0, 1] - (Fp[1, 0] * x + Fp[1, 1] * y)
+        dp2 = A[k, 2] - A[0, 2] - (Fp[2, 0] * x + Fp[2, 1] * y)
+        # the anchor's axes R_p Rz(phi_k) Ry(psi), column by column against Fe_k
+        cp, sp = math.cos(psi), math.sin(psi)
+        for j in range(3):
+            # Rz(phi_k) Ry(psi) e_j in the platform frame
+            if j == 0:
+                v0, v1, v2 = c * cp, s * cp, -sp
+            elif j == 1:
+                v0, v1, v2 = -s, c, 0.0
+            else:
+                v0, v1, v2 = c * sp, s * sp, cp
+            a0 = Fp[0, 0] * v0 + Fp[0, 1] * v1 + Fp[0, 2] * v2
+            a1 = Fp[1, 0] * v0 + Fp[1, 1] * v1 + Fp[1, 2] * v2
+            a2 = Fp[2, 0] * v0 + Fp[2, 1] * v1 + Fp[2, 2] * v2
+            # row j of c1Mc2: (R1^T R2)[j, m] = a . Fe_k[:, m]; its translation a . dp
+            for m in range(3):
+                e = a0 * Fe[k, 0, m] + a1 * Fe[k, 1, m] + a2 * Fe[k, 2, m] - (1.0 if m == j else 0.0)
+                if not abs(e) <= worst:
+                    worst = abs(e)
+            e = a0 * dp0 + a1 * dp1 + a2 * dp2
+            if not abs(e) <= worst:
+                worst = abs(e)
+    return worst
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -214,7 +259,8 @@ def leg_motion(p, d, d_dot, d_ddot, W):
             z, alpha, beta, gamma) and the closed configuration q.
 
     Returns:
-        OK; FALLBACK when the FK leaves the pose to the Python route or a rate is not finite;
+        OK; FALLBACK when the FK leaves the pose to the Python route, a rate is not finite or
+        a weld is not closed to the precision (:func:`weld_error`);
         SINGULAR when the condition is above the threshold times (1 - MARGIN).
     """
     leg_q = np.empty((3, 5), dtype=np.int64)
@@ -239,7 +285,9 @@ def leg_motion(p, d, d_dot, d_ddot, W):
     th = W[o + 381 : o + 393].reshape((3, 4))
     B = W[o + 393 : o + 411].reshape((3, 2, 3))
     F = W[o + 411 : o + 420].reshape((3, 3))
-    _leg_frames(p, q, leg_q, d, U, Lv, Fe, A, F)
+    _leg_frames(p, q, leg_q, U, Lv, Fe, A, F)
+    if not weld_error(p, Fe, A, F) <= p[s + 4]:
+        return FALLBACK
     inv_L = 1.0 / p[2]
     _closure_block(U, Lv, Fe, A, inv_L, M)
     norm = norm1(M)
