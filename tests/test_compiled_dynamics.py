@@ -69,6 +69,36 @@ def test_against_pinocchio_constraint_dynamics(robot):
     np.testing.assert_allclose(a[mech.actuated_v], d_ddot, rtol=1e-6, atol=1e-8)
 
 
+def test_forward_dynamics_of_the_forces_gives_back_d_ddot(robot):
+    """f from the kernel, applied in pin.constraintDynamics (exact KKT, mu = 0): d_ddot to 1e-9."""
+    import pinocchio as pin
+
+    mech = robot.mechanism
+    model = mech.model
+    data, cds = mech.new_datas()
+    pin.initConstraintDynamics(model, data, mech.constraint_models, cds)
+    settings = pin.ProximalSettings(1e-14, 0.0, 1)
+    done = 0
+    for d, d_dot, d_ddot, _ in _random_states(robot, 30, 11):
+        f = sample_forces(mech, d, d_dot, d_ddot)
+        if f is None:
+            continue
+        q, q_dot = robot.configuration_velocity(d, d_dot)
+        tau = np.zeros(model.nv)
+        tau[mech.actuated_v] = f
+        a = pin.constraintDynamics(model, data, q, q_dot, tau, mech.constraint_models, cds, settings)
+        np.testing.assert_allclose(a[mech.actuated_v], d_ddot, rtol=0, atol=1e-9 * np.abs(d_ddot).max())
+        done += 1
+    assert done >= 8
+
+
+def _random_states(robot, n, seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        d = rng.uniform(-0.6, 0.6, 3) * robot.design.stroke
+        yield d, rng.normal(0.0, 0.05, 3), rng.normal(0.0, 2.0, 3), None
+
+
 def test_the_kernels_hand_back_what_they_cannot_answer():
     robot = puu_pin.load()
     mech = robot.mechanism
