@@ -73,6 +73,8 @@ G_ROWS, V_ROW, A_ROW, TOOL_ROWS, COND, POSE, Q, SCRATCH = 0, 45, 60, 75, 93, 94,
 q_ddot (nv,), the tool twist per actuator rate (3, 6) row-major, the condition, the pose (6,),
 q (nv,), then the kernel's scratch (its arrays, so that a call allocates nothing)."""
 
+_COS, _SIN = (C0, C1, C2), (S0, S1, S2)
+
 W_SIZE = SCRATCH + 36 + 9 + 27 + 9 + 144 + 144 + 12 + 12 + 18 + 9
 
 
@@ -103,22 +105,22 @@ def _cross(a0, a1, a2, b0, b1, b2):
 def _turn(F, axis, angle):
     """F = F Rot(local axis 0/1/2, angle), in place on the columns of the (3, 3) array F."""
     c, s = math.cos(angle), math.sin(angle)
-    i, j = (1, 2) if axis == 0 else ((2, 0) if axis == 1 else (0, 1))
+    i, j = (axis + 1) % 3, (axis + 2) % 3
     for r in range(3):
         fi, fj = F[r, i], F[r, j]
         F[r, i], F[r, j] = c * fi + s * fj, -s * fi + c * fj
 
 
 @njit(cache=True, error_model="numpy")
-def _leg_frames(p, q, leg_q, U, Lv, Fe, A, F):
-    """Axes U (3 legs, 4, 3), rod vectors Lv (3, 3), end frames Fe (3, 3, 3), joints A (3, 3).
-
-    F (3, 3) is scratch.
-    """
+def _leg_frames(p, q, leg_q, U, Lv, Fe, A):
+    """Axes U (3 legs, 4, 3), rod vectors Lv (3, 3), end frames Fe (3, 3, 3), joints A (3, 3)."""
     R, L, psi = p[1], p[2], p[6] - 0.5 * math.pi
     two_r = p[7] != 0.0
-    ax_b, ax_da, ax_db = (2, 1, 0) if two_r else (0, 0, 1)
-    for k, (c, s) in enumerate(((C0, S0), (C1, S1), (C2, S2))):
+    ax_b = 2 if two_r else 0
+    ax_da = 1 if two_r else 0
+    ax_db = 0 if two_r else 1
+    for k in range(3):
+        c, s, F = _COS[k], _SIN[k], Fe[k]
         F[0, 0], F[0, 1], F[0, 2] = c, -s, 0.0
         F[1, 0], F[1, 1], F[1, 2] = s, c, 0.0
         F[2, 0], F[2, 1], F[2, 2] = 0.0, 0.0, 1.0
@@ -134,7 +136,6 @@ def _leg_frames(p, q, leg_q, U, Lv, Fe, A, F):
         for r in range(3):
             U[k, 3, r] = F[r, ax_db]
         _turn(F, ax_db, q[leg_q[k, 4]])
-        Fe[k] = F
         A[k, 0], A[k, 1], A[k, 2] = R * c + Lv[k, 0], R * s + Lv[k, 1], q[leg_q[k, 0]] + Lv[k, 2]
 
 
@@ -153,7 +154,8 @@ def weld_error(p, Fe, A, F):
             Fp[i, j] = Fe[0, i, j]
     _turn(Fp, 1, -psi)  # the platform's orientation R_p
     worst = 0.0
-    for k, (c, s) in ((1, (C1, S1)), (2, (C2, S2))):
+    for k in range(1, 3):
+        c, s = _COS[k], _SIN[k]
         # the anchor's position from a_1, world: R_p r (c_k - c_1, s_k - s_1, 0)
         x, y = r * (c - C0), r * (s - S0)
         dp0 = A[k, 0] - A[0, 0] - (Fp[0, 0] * x + Fp[0, 1] * y)
@@ -208,7 +210,8 @@ def _closure_block(U, Lv, Fe, A, inv_L, M):
     for w in range(2):
         k, F, row = w + 1, Fe[w + 1], 6 * w
         r0, r1, r2 = A[k, 0] - A[0, 0], A[k, 1] - A[0, 1], A[k, 2] - A[0, 2]
-        for leg, sign in ((k, 1.0), (0, -1.0)):
+        for side in range(2):
+            leg, sign = (k, 1.0) if side == 0 else (0, -1.0)
             for j in range(4):
                 u0, u1, u2 = U[leg, j, 0], U[leg, j, 1], U[leg, j, 2]
                 lx, ly, lz = 0.0, 0.0, 0.0
@@ -285,7 +288,7 @@ def leg_motion(p, d, d_dot, d_ddot, W):
     th = W[o + 381 : o + 393].reshape((3, 4))
     B = W[o + 393 : o + 411].reshape((3, 2, 3))
     F = W[o + 411 : o + 420].reshape((3, 3))
-    _leg_frames(p, q, leg_q, U, Lv, Fe, A, F)
+    _leg_frames(p, q, leg_q, U, Lv, Fe, A)
     if not weld_error(p, Fe, A, F) <= p[s + 4]:
         return FALLBACK
     inv_L = 1.0 / p[2]
