@@ -199,7 +199,7 @@ def test_the_weld_test_is_pinocchios(robot):
     assert status == compiled_motion.OK
     for eps in (0.0, 1e-12, 1e-9, 1e-7, 1e-4):
         qp = q + rng.normal(0.0, eps, q.size)
-        compiled_motion._leg_frames(w.p, qp, leg_q, U, Lv, Fe, A, F)
+        compiled_motion._leg_frames(w.p, qp, leg_q, U, Lv, Fe, A)
         err = compiled_motion.weld_error(w.p, Fe, A, F)
         pin.forwardKinematics(model, data, qp)
         ref = 0.0
