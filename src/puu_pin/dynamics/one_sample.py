@@ -69,9 +69,10 @@ def tool_offset(mechanism: Mechanism) -> np.ndarray:
     return data.oMi[model.getJointId("distal_1b")].actInv(tip).translation.copy()
 
 
-def _workspace(mechanism: Mechanism, max_condition: float) -> _Workspace:
+def _workspace(mechanism: Mechanism, max_condition: float = MAX_CONDITION) -> _Workspace:
+    """The mechanism's workspace (built on first use), its Type II threshold set to ``max_condition``."""
     cached = mechanism.__dict__.get("_one_sample_workspace")
-    if cached is None or cached.max_condition != max_condition:
+    if cached is None:
         # lazy: numba (about 0.3 s to import) stays out of ``import puu_pin.dynamics``
         from puu_pin.kinematics import compiled_motion
 
@@ -99,6 +100,10 @@ def _workspace(mechanism: Mechanism, max_condition: float) -> _Workspace:
             tool=W[t : t + 18].reshape(3, 6),
         )
         mechanism.__dict__["_one_sample_workspace"] = cached
+    elif cached.max_condition != max_condition:
+        from puu_pin.kinematics import compiled_motion
+
+        cached.p[compiled_motion.P_SETTINGS + 3] = cached.max_condition = max_condition
     return cached
 
 
