@@ -271,8 +271,8 @@ def leg_motion(p, d, d_dot, d_ddot, W):
         for j in range(5):
             leg_q[k, j] = int(p[P_LEG_Q + 5 * k + j])
     q = W[Q : Q + NV]
-    s = P_SETTINGS
-    if solve_pose(p, d, leg_q, W[POSE : POSE + 6], q, p[s], int(p[s + 1]), p[s + 2]):
+    ps = P_SETTINGS
+    if solve_pose(p, d, leg_q, W[POSE : POSE + 6], q, p[ps], int(p[ps + 1]), p[ps + 2]):
         return FALLBACK
     for k in range(3):
         if not (math.isfinite(d_dot[k]) and math.isfinite(d_ddot[k])):
@@ -289,7 +289,7 @@ def leg_motion(p, d, d_dot, d_ddot, W):
     B = W[o + 393 : o + 411].reshape((3, 2, 3))
     F = W[o + 411 : o + 420].reshape((3, 3))
     _leg_frames(p, q, leg_q, U, Lv, Fe, A)
-    if not weld_error(p, Fe, A, F) <= p[s + 4]:
+    if not weld_error(p, Fe, A, F) <= p[ps + 4]:
         return FALLBACK
     inv_L = 1.0 / p[2]
     _closure_block(U, Lv, Fe, A, inv_L, M)
@@ -299,14 +299,13 @@ def leg_motion(p, d, d_dot, d_ddot, W):
         return SINGULAR
     cond = norm * norm1(Mi)
     W[COND] = cond
-    if not cond <= p[s + 3] * (1.0 - MARGIN):
+    if not cond <= p[ps + 3] * (1.0 - MARGIN):
         return SINGULAR
-    # G: actuator k's column of the right-hand side is (d_1' - d_k') e_z on the linear rows
-    W[: V_ROW + 2 * NV] = 0.0
+    # G: actuator a's column of the right-hand side is (d_1' - d_k') e_z on weld k's linear rows
     for a in range(3):
         for w in range(2):
-            s = (1.0 if a == 0 else 0.0) - (1.0 if a == w + 1 else 0.0)
-            _put_vec(rhs, 6 * w, 0.0, 0.0, s * inv_L, Fe[w + 1])
+            sign = (1.0 if a == 0 else 0.0) - (1.0 if a == w + 1 else 0.0)
+            _put_vec(rhs, 6 * w, 0.0, 0.0, sign * inv_L, Fe[w + 1])
             rhs[6 * w + 3], rhs[6 * w + 4], rhs[6 * w + 5] = 0.0, 0.0, 0.0
         for k in range(3):
             W[G_ROWS + a * NV + leg_q[k, 0]] = 1.0 if k == a else 0.0
