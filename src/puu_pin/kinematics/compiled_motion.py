@@ -61,9 +61,10 @@ above the threshold, or too near it to decide here)."""
 NV = 15
 """Tree DOF: 3 legs x (slider, proximal a, b, distal a, b)."""
 
-MARGIN = 1e-9
+MARGIN = 1e-6
 """Relative margin below the Type II threshold: a condition this close to it is left to the
-checked route, whose LAPACK figure may differ from this one in the last bits."""
+checked route, whose LAPACK figure may differ from this one by about condition x eps (up to
+2e-8 relative at the threshold 1e8)."""
 
 P_TOOL, P_SETTINGS, P_LEG_Q, P_SIZE = 20, 23, 28, 43
 """Offsets in the parameter array of :func:`leg_motion` (:func:`motion_parameters`)."""
