@@ -136,13 +136,13 @@ def test_type_ii_verdict_is_the_batched_routes():
         np.array([0.5, -0.2, 0.1]),
     )
     cond = dynamics.inverse_dynamics(mech, d, d_dot, d_ddot).condition[0]
-    above = dynamics.sample_forces(mech, d, d_dot, d_ddot, max_condition=cond * (1 + 1e-5))
+    above = dynamics.sample_forces(mech, d, d_dot, d_ddot, max_condition=cond * (1 + 1e-3))
     assert above is not None
     np.testing.assert_allclose(above, dynamics.inverse_dynamics(mech, d, d_dot, d_ddot).force[0], rtol=1e-12)
     # within the margin: the kernel leaves it to the batched route, which answers
-    assert dynamics.sample_forces(mech, d, d_dot, d_ddot, max_condition=cond * (1 + 1e-7)) is None
+    assert dynamics.sample_forces(mech, d, d_dot, d_ddot, max_condition=cond * (1 + 1e-5)) is None
     assert robot.inverse_dynamics(d, d_dot, d_ddot) is not None
-    below = cond * (1 - 1e-5)
+    below = cond * (1 - 1e-3)
     assert dynamics.sample_forces(mech, d, d_dot, d_ddot, max_condition=below) is None
     with pytest.raises(SingularPoseError):
         dynamics.inverse_dynamics(mech, d, d_dot, d_ddot, max_condition=below)

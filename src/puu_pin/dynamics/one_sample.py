@@ -16,7 +16,7 @@ views) is built once per mechanism, and a call makes no Python call it can do wi
 
 It answers only what it can answer exactly as the batched route does. For anything else (arrays
 of another shape or type, an as-built design, a pose the FK kernel leaves to the Python route, a
-non-finite rate, a weld not clearly closed, a Type II pose or one within a relative 1e-6 of the
+non-finite rate, a weld not clearly closed, a Type II pose or one within a relative 1e-4 of the
 threshold) :func:`sample_forces` returns None and the caller runs the batched route, which gives
 the result or the typed error. The kernel's Type II figure is the batched route's (the 1-norm
 condition of the scaled passive closure block, see the kinematics kernel's docstring). The

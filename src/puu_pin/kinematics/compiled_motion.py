@@ -61,10 +61,11 @@ above the threshold, or too near it to decide here)."""
 NV = 15
 """Tree DOF: 3 legs x (slider, proximal a, b, distal a, b)."""
 
-MARGIN = 1e-6
+MARGIN = 1e-4
 """Relative margin below the Type II threshold: a condition this close to it is left to the
-checked route, whose LAPACK figure may differ from this one by about condition x eps (up to
-2e-8 relative at the threshold 1e8)."""
+checked route, whose LAPACK figure differs from this one by up to about 50 condition x eps
+(measured: 5e-13 relative over 2178 random poses of both layouts, conditions up to 690), so
+about 1e-6 at the threshold 1e8. Poses within the U-joint limits stay below 1e3."""
 
 P_TOOL, P_SETTINGS, P_LEG_Q, P_SIZE = 20, 23, 28, 43
 """Offsets in the parameter array of :func:`leg_motion` (:func:`motion_parameters`)."""
