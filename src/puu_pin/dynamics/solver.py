@@ -59,7 +59,6 @@ class SolverCache:
     joints1: tuple[int, ...]
     joints2: tuple[int, ...]
     weld_signs: np.ndarray  # (2, nv) +1 / -1 / 0: the columns of J1 - J2 of each weld
-    ci: np.ndarray  # int64: act, pas, weld_signs, packed for the compiled kernels
     anchor_offset: np.ndarray | None  # (4, 4) c1 of weld 0 -> c1 of weld 1, both on one joint
     mobility: str
     joint_names: tuple[str, ...] = ()
@@ -95,7 +94,6 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
         joints1=tuple(cm.joint1_id for cm in cms),
         joints2=tuple(cm.joint2_id for cm in cms),
         weld_signs=signs,
-        ci=np.concatenate([act, pas, signs.ravel()]).astype(np.int64),
         anchor_offset=(
             (cms[0].joint1_placement.inverse() * cms[1].joint1_placement).homogeneous
             if len(cms) == 2 and cms[0].joint1_id == cms[1].joint1_id
