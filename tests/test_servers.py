@@ -294,3 +294,41 @@ def test_a_failed_scene_does_not_leave_the_early_server_running(tmp_path, monkey
     _, sections = run_study(Design(), tmp_path, quick=True, progress=False, only=["scene"])
     assert "the scene failed (test)" in sections[0].error
     assert len(launched) == 1 and launched[0].poll() is not None
+
+
+def _mapped_libraries(pid: int) -> str:
+    with open(f"/proc/{pid}/maps") as maps:
+        return maps.read()
+
+
+def test_the_meshcat_server_imports_meshcat_but_not_puu_pin_or_pinocchio():
+    """The server child loads its file by path: no Pinocchio (1.5 s of imports it never used)."""
+    from puu_pin.viz.server import start_server, stop_server
+
+    proc, zmq_url, web_url = start_server()
+    try:
+        assert zmq_url.startswith("tcp://127.0.0.1:") and web_url.startswith("http://127.0.0.1:")
+        maps = _mapped_libraries(proc.pid)
+        assert "zmq" in maps  # the bridge is running (pyzmq's extension is loaded)
+        assert "pinocchio" not in maps and "coal" not in maps
+    finally:
+        stop_server(proc)
+
+
+def test_script_command_runs_a_file_without_its_package(tmp_path):
+    """``script_command`` runs a file's function with its arguments; the package is not imported."""
+    from puu_pin.script_command import script_command
+
+    script = tmp_path / "html.py"  # a name that would hide the standard library's run as a script
+    script.write_text(
+        "import sys, json\n"
+        "def report():\n"
+        "    import html.parser\n"  # the standard library's, not this file
+        "    print(json.dumps([sys.argv[1:], __name__, 'puu_pin' in sys.modules]))\n"
+    )
+    done = subprocess.run(
+        script_command(script, "report", "a", "b c"), capture_output=True, text=True, timeout=60, check=True
+    )
+    import json
+
+    assert json.loads(done.stdout) == [["a", "b c"], "puu_pin_html", False]

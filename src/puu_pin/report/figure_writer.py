@@ -20,7 +20,6 @@ import collections
 import os
 import pickle
 import subprocess
-import sys
 import threading
 from pathlib import Path
 
@@ -28,28 +27,11 @@ from matplotlib.figure import Figure
 
 from puu_pin.output_files import open_output, write_bytes
 from puu_pin.report.figure_worker import figure_format, read_message, write_frame
+from puu_pin.script_command import script_command
 
 _WORKER = Path(__file__).with_name("figure_worker.py")
 _CLOSE_TIMEOUT_S = 30.0
 """How long :meth:`FigureWriter.close` waits for an idle worker to end before killing it."""
-
-
-def _worker_command() -> list[str]:
-    """The worker's command line: its file loaded by path, with nothing put before ``sys.path``.
-
-    Run as a script, its folder would come first on ``sys.path`` and ``report/html.py`` would
-    hide the standard library's ``html``; importing it as ``puu_pin.report.figure_worker``
-    would load the whole report package. ``-P`` (Python 3.11) keeps the working folder out too.
-    """
-    code = (
-        "import importlib.util as u\n"
-        f"spec = u.spec_from_file_location('puu_pin_figure_worker', {str(_WORKER)!r})\n"
-        "module = u.module_from_spec(spec)\n"
-        "spec.loader.exec_module(module)\n"
-        "module.main()\n"
-    )
-    safe_path = ["-P"] if sys.version_info >= (3, 11) else []
-    return [sys.executable, *safe_path, "-c", code]
 
 
 def save_figure(
@@ -105,7 +87,7 @@ class FigureWriter:
     def _start(self) -> None:
         try:
             self._process = subprocess.Popen(
-                _worker_command(),
+                script_command(_WORKER, "main"),  # matplotlib only, not puu_pin
                 stdin=subprocess.PIPE,
                 stdout=subprocess.PIPE,
                 stderr=subprocess.DEVNULL,

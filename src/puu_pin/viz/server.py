@@ -66,12 +66,18 @@ def serve() -> None:
 def launch_server() -> subprocess.Popen:
     """Start :func:`serve` in a child process and return at once; :func:`server_addresses` waits.
 
-    The child takes about a second to import meshcat and bind its sockets; a caller that has other
+    The child runs this file loaded by its path (:func:`puu_pin.script_command.script_command`),
+    so that it imports meshcat only (0.3 s of CPU), not ``puu_pin`` and ``puu_pin.viz`` (1.5 s).
+    It takes a moment to import meshcat and bind its sockets; a caller that has other
     work first (the study, whose scene is its last section) launches it early and reads its
     addresses when it needs them. The process is stopped at exit if nobody stopped it before.
     """
+    # here, not at the top: the server child loads this file and must not import puu_pin
+    from puu_pin.script_command import script_command
+
     proc = subprocess.Popen(
-        [sys.executable, "-u", "-m", "puu_pin.viz.server", str(os.getpid())],
+        # this file by its path: the server imports meshcat, not puu_pin (Pinocchio) and puu_pin.viz
+        script_command(__file__, "serve", str(os.getpid()), unbuffered=True),
         stdout=subprocess.PIPE,
         stderr=subprocess.DEVNULL,
         stdin=subprocess.DEVNULL,
