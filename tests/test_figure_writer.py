@@ -1,4 +1,4 @@
-"""The study's figure process: same PNG bytes as drawn in the study, fallbacks, no orphan."""
+"""The study's figure process: same PNG bytes as drawn in the study (save_figure), fallbacks, no orphan."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ from support import child_processes, process_alive
 
 import puu_pin
 from puu_pin.report import study
-from puu_pin.report.figure_writer import FigureWriter
+from puu_pin.report.figure_writer import FigureWriter, save_figure
 from puu_pin.report.plots.canvas import new_figure
 
 
@@ -54,7 +54,7 @@ def test_the_worker_writes_the_bytes_the_study_process_writes(tmp_path):
         for k, (seed, layout, bbox) in enumerate(cases):
             indices.append(writer.submit(_figure(seed, layout), tmp_path / f"w{k}.png", 90, bbox))
         for k, (seed, layout, bbox) in enumerate(cases):
-            _figure(seed, layout).savefig(tmp_path / f"s{k}.png", dpi=90, bbox_inches=bbox)
+            save_figure(_figure(seed, layout), tmp_path / f"s{k}.png", 90, bbox)
         for k, index in enumerate(indices):
             writer.finish(index)
             assert writer.written(index)
@@ -73,7 +73,7 @@ def test_a_wait_for_the_last_figures_draws_the_newest_here_with_the_same_bytes(t
         assert writer.drawn_here >= 1
         for s, index in zip(seeds, indices, strict=True):
             writer.finish(index)
-            _figure(s).savefig(tmp_path / f"s{s}.png", dpi=90)
+            save_figure(_figure(s), tmp_path / f"s{s}.png", 90)
             assert (tmp_path / f"w{s}.png").read_bytes() == (tmp_path / f"s{s}.png").read_bytes()
         assert writer.drawn_here < len(indices)  # the worker drew the others
     finally:
@@ -92,7 +92,7 @@ def test_what_the_worker_cannot_do_is_drawn_here(tmp_path):
 
         index = writer.submit(with_lambda(), tmp_path / "lambda.png", 80, None)
         assert writer.written(index)  # drawn at once, here
-        with_lambda().savefig(tmp_path / "reference.png", dpi=80)
+        save_figure(with_lambda(), tmp_path / "reference.png", 80)
         assert (tmp_path / "lambda.png").read_bytes() == (tmp_path / "reference.png").read_bytes()
         # a worker that dies: what it did not confirm is drawn here by finish()
         later = [writer.submit(_figure(s), tmp_path / f"late{s}.png", 80, None) for s in range(4)]
@@ -100,7 +100,7 @@ def test_what_the_worker_cannot_do_is_drawn_here(tmp_path):
         assert not process_alive(writer.worker_pid)
         for s, index in enumerate(later):
             writer.finish(index)
-            _figure(s).savefig(tmp_path / f"late_reference{s}.png", dpi=80)
+            save_figure(_figure(s), tmp_path / f"late_reference{s}.png", 80)
             assert (tmp_path / f"late{s}.png").read_bytes() == (
                 tmp_path / f"late_reference{s}.png"
             ).read_bytes()

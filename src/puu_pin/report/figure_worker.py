@@ -19,7 +19,10 @@ import pickle
 import signal
 import struct
 import sys
-from typing import BinaryIO
+from typing import TYPE_CHECKING, BinaryIO
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 _LENGTH = struct.Struct(">I")
 
@@ -53,6 +56,97 @@ def figure_format(path: str) -> str:
     return os.path.splitext(path)[1].lstrip(".").lower() or "png"
 
 
+PNG_COMPRESS_LEVEL = 3
+"""zlib level of the PNGs :func:`png_bytes` writes. Measured on the study's 18 figures (11.3
+megapixels, written as RGB): level 6 (Pillow's default) 0.54 s and 1414 kB, level 3 0.36 s and
+1490 kB, level 1 0.35 s and 1545 kB; matplotlib's own RGBA files at level 6 were 1569 kB."""
+
+
+def png_bytes(figure: Figure, dpi: float, bbox_inches: str | None = None) -> bytes:
+    """The PNG file of ``figure`` at ``dpi``, as ``figure.savefig(format="png")`` draws it, drawn once.
+
+    ``savefig`` draws a figure twice when it has a layout engine or ``bbox_inches="tight"``:
+    once with rendering disabled (to lay it out and measure it), then for the pixels. Here the
+    figure is drawn once: its layout engine is executed at the file's dpi, the tight box is
+    measured on the renderer after it (the text extents it computes are cached for the draw),
+    and the figure is drawn with the layout engine off, as ``savefig`` draws it the second time.
+    The pixels are the same as ``savefig``'s (tested on the study's figures); an opaque image
+    is written as RGB (its alpha is 255 everywhere) at
+    :data:`PNG_COMPRESS_LEVEL`, which is smaller and faster than the RGBA file at Pillow's
+    default level. Anything this route does not cover (another canvas than Agg, a ``bbox_inches``
+    other than ``None`` and ``"tight"``, savefig's colours or transparency changed in
+    ``rcParams``) goes to ``savefig``.
+    """
+    import matplotlib as mpl
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = figure.canvas
+    plain = all(mpl.rcParams[f"savefig.{key}"] == "auto" for key in ("facecolor", "edgecolor"))
+    if (
+        type(canvas) is not FigureCanvasAgg
+        or bbox_inches not in (None, "tight")
+        or not plain
+        or mpl.rcParams["savefig.transparent"]
+    ):
+        return _savefig_bytes(figure, "png", dpi, bbox_inches)
+    try:  # the helpers print_figure uses (private: a matplotlib without them gets savefig)
+        from matplotlib import _tight_bbox, cbook
+
+        setattr_cm, adjust_bbox, no_layout = cbook._setattr_cm, _tight_bbox.adjust_bbox, figure._cm_set
+    except (ImportError, AttributeError):
+        return _savefig_bytes(figure, "png", dpi, bbox_inches)
+    engine = figure.get_layout_engine()
+    with setattr_cm(figure, dpi=dpi), setattr_cm(canvas, _device_pixel_ratio=1, _is_saving=True):
+        if engine is not None and figure.axes:  # laid out at the file's dpi, as Figure.draw does
+            try:
+                engine.execute(figure)
+            except ValueError:  # as Figure.draw: a layout that cannot be done is left out
+                pass
+        restore = None
+        if bbox_inches == "tight":
+            renderer = canvas.get_renderer()
+            box = figure.get_tightbbox(renderer).padded(mpl.rcParams["savefig.pad_inches"])
+            restore = adjust_bbox(figure, box, renderer, canvas.fixed_dpi)
+        try:
+            with no_layout(layout_engine="none"):  # laid out above, as in print_figure
+                canvas.draw()
+            return _encode_png(canvas.buffer_rgba(), dpi)
+        finally:
+            if restore is not None:
+                restore()
+
+
+def _encode_png(rgba: memoryview, dpi: float) -> bytes:
+    """A PNG file of an (H, W, 4) uint8 image, RGB when it is opaque, with matplotlib's metadata."""
+    import matplotlib as mpl
+    import numpy as np
+    from PIL import Image, PngImagePlugin
+
+    pixels = np.asarray(rgba)
+    image = Image.frombuffer("RGBA", (pixels.shape[1], pixels.shape[0]), pixels, "raw", "RGBA", 0, 1)
+    if bool((pixels[..., 3] == 255).all()):
+        image = image.convert("RGB")
+    info = PngImagePlugin.PngInfo()
+    info.add_text("Software", f"Matplotlib version{mpl.__version__}, https://matplotlib.org/")
+    buffer = io.BytesIO()
+    image.save(buffer, format="png", dpi=(dpi, dpi), pnginfo=info, compress_level=PNG_COMPRESS_LEVEL)
+    return buffer.getvalue()
+
+
+def _savefig_bytes(figure: Figure, file_format: str, dpi: float, bbox_inches: str | None) -> bytes:
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format=file_format, dpi=dpi, bbox_inches=bbox_inches)
+    return buffer.getvalue()
+
+
+def figure_bytes(figure: Figure, path: str, dpi: float, bbox_inches: str | None = None) -> bytes:
+    """The file ``path`` of ``figure`` (its format by suffix): :func:`png_bytes` for a PNG, else savefig."""
+    file_format = figure_format(path)
+    if file_format == "png":
+        return png_bytes(figure, dpi, bbox_inches)
+    return _savefig_bytes(figure, file_format, dpi, bbox_inches)
+
+
 def serve(source: BinaryIO, sink: BinaryIO) -> None:
     """Write each figure read from ``source`` and reply on ``sink``, until ``source`` ends."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -64,9 +158,7 @@ def serve(source: BinaryIO, sink: BinaryIO) -> None:
         index, path, dpi, bbox_inches, figure = message
         try:
             FigureCanvasAgg(figure)  # as puu_pin.report.plots.canvas.new_figure: Agg, no pyplot
-            buffer = io.BytesIO()
-            figure.savefig(buffer, format=figure_format(path), dpi=dpi, bbox_inches=bbox_inches)
-            error, data = None, buffer.getvalue()
+            error, data = None, figure_bytes(figure, path, dpi, bbox_inches)
         except Exception as failure:  # the parent draws this figure itself and meets the error
             error, data = f"{type(failure).__name__}: {failure}", None
         write_message(sink, (index, error, data))

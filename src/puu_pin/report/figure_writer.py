@@ -25,8 +25,8 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from puu_pin.output_files import open_output, write_bytes
-from puu_pin.report.figure_worker import figure_format, read_message, write_frame
+from puu_pin.output_files import write_bytes
+from puu_pin.report.figure_worker import figure_bytes, read_message, write_frame
 from puu_pin.script_command import script_command
 
 _WORKER = Path(__file__).with_name("figure_worker.py")
@@ -37,10 +37,12 @@ _CLOSE_TIMEOUT_S = 30.0
 def save_figure(
     fig: Figure, path: str | Path, dpi: int, bbox_inches: str | None = None, root: str | Path | None = None
 ) -> Path:
-    """``fig.savefig`` into ``path`` by :func:`puu_pin.output_files.open_output` (whole, not via a link)."""
-    with open_output(path, "wb", root=root) as handle:
-        fig.savefig(handle, format=figure_format(str(path)), dpi=dpi, bbox_inches=bbox_inches)
-    return Path(path)
+    """Write ``fig`` to ``path``, drawn as ``savefig`` draws it, whole and never through a link.
+
+    The bytes are :func:`~puu_pin.report.figure_worker.figure_bytes` (a PNG drawn once), the
+    file :func:`puu_pin.output_files.write_bytes`.
+    """
+    return write_bytes(path, figure_bytes(fig, str(path), dpi, bbox_inches), root=root)
 
 
 def worker_wanted() -> bool:
