@@ -7,7 +7,8 @@ from pathlib import Path
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from puu_pin.output_files import open_output
+from puu_pin.output_files import write_bytes
+from puu_pin.report.figure_worker import figure_bytes
 
 
 def new_figure(size: tuple[float, float] = (8.0, 6.0), layout: str | None = "constrained") -> Figure:
@@ -20,6 +21,5 @@ def new_figure(size: tuple[float, float] = (8.0, 6.0), layout: str | None = "con
 def save(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
     """Write ``fig`` to ``path`` (PNG, PDF or SVG by suffix) and return the path."""
     path = Path(path)
-    with open_output(path, "wb") as handle:  # whole, replacing (never following) a link
-        fig.savefig(handle, format=path.suffix.lstrip(".").lower() or "png", dpi=dpi)
-    return path
+    # a PNG drawn once (figure_bytes); written whole, replacing (never following) a link
+    return write_bytes(path, figure_bytes(fig, str(path), dpi))
