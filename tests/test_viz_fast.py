@@ -72,3 +72,34 @@ def test_a_path_without_collision_changes_exports_the_same_page(robot):
     fast = _played(robot, d, live=False)
     # command for command: meshcat's server keeps the last transform of each node
     assert _page_commands(fast[2]) == _page_commands(slow[2])
+
+
+def _sent_paths(html):
+    """The node paths of the objects a page's scene sets (set_object), lower case."""
+    return [c for c in _page_commands(html) if b"set_object" in c[:40]]
+
+
+def test_the_red_copies_are_sent_only_once_a_collision_is_shown(robot):
+    free = np.linspace(robot.ik(alpha=0.2, beta=0.1, z=0.07), robot.ik(alpha=-0.1, beta=0.2, z=0.075), 10)
+    hit = robot.ik(alpha=0.0, beta=0.0, z=0.03)  # the bit in the bone
+    with Viewer(robot, announce=False) as viewer:
+        viewer.play(free, dt=1.0 / 30, realtime=False, live=False)
+        objects = _sent_paths(viewer.static_html())
+        assert objects and not any(b"puu_pin_collisions" in c or b"bone_colliding" in c for c in objects)
+        viewer.show(hit)  # now red: the copies are sent, the colliding ones shown
+        assert {"bone", "drill_bit"} <= viewer._red_shown
+        objects = _sent_paths(viewer.static_html())
+        assert any(b"puu_pin_collisions/visuals/drill_bit" in c for c in objects)
+        assert any(b"bone_colliding" in c for c in objects)
+        viewer.show(free[0])  # free again: the copies stay, hidden
+        assert viewer._red_shown == set()
+
+
+def test_an_animation_through_a_collision_sends_the_red_copies_it_shows(robot):
+    z = np.linspace(0.07, 0.03, 6)  # down into the bone: the last frames collide
+    d = robot.ik(alpha=np.zeros(6), beta=np.zeros(6), z=z)
+    with Viewer(robot, announce=False) as viewer:
+        viewer.animate(d, dt=0.1)
+        objects = _sent_paths(viewer.static_html())
+        assert any(b"puu_pin_collisions/visuals/drill_bit" in c for c in objects)
+        assert any(b"bone_colliding" in c for c in objects)

@@ -103,13 +103,14 @@ class Viewer:
         self._viz = MeshcatVisualizer(mech.model, mech.collision_model, mech.visual_model)
         self._viz.initViewer(viewer=self.viewer, open=open_browser)
         self._viz.loadViewerModel(rootNodeName=_ROOT)
-        # A red copy of every body, hidden; a colliding body swaps visibility with its copy.
-        self._red = MeshcatVisualizer(mech.model, mech.collision_model, mech.visual_model)
-        self._red.initViewer(viewer=self.viewer)
-        self._red.loadViewerModel(rootNodeName=_RED_ROOT, visual_color=list(COLLISION_RGBA))
+        # A colliding body swaps visibility with a red copy of itself. The copies (of every body
+        # and of the bone) are sent when a collision is first shown or recorded (_load_red): a
+        # scene without one, as the study's usually is, never has them (they were a third of
+        # its exported scene's data, and work for this process and the server).
+        self._red: MeshcatVisualizer | None = None
         self._red_shown: set[str] = set()
-        for name in self.node_names():
-            self.viewer[self._red_node(name)].set_property("visible", False)
+        self._displayed: np.ndarray | None = None
+        self._bone_shape: g.TriangularMeshGeometry | None = None
         self._draw_bone()
         # The default grid and axes are metres-sized; at this robot's scale they only clutter.
         self.viewer["/Grid"].set_property("visible", False)
@@ -135,19 +136,41 @@ class Viewer:
     def _draw_bone(self) -> None:
         self.viewer[_BONE_NODE].delete()
         self.viewer[_RED_BONE_NODE].delete()
+        self._bone_shape = None
         geometry = self.collision_scene.bone
         if geometry is None:
             return
         mesh = geometry.bone.world_mesh()
         vertices = np.asarray(mesh.vertices, dtype=np.float32)
         faces = np.asarray(mesh.faces, dtype=np.uint32)
-        shape = g.TriangularMeshGeometry(vertices, faces)
+        self._bone_shape = g.TriangularMeshGeometry(vertices, faces)
         self.viewer[_BONE_NODE].set_object(
-            shape, g.MeshLambertMaterial(color=BONE_COLOR, opacity=BONE_OPACITY)
+            self._bone_shape, g.MeshLambertMaterial(color=BONE_COLOR, opacity=BONE_OPACITY)
         )
+        if self._red is not None:
+            self._draw_red_bone()
+
+    def _draw_red_bone(self) -> None:
+        """The bone's red copy, hidden (with the red copies of the bodies: :meth:`_load_red`)."""
+        if self._bone_shape is None:
+            return
         red = g.MeshLambertMaterial(color=COLLIDING_BONE_COLOR, opacity=BONE_OPACITY)
-        self.viewer[_RED_BONE_NODE].set_object(shape, red)
+        self.viewer[_RED_BONE_NODE].set_object(self._bone_shape, red)
         self.viewer[_RED_BONE_NODE].set_property("visible", False)
+
+    def _load_red(self) -> None:
+        """Send the red copy of every body and of the bone, hidden, at the displayed pose (once)."""
+        if self._red is not None:
+            return
+        mech = self.mechanism
+        self._red = MeshcatVisualizer(mech.model, mech.collision_model, mech.visual_model)
+        self._red.initViewer(viewer=self.viewer)
+        self._red.loadViewerModel(rootNodeName=_RED_ROOT, visual_color=list(COLLISION_RGBA))
+        for name in self.node_names():
+            self.viewer[self._red_node(name)].set_property("visible", False)
+        if self._displayed is not None:
+            self._red.display(self._displayed)
+        self._draw_red_bone()
 
     def frame_camera(self, distance: float | None = None) -> None:
         """Aim the camera at the robot from the front-right, at ``distance`` [m] (default: fit)."""
@@ -203,13 +226,18 @@ class Viewer:
             raise ValueError(
                 f"no bodies {sorted(unknown)} in the scene; bodies are: {sorted(self.node_names())}"
             )
+        if bodies:
+            self._load_red()
+        red = self._red is not None  # else nothing is red, and there are no copies to hide
         for name, node in self.node_names().items():
             hit = name in bodies
             self.viewer[node].set_property("visible", not hit)
-            self.viewer[self._red_node(name)].set_property("visible", hit)
+            if red:
+                self.viewer[self._red_node(name)].set_property("visible", hit)
         if self.collision_scene.bone is not None:
             self.viewer[_BONE_NODE].set_property("visible", "bone" not in bodies)
-            self.viewer[_RED_BONE_NODE].set_property("visible", "bone" in bodies)
+            if red:
+                self.viewer[_RED_BONE_NODE].set_property("visible", "bone" in bodies)
         self._red_shown = set(bodies)
 
     def show(self, d: np.ndarray) -> np.ndarray:
@@ -228,7 +256,9 @@ class Viewer:
 
     def _display(self, q: np.ndarray) -> None:
         self._viz.display(q)
-        self._red.display(q)
+        if self._red is not None:
+            self._red.display(q)
+        self._displayed = q
 
     def show_closure_frames(self, visible: bool = True, axis_length: float = 0.02) -> None:
         """Show the frames each closure welds (:data:`CLOSURE_FRAMES`) as RGB axis triads [m]."""
@@ -309,6 +339,8 @@ class Viewer:
     def _record(self, qs: np.ndarray, hits: list[set[str]], dt: float, play: bool = False) -> None:
         """Store closed configurations and their colliding bodies as the scene's animation."""
         ever = set().union(*hits)
+        if ever:  # the red copies the animation shows
+            self._load_red()
         animation = Animation(default_framerate=max(1, round(1.0 / dt)))
         nodes = self.node_names()
         frame_ids = self._viz.frame_ids if self._viz.display_frames else []
