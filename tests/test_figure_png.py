@@ -70,7 +70,13 @@ def _grid(layout, seed=2):
 CASES = [
     (build, layout, bbox)
     for build in (_curves, _cloud, _grid)
-    for layout, bbox in (("constrained", None), (None, "tight"), (None, None), ("tight", "tight"))
+    for layout, bbox in (
+        ("constrained", None),
+        (None, "tight"),
+        (None, None),
+        ("tight", "tight"),
+        ("constrained", "tight"),
+    )
 ]
 
 
