@@ -10,7 +10,7 @@ from __future__ import annotations
 from numba import njit
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True)
 def invert(m, out):
     """Invert: out = m^-1 by Gauss-Jordan elimination with partial pivoting; False if m is singular.
 
@@ -50,7 +50,7 @@ def invert(m, out):
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def norm1(a):
     """The 1-norm (largest column sum of |a|)."""
     best = 0.0

@@ -77,6 +77,9 @@ q (nv,), then the kernel's scratch (its arrays, so that a call allocates nothing
 
 _COS, _SIN = (C0, C1, C2), (S0, S1, S2)
 
+_Y = np.int64(1)
+"""The axis e_y, typed int64 as the other axes: a literal 1 would compile a second _turn."""
+
 W_SIZE = SCRATCH + 36 + 9 + 27 + 9 + 144 + 144 + 12 + 12 + 18 + 9
 
 
@@ -98,12 +101,12 @@ def motion_parameters(fk_p: np.ndarray, tool: np.ndarray, settings: tuple, leg_q
     return p
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _turn(F, axis, angle):
     """F = F Rot(local axis 0/1/2, angle), in place on the columns of the (3, 3) array F."""
     c, s = math.cos(angle), math.sin(angle)
@@ -113,7 +116,7 @@ def _turn(F, axis, angle):
         F[r, i], F[r, j] = c * fi + s * fj, -s * fi + c * fj
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True)
 def _leg_frames(p, q, leg_q, U, Lv, Fe, A):
     """Axes U (3 legs, 4, 3), rod vectors Lv (3, 3), end frames Fe (3, 3, 3), joints A (3, 3)."""
     R, L, psi = p[1], p[2], p[6] - 0.5 * math.pi
@@ -126,7 +129,7 @@ def _leg_frames(p, q, leg_q, U, Lv, Fe, A):
         F[0, 0], F[0, 1], F[0, 2] = c, -s, 0.0
         F[1, 0], F[1, 1], F[1, 2] = s, c, 0.0
         F[2, 0], F[2, 1], F[2, 2] = 0.0, 0.0, 1.0
-        _turn(F, 1, psi + q[leg_q[k, 1]])
+        _turn(F, _Y, psi + q[leg_q[k, 1]])
         for r in range(3):
             U[k, 0, r] = F[r, 1]
             U[k, 1, r] = F[r, ax_b]
@@ -141,7 +144,7 @@ def _leg_frames(p, q, leg_q, U, Lv, Fe, A):
         A[k, 0], A[k, 1], A[k, 2] = R * c + Lv[k, 0], R * s + Lv[k, 1], q[leg_q[k, 0]] + Lv[k, 2]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True)
 def weld_error(p, Fe, A, F):
     """The largest entry of c1Mc2 - I over the two welds, from the legs' frames (F: scratch).
 
@@ -154,7 +157,7 @@ def weld_error(p, Fe, A, F):
     for i in range(3):
         for j in range(3):
             Fp[i, j] = Fe[0, i, j]
-    _turn(Fp, 1, -psi)  # the platform's orientation R_p
+    _turn(Fp, _Y, -psi)  # the platform's orientation R_p
     worst = 0.0
     for k in range(1, 3):
         c, s = _COS[k], _SIN[k]
@@ -187,7 +190,7 @@ def weld_error(p, Fe, A, F):
     return worst
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _put(M, row, col, v0, v1, v2, F, scale):
     """M[row:row+3, col] = scale F^T v (a world vector in the frame F)."""
     M[row, col] = scale * (F[0, 0] * v0 + F[1, 0] * v1 + F[2, 0] * v2)
@@ -195,7 +198,7 @@ def _put(M, row, col, v0, v1, v2, F, scale):
     M[row + 2, col] = scale * (F[0, 2] * v0 + F[1, 2] * v1 + F[2, 2] * v2)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _column(leg):
     """The first column of leg ``leg``'s passive rates in M: legs 2, 3, then 1.
 
@@ -205,7 +208,7 @@ def _column(leg):
     return 4 * ((leg + 2) % 3)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _closure_block(U, Lv, Fe, A, inv_L, M):
     """M (12, 12): the scaled passive closure block in the anchor frames (module docstring)."""
     M[:, :] = 0.0
@@ -227,7 +230,7 @@ def _closure_block(U, Lv, Fe, A, inv_L, M):
                 _put(M, row + 3, col, u0, u1, u2, F, sign)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _biases(U, Lv, th, B):
     """B (3 legs, 2, 3): beta_a and beta_w of each leg at the joint rates th (3, 4)."""
     for k in range(3):
@@ -249,7 +252,7 @@ def _biases(U, Lv, th, B):
         B[k, 1, 2] = c2 + t3 * e2 + t4 * f2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True)
 def leg_motion(p, d, d_dot, d_ddot, W):
     """q, q_dot, q_ddot, G = dq/dd and the tool twist map of the nominal robot at one sample.
 
@@ -353,7 +356,7 @@ def leg_motion(p, d, d_dot, d_ddot, W):
     return OK
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _put_vec(out, row, v0, v1, v2, F):
     """out[row:row+3] = F^T v."""
     out[row] = F[0, 0] * v0 + F[1, 0] * v1 + F[2, 0] * v2
@@ -361,7 +364,7 @@ def _put_vec(out, row, v0, v1, v2, F):
     out[row + 2] = F[0, 2] * v0 + F[1, 2] * v1 + F[2, 2] * v2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _tool_map(p, U, Lv, Fe, leg_q, W):
     """The tool tip's world twist (linear; angular) per unit actuator rate, into W[TOOL_ROWS:]."""
     F = Fe[0]
