@@ -37,17 +37,20 @@ if fk_first:
 
 
 class Timer(event.Listener):
+    # CPU seconds of each compile, with and without the compiles nested inside it
+
     def __init__(self):
-        self.open, self.done = {}, []
+        self.stack, self.done = [], []
 
     def on_start(self, ev):
-        self.open[id(ev.data["dispatcher"]), str(ev.data["args"])] = time.thread_time()
+        self.stack.append([time.thread_time(), 0.0])
 
     def on_end(self, ev):
-        key = id(ev.data["dispatcher"]), str(ev.data["args"])
-        t0 = self.open.pop(key, None)
-        if t0 is not None:
-            self.done.append((ev.data["dispatcher"].py_func.__qualname__, time.thread_time() - t0))
+        t0, nested = self.stack.pop()
+        t = time.thread_time() - t0
+        if self.stack:
+            self.stack[-1][1] += t
+        self.done.append((ev.data["dispatcher"].py_func.__qualname__, t, t - nested))
 
 
 timer = Timer()
@@ -87,9 +90,9 @@ def main() -> None:
     for i in range(args.runs):
         for tree in args.trees:
             r = run(tree, fk_first)
-            parts = ", ".join(f"{name} {t:.2f}" for name, t in r["parts"])
+            parts = ", ".join(f"{name} {t:.2f} ({own:.2f})" for name, t, own in r["parts"])
             print(f"  run {i + 1} {tree}: first call {r['first']:.2f} s CPU (warm {r['warm_us']:.1f} us)")
-            print(f"      compiles (CPU s, nested inside callers'): {parts}")
+            print(f"      compiles, CPU s (without nested compiles): {parts}")
 
 
 if __name__ == "__main__":
