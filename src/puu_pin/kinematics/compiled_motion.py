@@ -101,6 +101,10 @@ def motion_parameters(fk_p: np.ndarray, tool: np.ndarray, settings: tuple, leg_q
     return p
 
 
+# The helpers are plain calls, not numba's inline="always" (LLVM inlines them in the final
+# module): measured, numba's inliner cost more compile time than a call's fixed cost. No cfunc
+# wrapper (nothing takes their address) and, where Python never calls them, no CPython wrapper:
+# less to compile (docs/performance.md, issue 22, fourth round).
 @njit(cache=True, error_model="numpy", no_cfunc_wrapper=True, no_cpython_wrapper=True)
 def _cross(a0, a1, a2, b0, b1, b2):
     return a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
