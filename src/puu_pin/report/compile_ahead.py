@@ -220,6 +220,11 @@ class Ahead:
         """The process id, or None when none was started."""
         return None if self._process is None else self._process.pid
 
+    @property
+    def running(self) -> bool:
+        """Whether the process is still compiling (it has not ended)."""
+        return self._process is not None and self._process.poll() is None
+
     def wait(self, module: str) -> bool:
         """Wait until ``module``'s kernels are in numba's cache; False if this process compiles them.
 

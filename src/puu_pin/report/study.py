@@ -17,7 +17,6 @@ import gc
 import html
 import json
 import tempfile
-import traceback
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -30,6 +29,7 @@ from puu_pin.report.compile_ahead import Ahead
 from puu_pin.report.context import StudyContext
 from puu_pin.report.figure_writer import FigureWriter
 from puu_pin.report.html import Section, write
+from puu_pin.report.lane import DEPENDS, LANE, Lane, build_section, lane_wanted, ordered
 from puu_pin.report.sections import (
     SCENE_SERVER,
     accuracy_section,
@@ -111,7 +111,9 @@ def run_study(
     ahead = Ahead(design.mobility, wanted=not only) if ahead is None else ahead
     try:
         with one_blas_thread():
-            return _run_sections(design, out_dir, quick, progress, selected, writer, scan)
+            # A fresh environment's second core compiles kernels (ahead): no second lane then.
+            lanes = not ahead.running
+            return _run_sections(design, out_dir, quick, progress, selected, writer, scan, lanes)
     finally:
         if own:
             ahead.close()
@@ -142,12 +144,13 @@ def _run_sections(
     selected: list[tuple[str, Callable[[StudyContext], Section]]],
     writer: FigureWriter,
     scan: object | None = None,
+    lanes: bool = True,
 ) -> tuple[Path, list[Section]]:
     """:func:`run_study`'s loop over the sections, with its figures handed to ``writer``."""
     with frozen_heap() as freeze:
         ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick, writer=writer, scan=scan)
         freeze()  # and the robot, which lives as long as the study
-        return _run_loop(design, out_dir, quick, progress, selected, writer, ctx)
+        return _run_loop(design, out_dir, quick, progress, selected, writer, ctx, lanes)
 
 
 @contextlib.contextmanager
@@ -179,54 +182,111 @@ def _run_loop(
     selected: list[tuple[str, Callable[[StudyContext], Section]]],
     writer: FigureWriter,
     ctx: StudyContext,
+    lanes: bool = True,
 ) -> tuple[Path, list[Section]]:
-    """The sections of :func:`_run_sections`, with the report and ``results.json`` after each."""
-    if any(name == "scene" for name, _ in selected):
+    """The sections of :func:`_run_sections`, with the report and ``results.json`` after each.
+
+    With ``lanes`` (and :func:`~puu_pin.report.lane.lane_wanted`), the sections of
+    :data:`~puu_pin.report.lane.LANE` run in a forked process beside the others
+    (report/lane.py); both files are the serial run's, in report order.
+    """
+    names = [name for name, _ in selected]
+    # Forked first: before the meshcat server and the progress bar's thread exist.
+    beside = [(n, f) for n, f in selected if n in LANE]
+    lane = Lane(ctx, beside, out_dir) if lanes and lane_wanted(names) else None
+    here = [(n, f) for n, f in selected if lane is None or n not in lane.names]
+    if "scene" in names:
         # The meshcat server takes about a second to start: launched now, it is ready when the
         # scene (the last section) needs it, instead of the study waiting for it there.
         ctx.cache[SCENE_SERVER] = launch_server()
     versions = dependency_versions()  # 35 ms of metadata; results.json is rewritten after each section
-    sections: list[Section] = []
+    done: dict[str, Section] = {}
+    published: dict[str, dict] = {}  # per section, the headline numbers it set: their order
     title = f"3-PUU study ({design.mobility})"
+    bar = tqdm(total=len(selected), desc="study", unit="section", disable=not progress)
+
+    def finished(name: str, section: Section, results: dict) -> None:
+        done[name], published[name] = section, results
+        bar.update(1)
+        # The report is rewritten after each section, so an interruption keeps what is done
+        # (a figure still being written shows as a note until the next rewrite). Its title
+        # says it is unfinished: a kill -9 leaves this one, which must not pass for a result.
+        interim = incomplete_title(title, len(done), len(selected))
+        write(out_dir / "report.html", interim, ctx.embedded(in_order(), wait=False))
+        _write_results(out_dir / "results.json", design, ctx, quick, versions, "running")
+
+    def in_order() -> list[Section]:
+        # A serial run inserts sections, records and headline numbers in report order: so here.
+        for mapping, parts in ((ctx.results, published), (ctx.sections, None)):
+            arranged = ordered(mapping, names, parts)
+            mapping.clear()
+            mapping.update(arranged)
+        return [done[n] for n in names if n in done]
+
+    def merge(lane: Lane) -> None:
+        for item in lane.finished:
+            if item.name not in done:
+                ctx.sections[item.name] = item.record
+                ctx.results.update(item.results)
+                ctx.cache.update(item.cache)
+                finished(item.name, item.section, item.results)
+
+    def wait_for(wanted: list[str]) -> None:
+        # The lane's sections in ``wanted``, from the lane, or built here if it ended without them.
+        assert lane is not None
+        while lane.alive() and any(n in lane.pending() for n in wanted):
+            ctx.section = lane.current or lane.pending()[0]
+            lane.receive(block=True)
+            merge(lane)
+        if lane.interrupted:  # interrupted by itself: the study stops as on its own interrupt
+            raise KeyboardInterrupt
+        for name in lane.pending() if any(n in lane.pending() for n in wanted) else []:
+            raise_noted()
+            finished(name, *build_section(ctx, name, lane.builds[name], out_dir))
+            lane.taken(name)
+
     try:
-        for name, build in tqdm(selected, desc="study", unit="section", disable=not progress):
-            ctx.section = name
+        for name, build in here:
+            if lane is not None:
+                lane.receive(block=False)
+                merge(lane)
+                wait_for([d for d in DEPENDS.get(name, ()) if d in lane.names])
             raise_noted()  # a stop signal whose raise Python dropped (in a finalizer) stops here
-            try:
-                sections.append(build(ctx))
-            except Exception as error:  # a failed section must not lose the others
-                detail = "".join(traceback.format_exception_only(type(error), error)).strip()
-                sections.append(Section(name, f"<pre>{html.escape(detail)}</pre>", error=detail))
-            ctx.record().update(
-                title=sections[-1].title,
-                status="failed" if sections[-1].error else "ok",
-                error=sections[-1].error,
-                files=[
-                    str(f.relative_to(out_dir)) if f.is_relative_to(out_dir) else str(f)
-                    for f in sections[-1].files
-                ],
-            )
-            # The report is rewritten after each section, so an interruption keeps what is done
-            # (a figure still being written shows as a note until the next rewrite). Its title
-            # says it is unfinished: a kill -9 leaves this one, which must not pass for a result.
-            interim = incomplete_title(title, len(sections), len(selected))
-            write(out_dir / "report.html", interim, ctx.embedded(sections, wait=False))
-            _write_results(out_dir / "results.json", design, ctx, quick, versions, "running")
+            finished(name, *build_section(ctx, name, build, out_dir))
+        if lane is not None:
+            wait_for(lane.names)
         # Every figure's file is complete before the final report embeds it.
-        sections = ctx.embedded(sections, wait=True)
+        sections = ctx.embedded(in_order(), wait=True)
         write(out_dir / "report.html", title, sections)
     except KeyboardInterrupt:
-        # Ctrl-C or SIGTERM: the finished sections stay, and both files say the study stopped.
-        done = [n for n, _ in selected][: len(sections)]
-        missing = [n for n, _ in selected][len(sections) :]
-        reason = f"interrupted during the {ctx.section!r} section; not run: {', '.join(missing)}"
-        ctx.record().update(title=ctx.section, status="interrupted", error=reason, files=[])
+        # Ctrl-C or SIGTERM: the finished sections of both lanes stay, and both files say the study stopped.
+        other = None
+        if lane is not None:
+            lane.stop()
+            merge(lane)
+            other = lane.current if lane.current not in (None, ctx.section) else None
+        kept = in_order()
+        missing = [n for n in names if n not in done]
+        reason = f"interrupted during the {ctx.section!r} section"
+        if other is not None:
+            reason += f" (and the {other!r} section beside it)"
+        reason += f"; not run: {', '.join(missing)}"
+        for interrupted in (ctx.section, other) if other else (ctx.section,):
+            ctx.sections.setdefault(interrupted, {"tables": {}, "figures": []}).update(
+                title=interrupted, status="interrupted", error=reason, files=[]
+            )
         note = Section("Interrupted", f"<p>{html.escape(reason)}.</p>", error=reason)
         writer.abort()  # the figures it did not confirm are drawn here
-        write(out_dir / "report.html", f"{title}: INTERRUPTED", [note, *ctx.embedded(sections, wait=True)])
-        _write_results(out_dir / "results.json", design, ctx, quick, versions, "interrupted", reason, done)
+        write(out_dir / "report.html", f"{title}: INTERRUPTED", [note, *ctx.embedded(kept, wait=True)])
+        in_order()
+        kept_names = [n for n in names if n in done]
+        path = out_dir / "results.json"
+        _write_results(path, design, ctx, quick, versions, "interrupted", reason, kept_names)
         raise
     finally:
+        bar.close()
+        if lane is not None:
+            lane.stop()
         server = ctx.cache.pop(SCENE_SERVER, None)  # not taken by the scene: it failed or was not run
         if server is not None:
             stop_server(server)
