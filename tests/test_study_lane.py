@@ -1,0 +1,398 @@
+"""The study's second lane (report/lane.py): same files as serial, failures, interrupts, --only, one core."""
+
+import base64
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from puu_pin.cli.main import main
+from puu_pin.report import lane as lane_module
+from puu_pin.report import study as study_module
+from puu_pin.report.context import StudyContext
+from puu_pin.report.html import Section
+from puu_pin.report.lane import DEPENDS, LANE, lane_wanted
+
+NAMES = [n for n, _ in study_module.SECTIONS]
+_UUID = re.compile(rb"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")
+_B64 = re.compile(rb"base64,([A-Za-z0-9+/=]+)")
+
+
+def _masked(data: bytes) -> bytes:
+    """A file's bytes with meshcat's object ids (uuid1: time-based, new each run) masked, nested
+    base64 payloads decoded first."""
+
+    def decoded(match: re.Match) -> bytes:
+        return b"base64," + _masked(base64.b64decode(match.group(1)))
+
+    return _B64.sub(decoded, _UUID.sub(b"U" * 36, data))
+
+
+class _RecordingCache(dict):
+    """``ctx.cache`` that notes which section reads and writes which key."""
+
+    def __init__(self, ctx, log):
+        super().__init__()
+        self._ctx, self._log = ctx, log
+
+    def get(self, key, default=None):
+        self._log.append((self._ctx.section, "read", key))
+        return super().get(key, default)
+
+    def __getitem__(self, key):
+        self._log.append((self._ctx.section, "read", key))
+        return super().__getitem__(key)
+
+    def pop(self, key, *default):
+        self._log.append((self._ctx.section, "read", key))
+        return super().pop(key, *default)
+
+    def __setitem__(self, key, value):
+        self._log.append((self._ctx.section, "write", key))
+        super().__setitem__(key, value)
+
+
+def _pid_noting(log: Path):
+    """SECTIONS with each builder noting the process it ran in."""
+
+    def wrap(name, build):
+        def noted(ctx):
+            with open(log, "a") as handle:
+                handle.write(f"{name} {os.getpid()}\n")
+            return build(ctx)
+
+        return noted
+
+    return [(n, wrap(n, f)) for n, f in study_module.SECTIONS]
+
+
+@pytest.fixture(scope="module")
+def serial_and_laned(tmp_path_factory):
+    """The quick study serial (its cache reads and writes recorded) and with the lane."""
+    mp = pytest.MonkeyPatch()
+    root = tmp_path_factory.mktemp("lane")
+    log: list[tuple[str, str, str]] = []
+    original = study_module.StudyContext
+
+    def recording(*args, **kwargs):
+        ctx = original(*args, **kwargs)
+        ctx.cache = _RecordingCache(ctx, log)
+        return ctx
+
+    try:
+        mp.setenv(lane_module.ENV, "0")
+        mp.setattr(study_module, "StudyContext", recording)
+        study_module.run_study(study_module.Design(), root / "serial", quick=True, progress=False)
+        mp.undo()
+        mp.setenv(lane_module.ENV, "1")
+        mp.setattr(study_module, "SECTIONS", _pid_noting(root / "pids.txt"))
+        study_module.run_study(study_module.Design(), root / "laned", quick=True, progress=False)
+    finally:
+        mp.undo()
+    pids = dict(line.split() for line in (root / "pids.txt").read_text().splitlines())
+    return root / "serial", root / "laned", log, pids
+
+
+def test_the_dependency_table_names_every_section_whose_cache_entry_another_reads(serial_and_laned):
+    *_, log, _pids = serial_and_laned
+    writer = {}
+    for section, op, key in log:
+        if op == "write":
+            writer.setdefault(key, section)
+        elif key in writer and writer[key] != section:
+            assert writer[key] in DEPENDS.get(section, ()), (section, key, writer[key])
+    assert {"plan", "scan_plan"} <= set(writer)  # the run saw the entries the table is about
+    # Every dependency comes earlier in the report, and the lane needs nothing the other lane makes.
+    for section, needs in DEPENDS.items():
+        assert all(NAMES.index(n) < NAMES.index(section) for n in needs), section
+        if section in LANE:
+            assert set(needs) <= set(LANE), section
+    assert list(LANE) == [n for n in NAMES if n in LANE]
+
+
+def test_the_lane_gives_the_serial_studys_files_in_the_same_order(serial_and_laned):
+    serial, laned, _log, pids = serial_and_laned
+    assert {pids[n] for n in LANE} != {pids["design"]} and len({pids[n] for n in LANE}) == 1
+    assert all(pids[n] == pids["design"] for n in NAMES if n not in LANE)
+    old, new = (json.loads((d / "results.json").read_text()) for d in (serial, laned))
+    assert old == new and old["status"] == "complete"
+    assert (
+        list(old["summary"]) == list(new["summary"])
+        and list(old["sections"]) == list(new["sections"]) == NAMES
+    )
+    files = sorted(str(p.relative_to(serial)) for p in serial.rglob("*") if p.is_file())
+    assert files == sorted(str(p.relative_to(laned)) for p in laned.rglob("*") if p.is_file())
+    for name in files:
+        assert _masked((serial / name).read_bytes()) == _masked((laned / name).read_bytes()), name
+
+
+def _fake(title: str, value: float = 1.0):
+    def build(ctx: StudyContext) -> Section:
+        ctx.results[f"{ctx.section}_value"] = value
+        return Section(title, ctx.table("t", ["a"], [[value]]))
+
+    return build
+
+
+def _failing(ctx):
+    raise RuntimeError("late failure in the lane")
+
+
+def test_lane_wanted_needs_two_cores_fork_both_lanes_and_no_switch_off(monkeypatch):
+    assert lane_wanted(NAMES) and lane_wanted(["design", "drilling_hole"])
+    assert not lane_wanted(["drilling_hole"]) and not lane_wanted(["design", "kinematics"])
+    monkeypatch.setattr(lane_module.os, "sched_getaffinity", lambda pid: {0})
+    assert not lane_wanted(NAMES)  # one core: serial
+    monkeypatch.undo()
+    monkeypatch.setenv(lane_module.ENV, "0")
+    assert not lane_wanted(NAMES)
+    monkeypatch.delenv(lane_module.ENV)
+    monkeypatch.setattr(lane_module.multiprocessing, "get_all_start_methods", lambda: ["spawn"])
+    assert not lane_wanted(NAMES)  # no fork (macOS, Windows): serial
+
+
+def test_a_failed_section_in_either_lane_is_reported_and_the_others_run(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(
+        study_module,
+        "SECTIONS",
+        [
+            ("design", _fake("Design")),
+            ("assumptions", _failing),
+            ("scan", _fake("Scan")),
+            ("drilling", _failing),
+            ("drilling_hole", _fake("Hole", 2.0)),
+        ],
+    )
+    assert main(["study", "--out", str(tmp_path), "--quick", "--no-progress"]) == 1
+    assert "2 section(s) failed" in capsys.readouterr().err
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["status"] == "complete"
+    assert list(results["sections"]) == ["design", "assumptions", "scan", "drilling", "drilling_hole"]
+    status = {n: r["status"] for n, r in results["sections"].items()}
+    assert status == {
+        "design": "ok",
+        "assumptions": "failed",
+        "scan": "ok",
+        "drilling": "failed",
+        "drilling_hole": "ok",
+    }
+    assert "late failure in the lane" in results["sections"]["drilling"]["error"]
+    assert results["summary"] == {"design_value": 1.0, "scan_value": 1.0, "drilling_hole_value": 2.0}
+    page = (tmp_path / "report.html").read_text()
+    assert page.index("<h2>Design</h2>") < page.index("<h2>Scan</h2>") < page.index("<h2>Hole</h2>")
+
+
+def test_only_runs_the_chosen_sections_in_both_lanes_and_shows_progress(tmp_path, monkeypatch, capsys):
+    sections = [(n, _fake(n.title())) for n in NAMES]
+    monkeypatch.setattr(study_module, "SECTIONS", sections)
+    chosen = ["design", "drilling_hole", "scan", "accuracy"]
+    only = [word for name in chosen for word in ("--only", name)]
+    assert main(["study", "--out", str(tmp_path), "--quick", *only]) == 0
+    assert "4/4" in capsys.readouterr().err  # one bar over both lanes
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert list(results["sections"]) == ["design", "scan", "drilling_hole", "accuracy"]
+
+
+def test_one_core_or_no_fork_runs_serial(tmp_path, monkeypatch):
+    monkeypatch.setattr(lane_module.os, "sched_getaffinity", lambda pid: {0})
+    log = tmp_path / "pids.txt"
+    monkeypatch.setattr(study_module, "SECTIONS", _pid_noting(log))
+    monkeypatch.setattr(
+        study_module, "SECTIONS", [(n, b) for n, b in study_module.SECTIONS if n in ("design", "scan")]
+    )
+    study_module.run_study(study_module.Design(), tmp_path / "out", quick=True, progress=False)
+    assert {line.split()[1] for line in log.read_text().splitlines()} == {str(os.getpid())}
+
+
+def test_a_lane_that_dies_has_its_sections_built_by_the_study(tmp_path, monkeypatch):
+    study_pid = os.getpid()
+
+    def dies_in_the_lane(ctx):
+        if os.getpid() != study_pid:
+            os._exit(3)
+        return _fake("Scan")(ctx)
+
+    monkeypatch.setattr(
+        study_module,
+        "SECTIONS",
+        [("design", _fake("Design")), ("scan", dies_in_the_lane), ("drilling", _fake("Drilling"))],
+    )
+    study_module.run_study(study_module.Design(), tmp_path, quick=True, progress=False)
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["status"] == "complete"
+    assert {n: r["status"] for n, r in results["sections"].items()} == {
+        "design": "ok",
+        "scan": "ok",
+        "drilling": "ok",
+    }
+
+
+def test_an_interrupt_inside_the_lane_stops_the_study_and_keeps_both_lanes_work(
+    tmp_path, monkeypatch, capsys
+):
+    def assumptions(ctx):
+        (tmp_path / "main-done").touch()
+        return _fake("Assumptions")(ctx)
+
+    def interrupted(ctx):  # once the study's own sections are done: then it waits for this one
+        deadline = time.monotonic() + 60
+        while not (tmp_path / "main-done").exists() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(
+        study_module,
+        "SECTIONS",
+        [
+            ("design", _fake("Design")),
+            ("scan", _fake("Scan")),
+            ("assumptions", assumptions),
+            ("drilling", interrupted),
+        ],
+    )
+    assert main(["study", "--out", str(tmp_path), "--quick", "--no-progress"]) == 130
+    assert capsys.readouterr().err.strip().splitlines() == ["puu-pin study: interrupted"]
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["status"] == "interrupted"
+    assert results["interrupted"]["finished_sections"] == ["design", "scan", "assumptions"]
+    assert "interrupted during the 'drilling' section; not run: drilling" in results["interrupted"]["reason"]
+    assert results["sections"]["drilling"]["status"] == "interrupted"
+    assert list(results["sections"]) == ["design", "scan", "assumptions", "drilling"]
+
+
+def test_results_json_is_rewritten_with_the_lanes_sections_while_the_study_runs(tmp_path, monkeypatch):
+    seen = {}
+
+    def waits_for_the_lane(ctx):
+        # drilling starts in the lane only once scan's section is sent: then it is in the pipe
+        deadline = time.monotonic() + 60
+        while not (tmp_path / "drilling-started").exists() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return _fake("Assumptions")(ctx)
+
+    def reads_the_results(ctx):
+        seen.update(json.loads((tmp_path / "results.json").read_text()))
+        return _fake("Kinematics")(ctx)
+
+    def drilling(ctx):
+        (tmp_path / "drilling-started").touch()
+        return _fake("Drilling")(ctx)
+
+    monkeypatch.setattr(
+        study_module,
+        "SECTIONS",
+        [
+            ("design", _fake("Design")),
+            ("assumptions", waits_for_the_lane),
+            ("kinematics", reads_the_results),
+            ("scan", _fake("Scan")),
+            ("drilling", drilling),
+        ],
+    )
+    study_module.run_study(study_module.Design(), tmp_path, quick=True, progress=False)
+    assert seen["status"] == "running"
+    order = ["design", "assumptions", "kinematics", "scan", "drilling"]
+    assert {"design", "assumptions", "scan"} <= set(seen["sections"]) and "kinematics" not in seen["sections"]
+    assert list(seen["sections"]) == [n for n in order if n in seen["sections"]]  # report order
+    assert list(seen["summary"])[:3] == ["design_value", "assumptions_value", "scan_value"]
+
+
+_SCRIPT = """
+import os, sys, time
+from pathlib import Path
+from puu_pin.cli.main import main
+from puu_pin.report import study
+from puu_pin.report.html import Section
+
+out = Path(sys.argv[1])
+
+def fast(ctx):
+    return Section(ctx.section, ctx.table("t", ["a"], [[1.0]]))
+
+def blocks(ctx):
+    (out / f"{{ctx.section}}-{{os.getpid()}}.waiting").touch()
+    while True:
+        time.sleep(0.05)
+
+study.SECTIONS = [
+    ("design", fast), ("scan", fast), ("assumptions", blocks), ("drilling", blocks), ("drilling_hole", fast)
+]
+sys.exit(main(["study", "--out", str(out), "--quick", "--no-progress"]))
+"""
+
+
+def _gone(pid: int, timeout: float = 30.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            with open(f"/proc/{pid}/stat") as stat:
+                if stat.read().rsplit(")", 1)[1].split()[0] == "Z":
+                    return True
+        except OSError:
+            return True
+        time.sleep(0.02)
+    return False
+
+
+@pytest.mark.parametrize(
+    ("signum", "status", "group"),
+    [(signal.SIGINT, 130, True), (signal.SIGTERM, 143, False)],
+    ids=["ctrl-c to the group", "SIGTERM to the study"],
+)
+def test_a_signal_stops_both_lanes_keeps_their_finished_sections_and_leaves_no_process(
+    tmp_path, signum, status, group
+):
+    process = subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(_SCRIPT.format()), str(tmp_path)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        # Waits on states: both lanes blocked in their section (the lane's scan sent before its drilling).
+        deadline = time.monotonic() + 120
+        while (
+            len(list(tmp_path.glob("*.waiting"))) < 2
+            and process.poll() is None
+            and time.monotonic() < deadline
+        ):
+            time.sleep(0.02)
+        waiting = {p.name.split("-")[0]: int(p.stem.split("-")[1]) for p in tmp_path.glob("*.waiting")}
+        assert set(waiting) == {"assumptions", "drilling"}, waiting
+        assert waiting["drilling"] != process.pid == waiting["assumptions"]
+        if group:
+            os.killpg(process.pid, signum)  # as a terminal's Ctrl-C: every process of the group
+        else:
+            os.kill(process.pid, signum)
+        err = process.communicate(timeout=60)[1]
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    assert process.returncode == status, err
+    assert err.strip().splitlines() == ["puu-pin study: interrupted"], err
+    assert _gone(waiting["drilling"]), "the lane's process outlived the study"
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["status"] == "interrupted"
+    assert results["interrupted"]["finished_sections"] == ["design", "scan"]
+    reason = results["interrupted"]["reason"]
+    assert reason.startswith(
+        "interrupted during the 'assumptions' section (and the 'drilling' section beside it)"
+    )
+    assert reason.endswith("not run: assumptions, drilling, drilling_hole")
+    assert {n: r["status"] for n, r in results["sections"].items()} == {
+        "design": "ok",
+        "scan": "ok",
+        "assumptions": "interrupted",
+        "drilling": "interrupted",
+    }
+    page = (tmp_path / "report.html").read_text()
+    assert "INTERRUPTED" in page and "<h2>scan</h2>" in page and "<h2>design</h2>" in page
