@@ -23,16 +23,17 @@ from puu_pin.report.lane import DEPENDS, LANE, lane_wanted
 NAMES = [n for n, _ in study_module.SECTIONS]
 _UUID = re.compile(rb"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")
 _B64 = re.compile(rb"base64,([A-Za-z0-9+/=]+)")
+_WHEN = re.compile(rb"\d{4}-\d\d-\d\d \d\d:\d\d UTC|\(serial, [0-9.]+ s\)")  # the date, the sweep's time
 
 
 def _masked(data: bytes) -> bytes:
-    """A file's bytes with meshcat's object ids (uuid1: time-based, new each run) masked, nested
-    base64 payloads decoded first."""
+    """A file's bytes with what differs from run to run masked: meshcat's object ids (uuid1:
+    time-based), the report's date and the sweep's measured time; nested base64 decoded first."""
 
     def decoded(match: re.Match) -> bytes:
         return b"base64," + _masked(base64.b64decode(match.group(1)))
 
-    return _B64.sub(decoded, _UUID.sub(b"U" * 36, data))
+    return _B64.sub(decoded, _WHEN.sub(b"WHEN", _UUID.sub(b"U" * 36, data)))
 
 
 class _RecordingCache(dict):
@@ -106,9 +107,10 @@ def test_the_dependency_table_names_every_section_whose_cache_entry_another_read
     for section, op, key in log:
         if op == "write":
             writer.setdefault(key, section)
-        elif key in writer and writer[key] != section:
+        elif key in writer and writer[key] not in (section, ""):  # "": the study, before any section
             assert writer[key] in DEPENDS.get(section, ()), (section, key, writer[key])
-    assert {"plan", "scan_plan"} <= set(writer)  # the run saw the entries the table is about
+    # the run saw the entries the table is about (scan_plan is written with --ct only)
+    assert "plan" in writer and {"plan", "scan_plan"} <= {key for _s, op, key in log if op == "read"}
     # Every dependency comes earlier in the report, and the lane needs nothing the other lane makes.
     for section, needs in DEPENDS.items():
         assert all(NAMES.index(n) < NAMES.index(section) for n in needs), section
