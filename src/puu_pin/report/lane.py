@@ -22,8 +22,11 @@ from __future__ import annotations
 import html
 import multiprocessing
 import os
+import pickle
+import shutil
 import signal
 import sys
+import tempfile
 import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -130,9 +133,14 @@ def _die_with_parent(parent: int) -> None:
 
 
 def _child(
-    connection, ctx: StudyContext, builds: list[tuple[str, Build]], out_dir: Path, parent: int
+    connection, ctx: StudyContext, builds: list[tuple[str, Build]], out_dir: Path, parent: int, folder: str
 ) -> None:
-    """The lane's process: build each section and send it back, then end."""
+    """The lane's process: build each section and send it back, then end.
+
+    A finished section (megabytes: its embedded PNGs, the plan's scene) is pickled into a file
+    of ``folder`` and only its name goes through the pipe, so the child never waits for the
+    study to read a full pipe while it computes its own sections.
+    """
     # A signal ends it at once: what it finished is with the parent already, which stops it.
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -145,7 +153,10 @@ def _child(
             cached = set(ctx.cache)
             section, published = build_section(ctx, name, build, out_dir)
             made = {k: v for k, v in ctx.cache.items() if k not in cached}
-            connection.send(("done", Finished(name, section, ctx.sections[name], published, made)))
+            path = Path(folder) / f"{name}.pickle"
+            with open(path, "wb") as handle:
+                pickle.dump(Finished(name, section, ctx.sections[name], published, made), handle, protocol=5)
+            connection.send(("done", str(path)))
     except BaseException as error:  # a KeyboardInterrupt of its own, or a section that does not pickle
         try:
             kind = "interrupted" if isinstance(error, KeyboardInterrupt) else "broken"
@@ -175,22 +186,20 @@ class Lane:
         self.interrupted = False
         """The child stopped on an interrupt of its own."""
         self._delivered: set[str] = set()
+        self._folder = tempfile.mkdtemp(prefix="puu-pin-lane-")
         fork = multiprocessing.get_context("fork")
         self._connection, child_end = fork.Pipe(duplex=False)
         self._process = fork.Process(
             target=_child,
-            args=(child_end, ctx, builds, out_dir, os.getpid()),
+            args=(child_end, ctx, builds, out_dir, os.getpid(), self._folder),
             name="puu-pin study lane",
             daemon=True,
         )
         self._process.start()
         child_end.close()
         self._open = True
-
-    @property
-    def pid(self) -> int | None:
+        self.pid: int = self._process.pid
         """The child's process id."""
-        return self._process.pid
 
     def pending(self) -> list[str]:
         """The lane's sections not yet sent back, in order."""
@@ -206,15 +215,18 @@ class Lane:
         while self._open and (self._connection.poll() or (block and not got)):
             try:
                 kind, value = self._connection.recv()
+                if kind == "done":
+                    with open(value, "rb") as handle:
+                        item = pickle.load(handle)
             except Exception:  # ended, a truncated last message, or one cut by an interrupt here
-                self._close()
+                self._close()  # what it did not send is built by the study
                 break
             if kind == "start":
                 self.current = value
             elif kind == "done":
                 self.current = None
-                self._delivered.add(value.name)
-                self.finished.append(value)
+                self._delivered.add(item.name)
+                self.finished.append(item)
                 got = True
             else:  # interrupted or broken: its current section is not done
                 self.interrupted = kind == "interrupted"
@@ -229,12 +241,15 @@ class Lane:
         return self._open
 
     def _close(self) -> None:
+        # Once closed, the child is gone (joined) and its files removed.
         self._open = False
         self._connection.close()
         self._process.join(timeout=_STOP_WAIT_S)
         if self._process.is_alive():
             self._process.kill()
             self._process.join()
+        self._process.close()
+        shutil.rmtree(self._folder, ignore_errors=True)
 
     def stop(self) -> None:
         """End the child (SIGTERM, then SIGKILL), keeping the sections it finished before.
@@ -245,9 +260,6 @@ class Lane:
             self._process.terminate()
         while self._open:  # up to its end: what it sent before the signal
             self.receive(block=True)
-        if self._process.is_alive():
-            self._process.kill()
-            self._process.join()
 
 
 def ordered(mapping: dict, order: list[str], parts: dict[str, dict] | None = None) -> dict:
