@@ -319,7 +319,7 @@ def fast(ctx):
     return Section(ctx.section, ctx.table("t", ["a"], [[1.0]]))
 
 def blocks(ctx):
-    (out / f"{{ctx.section}}-{{os.getpid()}}.waiting").touch()
+    (out / f"{ctx.section}-{os.getpid()}.waiting").touch()
     while True:
         time.sleep(0.05)
 
@@ -352,7 +352,7 @@ def test_a_signal_stops_both_lanes_keeps_their_finished_sections_and_leaves_no_p
     tmp_path, signum, status, group
 ):
     process = subprocess.Popen(
-        [sys.executable, "-c", textwrap.dedent(_SCRIPT.format()), str(tmp_path)],
+        [sys.executable, "-c", textwrap.dedent(_SCRIPT), str(tmp_path)],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         text=True,
@@ -398,3 +398,29 @@ def test_a_signal_stops_both_lanes_keeps_their_finished_sections_and_leaves_no_p
     }
     page = (tmp_path / "report.html").read_text()
     assert "INTERRUPTED" in page and "<h2>scan</h2>" in page and "<h2>design</h2>" in page
+
+
+def test_kill_9_of_the_study_ends_its_lane_too(tmp_path):
+    process = subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(_SCRIPT), str(tmp_path)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while (
+            len(list(tmp_path.glob("*.waiting"))) < 2
+            and process.poll() is None
+            and time.monotonic() < deadline
+        ):
+            time.sleep(0.02)
+        lane = [int(p.stem.split("-")[1]) for p in tmp_path.glob("drilling-*.waiting")]
+        assert len(lane) == 1 and lane[0] != process.pid
+        process.kill()
+        process.wait(timeout=30)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    assert _gone(lane[0]), "the lane's process outlived a killed study"
