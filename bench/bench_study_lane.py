@@ -23,8 +23,8 @@ from pathlib import Path
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 
 
-def run(src: str, lane: bool, figures: bool, quick: bool, out: str) -> float:
-    """One study in a child process; its wall time [s]."""
+def run(src: str, lane: bool, figures: bool, quick: bool, out: str) -> tuple[float, float]:
+    """One study in a child process; its wall time and the CPU time of its process tree [s]."""
     env = dict(
         os.environ,
         PYTHONPATH=src,
@@ -32,11 +32,13 @@ def run(src: str, lane: bool, figures: bool, quick: bool, out: str) -> float:
         PUU_PIN_FIGURE_PROCESS="1" if figures else "0",
     )
     args = ["study", "--no-progress", "--out", out, *(["--quick"] if quick else [])]
-    start = time.perf_counter()
+    start, before = time.perf_counter(), os.times()
     subprocess.run(
         [sys.executable, "-m", "puu_pin.cli.main", *args], env=env, capture_output=True, check=True
     )
-    return time.perf_counter() - start
+    after = os.times()  # the study and every process it waited for (lane, figures, server)
+    cpu = after.children_user + after.children_system - before.children_user - before.children_system
+    return time.perf_counter() - start, cpu
 
 
 def main() -> None:
@@ -47,19 +49,26 @@ def main() -> None:
     parser.add_argument("--base-src", help="the baseline's src folder (default: this tree, lane off)")
     args = parser.parse_args()
     base_src = args.base_src or SRC
-    ratios = []
+    ratios, cpu_ratios = [], []
     with tempfile.TemporaryDirectory() as folder:
         for k in range(args.repeats):
-            base = run(base_src, False, not args.figures_off, args.quick, os.path.join(folder, f"{k}-base"))
+            base, base_cpu = run(
+                base_src, False, not args.figures_off, args.quick, os.path.join(folder, f"{k}-b")
+            )
             load_base = os.getloadavg()[0]
-            new = run(SRC, True, not args.figures_off, args.quick, os.path.join(folder, f"{k}-new"))
+            new, new_cpu = run(SRC, True, not args.figures_off, args.quick, os.path.join(folder, f"{k}-n"))
             ratios.append(new / base)
+            cpu_ratios.append(new_cpu / base_cpu)
             print(
-                f"pair {k}: baseline {base:5.2f} s (load {load_base:.1f}), "
-                f"lane {new:5.2f} s (load {os.getloadavg()[0]:.1f}), ratio {new / base:.3f}",
+                f"pair {k}: baseline {base:5.2f} s wall, {base_cpu:5.2f} s CPU (load {load_base:.1f}); "
+                f"lane {new:5.2f} s wall, {new_cpu:5.2f} s CPU (load {os.getloadavg()[0]:.1f}); "
+                f"ratio {new / base:.3f} wall, {new_cpu / base_cpu:.3f} CPU",
                 flush=True,
             )
-    print(f"median ratio lane / baseline: {statistics.median(ratios):.3f} over {len(ratios)} pairs")
+    print(
+        f"median ratio lane / baseline: {statistics.median(ratios):.3f} wall, "
+        f"{statistics.median(cpu_ratios):.3f} CPU, over {len(ratios)} pairs"
+    )
 
 
 if __name__ == "__main__":
