@@ -19,6 +19,7 @@ from puu_pin.report import study as study_module
 from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section
 from puu_pin.report.lane import DEPENDS, LANE, lane_wanted
+from puu_pin.report.sections import SCENE_SERVER
 
 NAMES = [n for n, _ in study_module.SECTIONS]
 _UUID = re.compile(rb"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")
@@ -107,7 +108,7 @@ def test_the_dependency_table_names_every_section_whose_cache_entry_another_read
     for section, op, key in log:
         if op == "write":
             writer.setdefault(key, section)
-        elif key in writer and writer[key] not in (section, ""):  # "": the study, before any section
+        elif key in writer and writer[key] != section and key != SCENE_SERVER:  # the study's own entry
             assert writer[key] in DEPENDS.get(section, ()), (section, key, writer[key])
     # the run saw the entries the table is about (scan_plan is written with --ct only)
     assert "plan" in writer and {"plan", "scan_plan"} <= {key for _s, op, key in log if op == "read"}

@@ -191,23 +191,21 @@ def _run_loop(
     (report/lane.py); both files are the serial run's, in report order.
     """
     names = [name for name, _ in selected]
-    # Forked first: before the meshcat server and the progress bar's thread exist.
-    beside = [(n, f) for n, f in selected if n in LANE]
-    lane = Lane(ctx, beside, out_dir) if lanes and lane_wanted(names) else None
-    here = [(n, f) for n, f in selected if lane is None or n not in lane.names]
-    if "scene" in names:
-        # The meshcat server takes about a second to start: launched now, it is ready when the
-        # scene (the last section) needs it, instead of the study waiting for it there.
-        ctx.cache[SCENE_SERVER] = launch_server()
     versions = dependency_versions()  # 35 ms of metadata; results.json is rewritten after each section
     done: dict[str, Section] = {}
     published: dict[str, dict] = {}  # per section, the headline numbers it set: their order
     title = f"3-PUU study ({design.mobility})"
-    bar = tqdm(total=len(selected), desc="study", unit="section", disable=not progress)
+    bar = None
+    # Forked first: before the meshcat server and the progress bar's thread exist.
+    beside = [(n, f) for n, f in selected if n in LANE]
+    lane = Lane(ctx, beside, out_dir) if lanes and lane_wanted(names) else None
+    here = [(n, f) for n, f in selected if lane is None or n not in lane.names]
+    ctx.section = (here or selected)[0][0]  # an interrupt before the first section is its
 
     def finished(name: str, section: Section, results: dict) -> None:
         done[name], published[name] = section, results
-        bar.update(1)
+        if bar is not None:
+            bar.update(1)
         # The report is rewritten after each section, so an interruption keeps what is done
         # (a figure still being written shows as a note until the next rewrite). Its title
         # says it is unfinished: a kill -9 leaves this one, which must not pass for a result.
@@ -246,7 +244,13 @@ def _run_loop(
             lane.taken(name)
 
     try:
+        if "scene" in names:
+            # The meshcat server takes about a second to start: launched now, it is ready when the
+            # scene (the last section) needs it, instead of the study waiting for it there.
+            ctx.cache[SCENE_SERVER] = launch_server()
+        bar = tqdm(total=len(selected), desc="study", unit="section", disable=not progress)
         for name, build in here:
+            ctx.section = name  # from here an interrupt is this section's, never a finished one's
             if lane is not None:
                 lane.receive(block=False)
                 merge(lane)
@@ -271,7 +275,7 @@ def _run_loop(
         if other is not None:
             reason += f" (and the {other!r} section beside it)"
         reason += f"; not run: {', '.join(missing)}"
-        for interrupted in (ctx.section, other) if other else (ctx.section,):
+        for interrupted in [n for n in (ctx.section, other) if n and n not in done]:
             ctx.sections.setdefault(interrupted, {"tables": {}, "figures": []}).update(
                 title=interrupted, status="interrupted", error=reason, files=[]
             )
@@ -284,7 +288,8 @@ def _run_loop(
         _write_results(path, design, ctx, quick, versions, "interrupted", reason, kept_names)
         raise
     finally:
-        bar.close()
+        if bar is not None:
+            bar.close()
         if lane is not None:
             lane.stop()
         server = ctx.cache.pop(SCENE_SERVER, None)  # not taken by the scene: it failed or was not run
