@@ -149,8 +149,8 @@ def _failing(ctx):
 
 
 def test_lane_wanted_needs_two_cores_fork_both_lanes_and_no_switch_off(monkeypatch):
-    assert lane_wanted(NAMES) and lane_wanted(["design", "drilling_hole"])
-    assert not lane_wanted(["drilling_hole"]) and not lane_wanted(["design", "kinematics"])
+    assert lane_wanted(NAMES) and lane_wanted(["design", "accuracy"])
+    assert not lane_wanted(["accuracy"]) and not lane_wanted(["design", "kinematics"])
     monkeypatch.setattr(lane_module.os, "sched_getaffinity", lambda pid: {0})
     assert not lane_wanted(NAMES)  # one core: serial
     monkeypatch.undo()

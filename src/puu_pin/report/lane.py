@@ -51,11 +51,15 @@ against the ``ctx.cache`` entries each section reads and writes, and ``ctx.resul
 only). No section reads a file another wrote.
 """
 
-LANE: tuple[str, ...] = ("scan", "drilling", "drilling_hole")
+LANE: tuple[str, ...] = ("scan", "drilling", "accuracy")
 """The sections run in the second process, in this order (closed under :data:`DEPENDS`).
 
-About half of the sections' time (3.1 + 2.7 s of 11 s, quiet): the drilling plan comes back
-before the accuracy section, the first that waits for it, needs it.
+About half of the sections' time (3.1 + 1.0 s of 11 s on a quiet machine, and the lane draws
+its own figures): the accuracy section needs the plan and runs beside the section that makes
+it; the 3D scene, last in the study's process and with the meshcat server the study launched,
+gets the plan long before it needs it. A first split, the drilling and drilling-hole sections
+here (5.8 s and seven figures), left this lane 6 s behind the other on the loaded machine
+(docs/performance.md).
 """
 
 _STOP_WAIT_S = 5.0
