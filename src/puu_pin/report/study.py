@@ -233,10 +233,11 @@ def _run_loop(
         # The lane's sections in ``wanted``, from the lane, or built here if it ended without them.
         assert lane is not None
         while lane.alive() and any(n in lane.pending() for n in wanted):
-            ctx.section = lane.current or lane.pending()[0]
+            ctx.section = lane.current or lane.pending()[0]  # what an interrupt now stops
             lane.receive(block=True)
             merge(lane)
         if lane.interrupted:  # interrupted by itself: the study stops as on its own interrupt
+            ctx.section = lane.current or ctx.section
             raise KeyboardInterrupt
         for name in lane.pending() if any(n in lane.pending() for n in wanted) else []:
             raise_noted()
