@@ -7,12 +7,13 @@ and writes), and :class:`Lane` runs them in a child forked after the imports and
 they are not paid twice), while the study's process runs the others. Each finished section comes
 back whole: its :class:`~puu_pin.report.html.Section` (figures embedded: the child draws its own,
 the figure writer's threads and pipe stay the parent's), its ``results.json`` record, the
-headline numbers it published and the ``ctx.cache`` entries it left (the drilling plan, which the
-accuracy section and the 3D scene reuse). The study merges them in report order, so
+headline numbers it published and the ``ctx.cache`` entries it left (the drilling plan, which
+the 3D scene reuses). The study merges them in report order, so
 ``report.html`` and ``results.json`` are the serial run's.
 
-Where fork is not available (not Linux), on one core, or with ``PUU_PIN_STUDY_LANE=0``, the
-study runs serial as before. A child that dies without saying so has its unfinished sections run
+Where fork is not available (not Linux), on one core, with ``PUU_PIN_STUDY_LANE=0``, or while
+the compile-ahead process compiles (:func:`puu_pin.report.study.run_study`), the study runs
+serial as before. A child that dies without saying so has its unfinished sections run
 by the study's process; one interrupted by itself makes the study stop; the study stops it on its
 own interrupt (:meth:`Lane.stop`) and it never outlives the study (``PR_SET_PDEATHSIG``).
 """
