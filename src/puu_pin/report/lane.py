@@ -223,6 +223,7 @@ class Lane:
                 if kind == "done":
                     with open(value, "rb") as handle:
                         item = pickle.load(handle)
+                    os.unlink(value)  # read: a kill -9 of the study leaves only what it had not read
             except Exception:  # ended, a truncated last message, or one cut by an interrupt here
                 self._close()  # what it did not send is built by the study
                 break
