@@ -23,6 +23,20 @@ from puu_pin.dynamics import inverse_dynamics_sample, solver_cache
 from puu_pin.dynamics import simulate as simulate_dynamics
 from puu_pin.kinematics.manifold import checked_acceleration as closure_acceleration
 
+RUN_ARRAYS = (
+    "depth",
+    "thrust",
+    "torque",
+    "thrust_measured",
+    "tip",
+    "tip_rigid",
+    "actuator_forces",
+    "d",
+    "feed_command",
+    "depth_command",
+)
+"""The arrays of a drilling run's record that the fast routes are held to, by name."""
+
 
 def reference_loop(setup: LoopSetup) -> LoopRecord:
     """The run in closed loop, the first route (same model, same order of operations)."""

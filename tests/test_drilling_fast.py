@@ -10,25 +10,13 @@ import importlib
 
 import numpy as np
 import pytest
-from drilling_reference import reference_dose_rate, reference_loop, reference_solver
+from drilling_reference import RUN_ARRAYS, reference_dose_rate, reference_loop, reference_solver
 
 from puu_pin.drilling import HeatOptions, default_hole, simulate
 from puu_pin.drilling.line import BoneLine
 from puu_pin.process import BoneThermal, Grid, conduct, dose_rate, thermal
 from puu_pin.process.thermal import _operator, _solver
 
-RUN_ARRAYS = (
-    "depth",
-    "thrust",
-    "torque",
-    "thrust_measured",
-    "tip",
-    "tip_rigid",
-    "actuator_forces",
-    "d",
-    "feed_command",
-    "depth_command",
-)
 TOL = 1e-12
 # the module, not the function puu_pin.drilling re-exports under its name
 drilling_simulate = importlib.import_module("puu_pin.drilling.simulate")

@@ -18,7 +18,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from conftest import coords_kw, random_coordinates
-from drilling_reference import reference_loop
+from drilling_reference import RUN_ARRAYS, reference_loop
 from test_closure_acceleration import _near_type_two
 
 import puu_pin
@@ -132,20 +132,6 @@ def test_inverse_dynamics_with_given_jacobians_refuses_as_its_own_pass(robot_2r1
             inverse_dynamics_sample(ws, q, q_dot, q_ddot, jacobians=given)
 
 
-LOOP_ARRAYS = (
-    "depth",
-    "thrust",
-    "torque",
-    "thrust_measured",
-    "tip",
-    "tip_rigid",
-    "actuator_forces",
-    "d",
-    "feed_command",
-    "depth_command",
-)
-
-
 @pytest.mark.parametrize("refuse", ["rate_pass", "pass_acceleration"])
 def test_loop_whose_fast_route_is_refused_equals_the_reference(robot_2r1t, monkeypatch, refuse):
     # every step on the checked routes (an open weld, or near Type II): the reference's very
@@ -170,6 +156,6 @@ def test_loop_whose_fast_route_is_refused_equals_the_reference(robot_2r1t, monke
     assert len(calls) == fast.t.size
     monkeypatch.setattr(SIMULATE, "run_loop", reference_loop)
     ref = simulate(robot_2r1t, entry, target, **kw)
-    for name in LOOP_ARRAYS:
+    for name in RUN_ARRAYS:
         assert np.array_equal(getattr(fast, name), getattr(ref, name)), name
     assert fast.detected_time == ref.detected_time and fast.stop_time == ref.stop_time

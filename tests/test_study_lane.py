@@ -344,6 +344,19 @@ def _gone(pid: int, timeout: float = 30.0) -> bool:
     return False
 
 
+def _both_lanes_waiting(tmp_path, process) -> dict[str, int]:
+    """Wait (on states, not a sleep) until both lanes block in their section: {section: pid}.
+
+    The lane's scan is sent before its drilling, so the drilling section's marker means the
+    lane has finished one section."""
+    deadline = time.monotonic() + 120
+    while len(list(tmp_path.glob("*.waiting"))) < 2 and process.poll() is None:
+        if time.monotonic() > deadline:
+            break
+        time.sleep(0.02)
+    return {p.name.split("-")[0]: int(p.stem.split("-")[1]) for p in tmp_path.glob("*.waiting")}
+
+
 @pytest.mark.parametrize(
     ("signum", "status", "group"),
     [(signal.SIGINT, 130, True), (signal.SIGTERM, 143, False)],
@@ -360,15 +373,7 @@ def test_a_signal_stops_both_lanes_keeps_their_finished_sections_and_leaves_no_p
         start_new_session=True,
     )
     try:
-        # Waits on states: both lanes blocked in their section (the lane's scan sent before its drilling).
-        deadline = time.monotonic() + 120
-        while (
-            len(list(tmp_path.glob("*.waiting"))) < 2
-            and process.poll() is None
-            and time.monotonic() < deadline
-        ):
-            time.sleep(0.02)
-        waiting = {p.name.split("-")[0]: int(p.stem.split("-")[1]) for p in tmp_path.glob("*.waiting")}
+        waiting = _both_lanes_waiting(tmp_path, process)
         assert set(waiting) == {"assumptions", "drilling"}, waiting
         assert waiting["drilling"] != process.pid == waiting["assumptions"]
         if group:
@@ -409,19 +414,12 @@ def test_kill_9_of_the_study_ends_its_lane_too(tmp_path):
         start_new_session=True,
     )
     try:
-        deadline = time.monotonic() + 120
-        while (
-            len(list(tmp_path.glob("*.waiting"))) < 2
-            and process.poll() is None
-            and time.monotonic() < deadline
-        ):
-            time.sleep(0.02)
-        lane = [int(p.stem.split("-")[1]) for p in tmp_path.glob("drilling-*.waiting")]
-        assert len(lane) == 1 and lane[0] != process.pid
+        lane = _both_lanes_waiting(tmp_path, process).get("drilling")
+        assert len(list(tmp_path.glob("drilling-*.waiting"))) == 1 and lane != process.pid
         process.kill()
         process.wait(timeout=30)
     finally:
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGKILL)
             process.wait()
-    assert _gone(lane[0]), "the lane's process outlived a killed study"
+    assert _gone(lane), "the lane's process outlived a killed study"
