@@ -172,7 +172,9 @@ def run_loop(setup: LoopSetup) -> LoopRecord:
     s_end, arm, noise_sd, detector = s.s_end, s.arm, s.noise_sd, s.detector
     kp, kd, limit = s.kp, s.kd, s.force_limit
     process = engagement(s.edges, s.point, feed, s.f_nom, s.q_nom, s.b_f, s.b_q)
-    rng = np.random.default_rng(s.seed)
+    # the sensor's noise drawn at once: the Generator fills an array with the draws one call each
+    # would give, in order (one a step: the controller runs once at every control time)
+    normals = np.random.default_rng(s.seed).standard_normal(n).tolist()
     depth, thrust_r, torque_r, measured_r, cmd_r, s_cmd_r = (np.zeros(n) for _ in range(6))
     tips, rigid = np.zeros((n, 3)), np.zeros((n, 3))
     # the controller's state between steps: commanded distance and speed, alarm and stop times,
@@ -203,7 +205,7 @@ def run_loop(setup: LoopSetup) -> LoopRecord:
         else:
             tip = p_rigid + Cx.dot(w_k)
             s_tip = float((tip - e).dot(u))
-        measured = thrust + noise_sd * rng.standard_normal()
+        measured = thrust + noise_sd * normals[k]
         if alarm is None and s_tip >= arm and detector.update(t, measured):
             alarm, stop = t, t + latency
         # the commanded feed (distance s from the start point, speed, acceleration)

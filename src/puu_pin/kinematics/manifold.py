@@ -280,12 +280,12 @@ class _RateConstants:
 
     datas: Any  # the constraint datas these were built for (a new list invalidates them)
     pairs: tuple  # ((cm, cd), ...) as Python objects
-    joints1: tuple[int, ...]  # each weld's joint 1
     signs: np.ndarray  # (nv, n_welds): +1 on the columns of joint 1's support only, -1 on joint 2's
     act: np.ndarray
     pas: np.ndarray
     perm: np.ndarray  # pas, then act
     eye: np.ndarray  # (n_pas, n_pas + n_act + 1), Fortran order: the identity, then room for [Jc_a, b]
+    welds: tuple  # ((cd, joint 1, its rows of Jc, its column of r_a), ...): pass_acceleration's loop
 
 
 def _rate_constants(mechanism: Mechanism) -> _RateConstants:
@@ -306,12 +306,12 @@ def _rate_constants(mechanism: Mechanism) -> _RateConstants:
     cached = _RateConstants(
         mechanism.constraint_datas,
         pairs,
-        tuple(cm.joint1_id for cm, _ in pairs),
         signs,
         act,
         pas,
         np.concatenate([pas, act]),
         np.asfortranarray(np.eye(n, n + act.size + 1)),
+        tuple((cd, cm.joint1_id, slice(6 * k, 6 * k + 6), k) for k, (cm, cd) in enumerate(pairs)),
     )
     mechanism.__dict__["_rate_constants"] = cached
     return cached
@@ -397,10 +397,10 @@ def pass_acceleration(
     rhs = c.eye.copy(order="F")
     rhs[:, n : n + na] = Jc_a
     b = rhs[:, n + na]
-    for k, (_, cd) in enumerate(c.pairs):
+    ov = data.ov  # one wrapper of Pinocchio's std::vector for both welds
+    for cd, joint1, row, k in c.welds:
         to_local = cd.oMc1
-        row = slice(6 * k, 6 * k + 6)
-        v1 = to_local.actInv(data.ov[c.joints1[k]])
+        v1 = to_local.actInv(ov[joint1])
         b[row] = v1.action.dot(jv[row]) - to_local.actionInverse.dot(r_a[:, k])  # -drift
     b -= Jc_a.dot(d_ddot)
     _, _, x, info = _gesv(Jx[:, :n], rhs, overwrite_b=True)
