@@ -126,16 +126,9 @@ def heat_of_run(
     layer = np.clip(np.searchsorted(grid.z_edges, tip) - 1, 0, nz - 1)
     in_bone = tip >= 0.0  # no heat in the air before the entry
 
-    # one (nz, nr) array for every step (conduct reads it before the next call), its one heated
-    # layer set and cleared again rather than a fresh 7168 zeros a step
-    q = np.zeros((nz, nr))
-    heated = []  # the layer set at the previous call
-
     def cell_power(k: int, tk: float) -> np.ndarray:
-        if heated:
-            q[heated.pop()] = 0.0
+        q = np.zeros((nz, nr))
         if in_bone[k - 1] and e_steps[k - 1] > 0:
-            heated.append(layer[k - 1])
             q[layer[k - 1]] = ring_share * e_steps[k - 1] / (tt[k] - tt[k - 1])
         return q
 

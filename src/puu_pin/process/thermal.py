@@ -196,8 +196,7 @@ def conduct(
         grid: The axisymmetric grid.
         t: (N,) times [s], t[0] = 0 and a constant step (one factorisation).
         power: ``power(k, t_k)`` -> (nz, nr) heat [W] put into every cell over step k
-            (t[k-1] .. t[k], k = 1 .. N-1); read before the next call, so the callable may hand
-            back the same array each time.
+            (t[k-1] .. t[k], k = 1 .. N-1).
         props: Bone thermal properties (default :class:`BoneThermal`).
         ends: "body" (the end faces at body temperature) or "insulated".
         probes: (P, 2) integer (layer, ring) indices whose temperature history is recorded.
@@ -223,33 +222,21 @@ def conduct(
     cap_dt = cap / dt
     solve = _solver(diags(cap_dt) + L, shape)
     theta = np.zeros(cap.size)
-    spare = np.empty(cap.size)  # the right-hand side's buffer (if a solve returned it, theta's next)
     peak = np.zeros(cap.size)
     dose = np.zeros(cap.size)
     probe_idx = None if probes is None else np.ravel_multi_index(np.asarray(probes, int).T, shape)
     probe = np.zeros((tt.size, 0 if probe_idx is None else probe_idx.size))
     base = props.body_temperature_c
-    per_minute = dt / 60.0
     heat_in = heat_lost = 0.0
-    # every step: the same operations in the same order as one fresh array per expression, the
-    # right-hand side built in a buffer of its own
     for k in range(1, tt.size):
         q = np.asarray(power(k, tt[k]), dtype=float)
-        q_sum = float(q.sum())
-        # a finite sum implies finite entries (the exact test only when it is not)
-        if q.shape != shape or (not math.isfinite(q_sum) and not np.isfinite(q).all()):
+        if q.shape != shape or not np.all(np.isfinite(q)):
             raise InvalidValueError("power", q.shape, f"a finite (nz, nr) = {shape} array of cell powers [W]")
         # the dose of step k uses the temperature held from its start (as cem43 does)
-        rate = dose_rate(base + theta)
-        rate *= per_minute
-        dose += rate
-        rhs = np.multiply(cap_dt, theta, out=spare)
-        rhs += q.reshape(-1)
-        solved = solve(rhs)
-        spare = theta if np.may_share_memory(solved, rhs) else rhs  # never the new theta's memory
-        theta = solved
+        dose += dt / 60.0 * dose_rate(base + theta)
+        theta = solve(cap_dt * theta + q.ravel())
         np.maximum(peak, theta, out=peak)
-        heat_in += dt * q_sum
+        heat_in += dt * float(q.sum())
         heat_lost += dt * float(boundary @ theta)
         if probe_idx is not None:
             probe[k] = theta[probe_idx]
