@@ -4,17 +4,21 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from matplotlib.figure import Figure
-from matplotlib.layout_engine import ConstrainedLayoutEngine
 
 from puu_pin.output_files import make_folder
+from puu_pin.report.figure_worker import fitted_bbox
 from puu_pin.report.figure_writer import FigureWriter, save_figure
 from puu_pin.report.html import Section, image_html, table_html
 from puu_pin.robot import Robot
+
+if TYPE_CHECKING:  # matplotlib is imported where a figure is built (the figure process, or a fallback)
+    from matplotlib.figure import Figure
 
 _PLACEHOLDER = "<!--puu-pin figure {}-->"
 _PLACEHOLDER_PATTERN = re.compile(r"<!--puu-pin figure (\d+)-->")
@@ -44,14 +48,15 @@ class StudyContext:
             caption (the ``sections`` part of ``results.json``).
         cache: Objects a later section reuses (the drilling plan for the 3D scene).
         section: Key of the section being built.
-        kept_figures: When a dict, :meth:`figure` also keeps each matplotlib figure there by
-            name, so a test can read the plotted data.
+        kept_figures: When a dict, :meth:`figure` and :meth:`plot` also keep each matplotlib
+            figure there by name, so a test can read the plotted data (:meth:`plot` then builds
+            every figure in this process).
         scan: The registered CT scan of ``puu-pin study --ct`` (:class:`puu_pin.imaging.RegisteredScan`),
             or None: then the bone is the procedural one.
-        writer: When set, :meth:`figure` hands the PNG to it (a worker process may write it
-            while the study goes on) and returns a placeholder that :meth:`embedded` replaces
-            by the embedded PNG once the file is written; else the PNG is written and embedded
-            at once.
+        writer: When set, :meth:`plot` and :meth:`figure` hand the PNG to it (a worker process
+            may build and write it while the study goes on) and return a placeholder that
+            :meth:`embedded` replaces by the embedded PNG once the file is written; else the
+            PNG is written and embedded at once.
     """
 
     robot: Robot
@@ -80,26 +85,56 @@ class StudyContext:
         }
         return table_html(header, rows, number_format)
 
-    def figure(self, fig: Figure, name: str, caption: str, dpi: int = 110) -> str:
-        """Save a figure as ``figures/NAME.png``, embed and record it.
+    def plot(
+        self,
+        function: Callable[..., Figure],
+        name: str,
+        caption: str,
+        *args: Any,
+        dpi: int = 110,
+        **kwargs: Any,
+    ) -> str:
+        """Save the figure ``function(*args, **kwargs)`` builds as ``figures/NAME.png``, embed and record it.
 
-        The figure (built on its own canvas, :func:`puu_pin.report.plots.canvas.new_figure`)
-        is released after saving unless :attr:`kept_figures` keeps it. A figure without a
-        constrained layout is cropped to its artists (``bbox_inches="tight"``: its labels and
-        outside legends are placed by hand); a constrained layout already fits every label
-        inside the figure, so the tight box, which costs another pass over all text extents,
-        is skipped for it.
+        The way a section draws: the function (a plot of :mod:`puu_pin.report.plots`) and its data
+        (numpy arrays and plain values) go to the :attr:`writer`, whose figure process builds and
+        draws the figure, so this process neither builds it nor imports matplotlib. Without a
+        worker (or for what the worker cannot do) the figure is built and drawn here, into the
+        same bytes; the file is cropped as :meth:`figure` crops it
+        (:func:`~puu_pin.report.figure_worker.fitted_bbox`).
         """
-        path = self.out / "figures" / f"{name}.png"
-        make_folder(path.parent, root=self.out)
-        constrained = isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine)
-        bbox_inches = None if constrained else "tight"
+        if self.writer is None or self.kept_figures is not None:
+            return self.figure(function(*args, **kwargs), name, caption, dpi)
+        path = self._figure_path(name)
+        index = self.writer.submit_plot(function, args, kwargs, path, dpi, root=self.out)
+        return self._placeholder(index, path, caption)
+
+    def figure(self, fig: Figure, name: str, caption: str, dpi: int = 110) -> str:
+        """Save a figure already built as ``figures/NAME.png``, embed and record it.
+
+        For a figure built by the caller (a notebook, a section that draws on a figure of its
+        own); sections use :meth:`plot`. The figure (built on its own canvas,
+        :func:`puu_pin.report.plots.canvas.new_figure`) is released after saving unless
+        :attr:`kept_figures` keeps it. It is cropped by
+        :func:`~puu_pin.report.figure_worker.fitted_bbox`: to its artists
+        (``bbox_inches="tight"``) unless it has a constrained layout.
+        """
+        path = self._figure_path(name)
+        bbox_inches = fitted_bbox(fig)
         if self.kept_figures is not None:
             self.kept_figures[name] = fig
         if self.writer is None:
             save_figure(fig, path, dpi, bbox_inches, root=self.out)
             return self.png(path, caption)
         index = self.writer.submit(fig, path, dpi, bbox_inches, root=self.out)
+        return self._placeholder(index, path, caption)
+
+    def _figure_path(self, name: str) -> Path:
+        path = self.out / "figures" / f"{name}.png"
+        make_folder(path.parent, root=self.out)
+        return path
+
+    def _placeholder(self, index: int, path: Path, caption: str) -> str:
         self.record()["figures"].append({"file": str(path.relative_to(self.out)), "caption": caption})
         self._placed[index] = (path, caption)
         return _PLACEHOLDER.format(index)
@@ -110,7 +145,7 @@ class StudyContext:
         return image_html(Path(path).read_bytes(), caption)
 
     def embedded(self, sections: list[Section], wait: bool) -> list[Section]:
-        """``sections`` with the figures of :meth:`figure` embedded.
+        """``sections`` with the figures of :meth:`plot` and :meth:`figure` embedded.
 
         Args:
             sections: The sections built so far.

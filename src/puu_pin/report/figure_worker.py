@@ -1,13 +1,17 @@
-"""The process that draws a study's PNG files: pickled figures in on stdin, their bytes out on stdout.
+"""The process that draws a study's PNG files: figures or plots in on stdin, their bytes out on stdout.
 
-Run as a script (``python figure_worker.py``) by :class:`puu_pin.report.figure_writer.FigureWriter`,
-so that it imports matplotlib only, not puu_pin. Each message is a 4-byte big-endian length and a
-pickle: in, ``(index, path, dpi, bbox_inches, figure)``; out, ``(index, error, data)`` with
-``error`` ``None`` and ``data`` the file's bytes once drawn, else the one-line reason and ``None``
-(the parent then draws that figure itself). The parent writes every file
-(:mod:`puu_pin.output_files`: whole, never through a link); the worker writes none. The worker
-ignores SIGINT: a terminal's Ctrl-C goes to the whole process group and the parent handles it.
-It ends when its stdin closes, which also happens when the parent dies in any
+Started by :class:`puu_pin.report.figure_writer.FigureWriter`: forked from the study's process
+where fork exists (it then has the plot modules and the data's classes already imported, and
+imports matplotlib once), else run as a script (``python figure_worker.py``) that imports
+matplotlib, and what a plot needs when it unpickles one. Each message is a 4-byte big-endian
+length and a pickle: in, ``(index, path, dpi, bbox_inches, figure)`` (a matplotlib figure,
+drawn) or ``(index, path, dpi, PLOT, (function, args, kwargs))`` (a plot function, pickled by
+module and qualified name, and its data: the figure is built here, :func:`plot_bytes`); out,
+``(index, error, data)`` with ``error`` ``None`` and ``data`` the file's bytes once drawn, else
+the one-line reason and ``None`` (the parent then draws that figure itself). The parent writes
+every file (:mod:`puu_pin.output_files`: whole, never through a link); the worker writes none.
+The worker ignores SIGINT: a terminal's Ctrl-C goes to the whole process group and the parent
+handles it. It ends when its stdin closes, which also happens when the parent dies in any
 way (even SIGKILL), so it cannot outlive the study.
 """
 
@@ -19,12 +23,16 @@ import pickle
 import signal
 import struct
 import sys
-from typing import TYPE_CHECKING, BinaryIO
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 _LENGTH = struct.Struct(">I")
+
+PLOT = "plot"
+"""The ``bbox_inches`` field of a message that carries a plot to build, not a figure."""
 
 
 def write_frame(stream: BinaryIO, blob: bytes) -> None:
@@ -147,27 +155,88 @@ def figure_bytes(figure: Figure, path: str, dpi: float, bbox_inches: str | None 
     return _savefig_bytes(figure, file_format, dpi, bbox_inches)
 
 
-def serve(source: BinaryIO, sink: BinaryIO) -> None:
-    """Write each figure read from ``source`` and reply on ``sink``, until ``source`` ends."""
+def fitted_bbox(figure: Figure) -> str | None:
+    """The study's ``bbox_inches`` for ``figure``: ``None`` with a constrained layout, else ``"tight"``.
+
+    A figure without a constrained layout is cropped to its artists (its labels and outside
+    legends are placed by hand); a constrained layout already fits every label inside the
+    figure, so the tight box, which costs another pass over all text extents, is skipped for it.
+    """
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    return None if isinstance(figure.get_layout_engine(), ConstrainedLayoutEngine) else "tight"
+
+
+def plot_bytes(
+    function: Callable[..., Figure], args: tuple, kwargs: dict[str, Any], path: str, dpi: float
+) -> bytes:
+    """The file ``path`` of the figure ``function(*args, **kwargs)`` builds, cropped by :func:`fitted_bbox`.
+
+    The same bytes in the worker and in the study's process (same function, data, matplotlib).
+    """
+    figure = function(*args, **kwargs)
+    return figure_bytes(figure, path, dpi, fitted_bbox(figure))
+
+
+def request_bytes(path: str, dpi: float, bbox_inches: str | None, what: object) -> bytes:
+    """The file of one message's request: a plot built (``bbox_inches`` :data:`PLOT`) or a figure drawn."""
+    if bbox_inches == PLOT:
+        return plot_bytes(*what, path, dpi)
     from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(what)  # an unpickled figure has no canvas: Agg, as plots.canvas.new_figure
+    return figure_bytes(what, path, dpi, bbox_inches)
+
+
+def serve(source: BinaryIO, sink: BinaryIO) -> None:
+    """Write each figure or plot read from ``source`` and reply on ``sink``, until ``source`` ends."""
+    import matplotlib.backends.backend_agg  # noqa: F401  (imported before the first figure comes)
 
     while True:
         message = read_message(source)
         if message is None:
             return
-        index, path, dpi, bbox_inches, figure = message
+        index, *request = message
         try:
-            FigureCanvasAgg(figure)  # as puu_pin.report.plots.canvas.new_figure: Agg, no pyplot
-            error, data = None, figure_bytes(figure, path, dpi, bbox_inches)
+            error, data = None, request_bytes(*request)
         except Exception as failure:  # the parent draws this figure itself and meets the error
             error, data = f"{type(failure).__name__}: {failure}", None
         write_message(sink, (index, error, data))
 
 
 def main() -> None:
-    """Entry point of the worker process."""
+    """Entry point of the worker process run as a script."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     serve(sys.stdin.buffer, sys.stdout.buffer)
+
+
+def forked_main(source: int, sink: int) -> None:
+    """Entry point of the worker forked from the study's process: serve on the pipe ends given, then exit.
+
+    Never returns (``os._exit``: no atexit handler or finalizer of the study runs here). Every
+    other inherited descriptor is closed, so that no pipe of the study's other processes stays
+    open here; the inherited heap is frozen out of the garbage collector's passes
+    (:func:`gc.freeze`), as the study freezes its own.
+    """
+    status = 1
+    try:
+        import gc
+
+        gc.freeze()
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        for name in os.listdir("/proc/self/fd") if os.path.isdir("/proc/self/fd") else ():
+            fd = int(name)
+            if fd > 2 and fd not in (source, sink):
+                try:
+                    os.close(fd)
+                except OSError:  # the listing's own descriptor, already closed
+                    pass
+        with os.fdopen(source, "rb") as inbox, os.fdopen(sink, "wb") as outbox:
+            serve(inbox, outbox)
+        status = 0
+    finally:
+        os._exit(status)
 
 
 if __name__ == "__main__":

@@ -1,17 +1,23 @@
-"""A study's PNG files written on the second core while the study computes the next section.
+"""A study's PNG files built and written on the second core while the study computes the next section.
 
-Drawing a figure (matplotlib's layout, text extents and Agg rasterising) is about 40 % of a quick
-study, and it needs nothing the study computes afterwards. :class:`FigureWriter` starts one
-worker process (:mod:`puu_pin.report.figure_worker`) and hands it each figure, pickled; the
-study keeps computing and only waits for a file when the report needs its bytes (and while it
-waits for a busy worker, it draws the newest figures not yet sent itself). A figure
-pickled and drawn in the worker gives the same PNG bytes as drawn in the study's process (same
-matplotlib, fonts and settings; tested), and anything the worker cannot do (a figure that does
-not pickle, an error while drawing, a worker that died or never started) is drawn in the
-study's process as before, so the files and the report do not depend on the worker.
+Building and drawing a figure (matplotlib's artists, layout, text extents and Agg rasterising)
+is about 40 % of a quick study, and it needs nothing the study computes afterwards.
+:class:`FigureWriter` starts one worker process (:mod:`puu_pin.report.figure_worker`) and hands
+it each plot (:meth:`FigureWriter.submit_plot`: the plot function, by module and qualified
+name, and its data, pickled; the worker builds the figure) or figure (:meth:`FigureWriter.submit`,
+pickled); the study keeps computing and only waits for a file when the report needs its bytes
+(and while it waits for a busy worker, it draws the newest figures not yet sent itself). A plot
+built and drawn in the worker gives the same PNG bytes as built and drawn in the study's process
+(same function, data, matplotlib, fonts and settings; tested), and anything the worker cannot
+do (a plot or figure that does not pickle, an error while building or drawing, a worker that
+died or never started) is built and drawn in the study's process as before, so the files and
+the report do not depend on the worker. On the worker path the study's process never imports
+matplotlib.
 
-The worker is used when at least two cores are available to this process and
-``PUU_PIN_FIGURE_PROCESS`` is not ``0``.
+The worker is forked from the study's process where fork exists (Linux): it then has the plot
+modules and the classes of their data already imported and pays only matplotlib's import; else
+it is started as a script (:func:`puu_pin.script_command.script_command`). It is used when at
+least two cores are available to this process and ``PUU_PIN_FIGURE_PROCESS`` is not ``0``.
 """
 
 from __future__ import annotations
@@ -19,15 +25,28 @@ from __future__ import annotations
 import collections
 import os
 import pickle
+import signal
 import subprocess
+import sys
 import threading
+import time
+from collections.abc import Callable
 from pathlib import Path
-
-from matplotlib.figure import Figure
+from typing import TYPE_CHECKING, Any
 
 from puu_pin.output_files import write_bytes
-from puu_pin.report.figure_worker import figure_bytes, read_message, write_frame
+from puu_pin.report.figure_worker import (
+    PLOT,
+    figure_bytes,
+    forked_main,
+    read_message,
+    request_bytes,
+    write_frame,
+)
 from puu_pin.script_command import script_command
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 _WORKER = Path(__file__).with_name("figure_worker.py")
 _CLOSE_TIMEOUT_S = 30.0
@@ -56,25 +75,74 @@ def worker_wanted() -> bool:
     return cores >= 2
 
 
+def fork_available() -> bool:
+    """Whether the worker can be forked from this process (Linux; macOS's frameworks break in a fork)."""
+    return hasattr(os, "fork") and sys.platform.startswith("linux")
+
+
+class _Forked:
+    """A forked worker, with the part of :class:`subprocess.Popen` the writer uses."""
+
+    def __init__(self) -> None:
+        source, self._inbox = os.pipe()  # the worker reads source; this process writes its inbox
+        self._outbox, sink = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the worker: never returns
+            forked_main(source, sink)
+        os.close(source)
+        os.close(sink)
+        self.pid = pid
+        self.returncode: int | None = None
+        self.stdin = os.fdopen(self._inbox, "wb")
+        self.stdout = os.fdopen(self._outbox, "rb")
+
+    def poll(self) -> int | None:
+        if self.returncode is None:
+            try:
+                pid, status = os.waitpid(self.pid, os.WNOHANG)
+            except ChildProcessError:  # reaped elsewhere
+                pid, status = self.pid, 0
+            if pid:
+                self.returncode = os.waitstatus_to_exitcode(status)
+        return self.returncode
+
+    def kill(self) -> None:
+        if self.poll() is None:
+            os.kill(self.pid, signal.SIGKILL)
+
+    def wait(self, timeout: float | None = None) -> int:
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while self.poll() is None:
+            if deadline is not None and time.monotonic() > deadline:
+                raise subprocess.TimeoutExpired("figure worker", timeout)
+            time.sleep(0.01)
+        return self.returncode
+
+
 class FigureWriter:
     """Writes figures to PNG files, in a worker process when there is one.
 
-    Use :meth:`submit` for each figure, :meth:`written` or :meth:`finish` before reading a file,
-    :meth:`abort` on an interrupt and :meth:`close` at the end.
+    Use :meth:`submit_plot` for each plot (or :meth:`submit` for a figure already built),
+    :meth:`written` or :meth:`finish` before reading a file, :meth:`abort` on an interrupt and
+    :meth:`close` at the end.
 
     Args:
         use_worker: Start a worker process (default: :func:`worker_wanted`).
+        fork: Fork the worker from this process (default: :func:`fork_available`), else start
+            it as a script.
     """
 
-    def __init__(self, use_worker: bool | None = None) -> None:
-        self._process: subprocess.Popen | None = None
+    def __init__(self, use_worker: bool | None = None, fork: bool | None = None) -> None:
+        self._process: subprocess.Popen | _Forked | None = None
         # Pickled figures not yet taken by the sender, oldest first; a study waiting for the last
         # ones draws from the newest end itself (finish), so both processes draw at the end.
         self._outbox: collections.deque[tuple[int, bytes]] = collections.deque()
         self._closing = False
         self._in_flight = 0  # taken by the sender, not answered yet: the worker is busy
         self._changed = threading.Condition()
-        self._pending: dict[int, tuple[Figure, Path, int, str | None, str | Path | None]] = {}
+        # per figure not confirmed yet: its pickled message (what it draws here: the data as it
+        # was when submitted), its path and root
+        self._pending: dict[int, tuple[bytes, Path, str | Path | None]] = {}
         self._written: set[int] = set()
         self._refused: set[int] = set()
         self._dead = False
@@ -84,16 +152,19 @@ class FigureWriter:
         waiting for the worker)."""
         self._threads: list[threading.Thread] = []
         if use_worker if use_worker is not None else worker_wanted():
-            self._start()
+            self._start(fork_available() if fork is None else fork)
 
-    def _start(self) -> None:
+    def _start(self, fork: bool) -> None:
         try:
-            self._process = subprocess.Popen(
-                script_command(_WORKER, "main"),  # matplotlib only, not puu_pin
-                stdin=subprocess.PIPE,
-                stdout=subprocess.PIPE,
-                stderr=subprocess.DEVNULL,
-            )
+            if fork:  # the plot modules and their data's classes come imported
+                self._process = _Forked()
+            else:  # matplotlib, and only what a plot's unpickling imports
+                self._process = subprocess.Popen(
+                    script_command(_WORKER, "main"),
+                    stdin=subprocess.PIPE,
+                    stdout=subprocess.PIPE,
+                    stderr=subprocess.DEVNULL,
+                )
         except OSError:  # no worker: every figure is drawn here
             self._process = None
             return
@@ -110,7 +181,8 @@ class FigureWriter:
         return None if self._process is None else self._process.pid
 
     def _send(self) -> None:
-        # A thread: a pickled figure (0.1-1.3 MB) fills the pipe while the worker draws the previous one.
+        # A thread: a pickled figure (0.1-1.3 MB) or plot's data fills the pipe while the worker
+        # draws the previous one.
         assert self._process is not None and self._process.stdin is not None
         stdin = self._process.stdin
         while True:
@@ -138,7 +210,7 @@ class FigureWriter:
             if error is None:
                 entry = self._pending.get(index)
                 try:
-                    write_bytes(entry[1], data, root=entry[4])
+                    write_bytes(entry[1], data, root=entry[2])
                 except (OSError, TypeError) as failure:  # drawn again in finish(), which meets the error
                     error = str(failure)
             with self._changed:
@@ -160,21 +232,42 @@ class FigureWriter:
         Returns:
             The figure's number, for :meth:`written` and :meth:`finish`.
         """
+        return self._submit((str(path), dpi, bbox_inches, fig), path, root)
+
+    def submit_plot(
+        self,
+        function: Callable[..., Figure],
+        args: tuple,
+        kwargs: dict[str, Any],
+        path: Path,
+        dpi: int,
+        root: str | Path | None = None,
+    ) -> int:
+        """Write the figure ``function(*args, **kwargs)`` builds to ``path``, soon, built in the worker.
+
+        The file is :func:`~puu_pin.report.figure_worker.plot_bytes`'s (cropped by
+        :func:`~puu_pin.report.figure_worker.fitted_bbox`), wherever it is built: in the worker
+        when the function (by module and qualified name) and its data pickle, else here.
+
+        Returns:
+            The figure's number, for :meth:`written` and :meth:`finish`.
+        """
+        return self._submit((str(path), dpi, PLOT, (function, tuple(args), dict(kwargs))), path, root)
+
+    def _submit(self, request: tuple, path: Path, root: str | Path | None) -> int:
         index = self._count
         self._count += 1
         blob = None
         if self._process is not None and not self._dead:
             try:
-                blob = pickle.dumps(
-                    (index, str(path), dpi, bbox_inches, fig), protocol=pickle.HIGHEST_PROTOCOL
-                )
-            except Exception:  # a figure that does not pickle is drawn here, as before
+                blob = pickle.dumps((index, *request), protocol=pickle.HIGHEST_PROTOCOL)
+            except Exception:  # what does not pickle is drawn here, as before
                 blob = None
         if blob is None:
-            save_figure(fig, path, dpi, bbox_inches, root)
+            write_bytes(path, request_bytes(*request), root=root)
             self._written.add(index)
             return index
-        self._pending[index] = (fig, Path(path), dpi, bbox_inches, root)
+        self._pending[index] = (blob, Path(path), root)
         with self._changed:
             self._outbox.append((index, blob))
             self._changed.notify_all()
@@ -189,14 +282,17 @@ class FigureWriter:
         """Wait until figure ``index``'s file is complete; draw it here if the worker did not.
 
         While it waits for a busy worker, this process draws the newest figures the worker has
-        not been sent yet (it takes the oldest first): the last figures of a study are drawn by
-        both processes. An idle worker is left to take the next one.
+        not been sent yet (it takes the oldest first), when it has matplotlib imported already
+        (a figure built by its caller, a fallback): then the last figures are drawn by both
+        processes. It does not import matplotlib for that: the import (about 0.4 s of CPU) is
+        what the figure process saves it. An idle worker is left to take the next one.
         """
         while True:
             with self._changed:
                 if index in self._written or index in self._refused or self._dead:
                     break
-                stolen = self._outbox.pop()[0] if self._outbox and self._in_flight else None
+                helps = self._outbox and self._in_flight and "matplotlib.figure" in sys.modules
+                stolen = self._outbox.pop()[0] if helps else None
                 if stolen is None:
                     self._changed.wait(timeout=0.2)  # a timeout: Ctrl-C is handled between waits
                     continue
@@ -211,8 +307,9 @@ class FigureWriter:
         """Draw figure ``index`` in this process (not sent, refused, or the worker is gone)."""
         entry = self._pending.get(index)
         if entry is not None:
-            fig, path, dpi, bbox_inches, root = entry
-            save_figure(fig, path, dpi, bbox_inches, root)
+            blob, path, root = entry
+            _, *request = pickle.loads(blob)  # as the worker would have: the data as submitted
+            write_bytes(path, request_bytes(*request), root=root)
             self.drawn_here += 1
         with self._changed:
             self._written.add(index)
@@ -264,4 +361,4 @@ class FigureWriter:
                     pass
 
 
-__all__ = ["FigureWriter", "worker_wanted"]
+__all__ = ["FigureWriter", "fork_available", "save_figure", "worker_wanted"]

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from puu_pin.analysis import DirectionMap
 from puu_pin.report.plots.canvas import new_figure, save
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 
 def plot_direction_map(dmap: DirectionMap, path: str | Path) -> Path:

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from puu_pin.process import NECROSIS_CEM43
 from puu_pin.report.plots.canvas import new_figure, save
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 RUN_FIGURES = ("forces", "tip", "temperature", "dose")
 """The figures of one run, written as ``drill_<name>.png``."""

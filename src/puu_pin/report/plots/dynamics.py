@@ -4,13 +4,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.figure import Figure
 
 from puu_pin.dynamics import FeedDynamics
 from puu_pin.report.plots.canvas import new_figure, save
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 
 def _forces_and_powers(force_axes: Axes, power_axes: Axes, feed: FeedDynamics) -> None:

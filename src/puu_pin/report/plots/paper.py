@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from puu_pin.report.plots.canvas import new_figure
 from puu_pin.report.plots.kinematics import TILTS
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 
 def figure5(angles: np.ndarray, curves: Mapping[str, Mapping[float, np.ndarray]], stroke: float) -> Figure:

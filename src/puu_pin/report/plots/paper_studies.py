@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from puu_pin.report.plots.canvas import new_figure
 from puu_pin.studies import PAPER_STUDY_LIMITS, PAPER_STUDY_READINGS, PAPER_STUDY_TILTS, SweepTable
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 
 def paper_studies_figure(

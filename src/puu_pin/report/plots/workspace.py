@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from puu_pin.analysis import COLLISION, NOT_EVALUATED, REACHABLE, REASONS, SINGULAR, WorkspaceResult
 from puu_pin.kinematics import BRANCH, REACH, STROKE, U_JOINT
 from puu_pin.report.plots.canvas import new_figure, save
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 STATUS_COLOURS = {
     REACHABLE: "#2ca02c", REACH: "#7f7f7f", STROKE: "#1f77b4", U_JOINT: "#9467bd",

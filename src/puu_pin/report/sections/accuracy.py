@@ -69,11 +69,15 @@ def _deflection(ctx: StudyContext, load: DrillingLoad) -> str:
             else f" Elastic legs past |alpha| = {within:.3g} rad: outside the small-deflection model "
             "(the tip would move more than 1 % of the leg length), not drawn."
         )
-        body += ctx.figure(
-            deflection_figure(tilts, curves, at_home, load.thrust),
+        body += ctx.plot(
+            deflection_figure,
             "accuracy_deflection",
             f"Tip deflection under the {load.thrust:.4g} N thrust along the drill (actuators 1e7 N/m, "
             f"aluminium legs: assumptions).{beyond}",
+            tilts,
+            curves,
+            at_home,
+            load.thrust,
         )
     return body
 
@@ -101,19 +105,18 @@ def _budget(ctx: StudyContext, load: DrillingLoad) -> str:
     if robot.design.mobility == "2R1T" and along is not None:
         alpha, beta, d = tilt_grid(robot, 11 if ctx.quick else 21)
         grid = tip_error_map(robot, d, load.thrust)
-        body += ctx.figure(
-            budget_figure(
-                alpha,
-                beta,
-                grid,
-                plan.tip_depth,
-                along,
-                f"{load.thrust:.4g} N thrust, +-10 um actuators, +-0.1 mm offsets/lengths/zeros, "
-                "+-1 mrad rail tilts",
-            ),
+        body += ctx.plot(
+            budget_figure,
             "accuracy_budget",
             "First-order tip error budget over the drill tilts and along the study's hole; the deflection "
             "map is blank where the thrust takes the tip outside the small-deflection model.",
+            alpha,
+            beta,
+            grid,
+            plan.tip_depth,
+            along,
+            f"{load.thrust:.4g} N thrust, +-10 um actuators, +-0.1 mm offsets/lengths/zeros, "
+            "+-1 mrad rail tilts",
         )
     return body
 
@@ -147,16 +150,15 @@ def _calibration(ctx: StudyContext) -> str:
     return (
         ctx.table("calibration", ["quantity", "value"], rows, number_format="{:.4g}")
         + f"<p>Unseen combinations (scaled units), never fitted:</p><ul>{combos}</ul>"
-        + ctx.figure(
-            calibration_figure(
-                np.linalg.norm(result.residual_before, axis=1),
-                np.linalg.norm(result.residual_after, axis=1),
-                err,
-                ident.singular_values,
-                ident.rank,
-            ),
+        + ctx.plot(
+            calibration_figure,
             "accuracy_calibration",
             "Simulated calibration: +-0.5 mm / +-0.5 deg deviations, 10 um noise, 60 planned poses.",
+            np.linalg.norm(result.residual_before, axis=1),
+            np.linalg.norm(result.residual_after, axis=1),
+            err,
+            ident.singular_values,
+            ident.rank,
         )
     )
 

@@ -33,11 +33,14 @@ def _figure5(ctx: StudyContext, design: Design) -> str:
     """The paper's Fig. 5 with the exact model: actuator positions against each tilt, per theta0."""
     angles = np.linspace(-60.0, 60.0, 121)
     curves = {tilt: actuator_curves(design, tilt, angles) for tilt in TILTS}
-    return ctx.figure(
-        figure5(angles, curves, design.stroke),
+    return ctx.plot(
+        figure5,
         "paper_fig5",
         "The paper's Fig. 5 recomputed with the exact model: actuator positions against alpha (beta = 0) "
         "and beta (alpha = 0) at z0 for several initial angles, no limits; dashed: the stroke.",
+        angles,
+        curves,
+        design.stroke,
     )
 
 

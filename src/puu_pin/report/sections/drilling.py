@@ -70,10 +70,12 @@ def _plan_dynamics(ctx: StudyContext, plan: DrillingPlan, files: list[Path]) -> 
         f"{load.torque:.4g} N m from the {html.escape(load.source)}. Gravity in the placed base frame"
         f": ({g_text}) m/s^2. Reactions: LOCAL joint frames (docs/dynamics.md).</p>"
         + ctx.table("plan_envelope", ENVELOPE_COLUMNS, envelope_rows(env), number_format="{:.4g}")
-        + ctx.figure(
-            plan_dynamics_figure(dynamics, u_joints),
+        + ctx.plot(
+            plan_dynamics_figure,
             "drilling_plan_dynamics",
             "Actuator forces, powers and U-joint reaction forces along the plan; shaded: cutting.",
+            dynamics,
+            u_joints,
         )
         + ctx.table(
             "joint_reactions",
@@ -124,10 +126,11 @@ def drilling_section(ctx: StudyContext) -> Section:
         dmap = direction_map(robot, SHAFT_TOP, DIRECTION_MAP_DEPTH)
         # Drawn by the figure writer (on the second core when there is one), as the plan's figure.
         parts.append(
-            ctx.figure(
-                direction_map_figure(dmap),
+            ctx.plot(
+                direction_map_figure,
                 "drilling_directions",
                 f"Feasible drill directions at the entry ({DIRECTION_MAP_DEPTH * 1e3:g} mm holes).",
+                dmap,
             )
         )
         files.append(ctx.out / "figures" / "drilling_directions.png")

@@ -17,7 +17,13 @@ from puu_pin.drilling import HeatOptions, default_hole, fit_report, line_from_me
 from puu_pin.process import DEFAULT_SPEED_RPM
 from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section
-from puu_pin.report.plots.drilling_process import fits_figure, run_figures
+from puu_pin.report.plots.drilling_process import (
+    dose_figure,
+    fits_figure,
+    forces_figure,
+    temperature_figure,
+    tip_figure,
+)
 
 SCENARIO_FEEDS = (1e-3, 2e-3, 4e-3)
 """Feeds of the scenario grid [m/s]."""
@@ -109,7 +115,6 @@ def drilling_hole_section(ctx: StudyContext) -> Section:
     ctx.results["drill_peak_thrust_N"] = s["peak_thrust_N"]
     ctx.results["drill_temperature_max_c"] = s["temperature_max_c"]
     ctx.results["drill_necrosis_radius_mm"] = s["necrosis_radius_m"] * 1e3
-    figures = run_figures(run)
     body = (
         "<p>Thrust and torque come from the process model (<code>puu_pin.process.forces</code>), fitted to "
         "published measurements shipped with their citations (MacAvelia et al. 2012, human and artificial "
@@ -134,9 +139,7 @@ def drilling_hole_section(ctx: StudyContext) -> Section:
             fit_rows,
             number_format="{:.4g}",
         )
-        + ctx.figure(
-            fits_figure(report), "drill_fits", "Shipped measurements (mean +- sd) and the fitted law."
-        )
+        + ctx.plot(fits_figure, "drill_fits", "Shipped measurements (mean +- sd) and the fitted law.", report)
         + "<p>The bone along the study hole (procedural femur mesh; 2.5 mm cortices, an assumption).</p>"
         + ctx.table("study_hole_bone", ["from [mm]", "to [mm]", "what", "material"], layers)
         + ctx.table(
@@ -163,14 +166,21 @@ def drilling_hole_section(ctx: StudyContext) -> Section:
                 ],
             ],
         )
-        + ctx.figure(
-            figures["forces"], "drill_forces", "Thrust and torque over the depth; the detection marked."
+        # the four figures of plots.drilling_process.run_figures (the run has heat), one by one
+        + ctx.plot(
+            forces_figure, "drill_forces", "Thrust and torque over the depth; the detection marked.", run
         )
-        + ctx.figure(
-            figures["tip"], "drill_tip", "The tip's path and its deflection (compliance times wrench)."
+        + ctx.plot(
+            tip_figure, "drill_tip", "The tip's path and its deflection (compliance times wrench).", run
         )
-        + ctx.figure(figures["temperature"], "drill_temperature", "Peak temperature around the hole.")
-        + ctx.figure(figures["dose"], "drill_dose", "Thermal dose; contour: 16 CEM43 (47 degC for 1 min).")
+        + ctx.plot(temperature_figure, "drill_temperature", "Peak temperature around the hole.", run)
+        + ctx.plot(
+            dose_figure,
+            "drill_dose",
+            "Thermal dose; contour: 16 CEM43 (47 degC for 1 min).",
+            run,
+            run.heat.threshold,
+        )
     )
     return Section("Drilling the hole", body, files)
 

@@ -85,8 +85,8 @@ def dynamics_section(ctx: StudyContext) -> Section:
                 ["paper eqs 11-13 vs exact: relative error", float(paper["relative_error"])],
             ],
         )
-        + ctx.figure(
-            feed_figure(feed), "dynamics_feed", "Actuator forces and powers; shaded: the constant-feed phase."
+        + ctx.plot(
+            feed_figure, "dynamics_feed", "Actuator forces and powers; shaded: the constant-feed phase.", feed
         )
     )
     return Section("Dynamics of the drilling feed", body, [path])

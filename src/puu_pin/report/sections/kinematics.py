@@ -23,12 +23,14 @@ def _actuator_curves(ctx: StudyContext) -> str:
         other = TILTS[1 - TILTS.index(tilt)]
         displacements[tilt], _ok = robot.ik(on_unreachable="nan", z=z0, **{tilt: angles, other: 0.0})
     pose, _ = robot.platform_pose(alpha=angles, beta=angles, z=z0)
-    fig = actuator_curves_figure(angles, displacements, {"x": pose.x, "y": pose.y, "gamma": pose.gamma})
-    return ctx.figure(
-        fig,
+    return ctx.plot(
+        actuator_curves_figure,
         "actuator_curves",
         "Actuator displacements against each tilt (NaN where a limit is hit) "
         "and the parasitic motion the paper's equations leave out.",
+        angles,
+        displacements,
+        {"x": pose.x, "y": pose.y, "gamma": pose.gamma},
     )
 
 
@@ -50,18 +52,21 @@ def _singularity_maps(ctx: StudyContext) -> str:
     names = design.coordinates
     condition = np.asarray(m.condition).reshape(shape)
     det_B = np.asarray(m.det_B).reshape(shape)
-    fig = singularity_maps_figure(
-        scale * axis, condition, np.asarray(m.det_A).reshape(shape), det_B, names, unit
-    )
     kinds = np.asarray(m.kind).ravel()
     counts = [[str(name), int(np.sum(kinds == name))] for name in np.unique(kinds)]
     ctx.results["singularity_map_min_abs_det_B"] = float(np.nanmin(np.abs(det_B)))
     ctx.results["singularity_map_max_condition"] = float(np.nanmax(m.condition))
-    return ctx.figure(
-        fig,
+    return ctx.plot(
+        singularity_maps_figure,
         "singularity_maps",
         f"Singularity measures over ({names[0]}, {names[1]}) at z0, no joint limits applied; "
         "red: det B = 0 (Type II), where it occurs.",
+        scale * axis,
+        condition,
+        np.asarray(m.det_A).reshape(shape),
+        det_B,
+        names,
+        unit,
     ) + ctx.table("singularity_classes", ["class on the map", "poses"], counts)
 
 

@@ -137,11 +137,14 @@ def sweep_section(ctx: StudyContext) -> Section:
             ["limits", "tilt about", f"max tilt at theta0 = {thetas_text} deg", "trend (sweep)", "the paper"],
             angle_rows,
         )
-        + ctx.figure(
-            paper_studies_figure(tables, labels, readings),
+        + ctx.plot(
+            paper_studies_figure,
             "sweep_paper_studies",
             "Largest tilt against the leg length (both readings) and against the initial angle, "
             "from the sweep; solid: with the U-joint limits, dashed: stroke only.",
+            tables,
+            labels,
+            readings,
         )
     )
     return Section(TITLE, body, files)

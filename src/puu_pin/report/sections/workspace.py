@@ -48,18 +48,20 @@ def workspace_section(ctx: StudyContext) -> Section:
         )
         + "<h3>Tilt extremes over all z</h3>"
         + ctx.table("tilt_extremes", ["quantity", "value"], tilt_rows)
-        # ctx.figure: the PNGs may be written by the study's figure process (same files as
-        # plot_slices and plot_cloud write: constrained layout, 110 dpi)
-        + ctx.figure(
-            slices_figure(result), slices.stem, "Slices of the workspace coloured by condition number."
+        # ctx.plot: the figures may be built and written by the study's figure process (same
+        # files as plot_slices and plot_cloud write: constrained layout, 110 dpi)
+        + ctx.plot(
+            slices_figure, slices.stem, "Slices of the workspace coloured by condition number.", result
         )
-        + ctx.figure(
-            slices_figure(result, color="reason"),
+        + ctx.plot(
+            slices_figure,
             reasons.stem,
             "Slices coloured by the first failure reason.",
+            result,
+            color="reason",
         )
-        + ctx.figure(
-            cloud_figure(result), cloud.stem, "The cloud of drill-tip positions of the reachable samples."
+        + ctx.plot(
+            cloud_figure, cloud.stem, "The cloud of drill-tip positions of the reachable samples.", result
         )
     )
     return Section("Workspace with the bone", body, [npz, slices, reasons, cloud])
