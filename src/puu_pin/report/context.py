@@ -13,7 +13,7 @@ import numpy as np
 
 from puu_pin.output_files import make_folder
 from puu_pin.report.figure_worker import fitted_bbox
-from puu_pin.report.figure_writer import FigureWriter, save_figure
+from puu_pin.report.figure_writer import DeferredWriter, FigureWriter, save_figure
 from puu_pin.report.html import Section, image_html, table_html
 from puu_pin.robot import Robot
 
@@ -22,6 +22,10 @@ if TYPE_CHECKING:  # matplotlib is imported where a figure is built (the figure 
 
 _PLACEHOLDER = "<!--puu-pin figure {}-->"
 _PLACEHOLDER_PATTERN = re.compile(r"<!--puu-pin figure (\d+)-->")
+
+DeferredFigures = dict[int, tuple[bytes | None, Path, str | Path | None, str]]
+"""A section's figures built in another process: by number, the pickled request (None: the file
+is written), the file, its output folder and its caption (:meth:`StudyContext.deferred_figures`)."""
 
 
 def json_value(value: object) -> object:
@@ -67,7 +71,7 @@ class StudyContext:
     cache: dict[str, object] = field(default_factory=dict)
     section: str = ""
     kept_figures: dict[str, Figure] | None = None
-    writer: FigureWriter | None = None
+    writer: FigureWriter | DeferredWriter | None = None
     scan: object | None = None
     _placed: dict[int, tuple[Path, str]] = field(default_factory=dict, repr=False)
 
@@ -139,6 +143,41 @@ class StudyContext:
         self._placed[index] = (path, caption)
         return _PLACEHOLDER.format(index)
 
+    def defer_figures(self) -> None:
+        """From now on keep every figure's request for another process's writer (the lane's process).
+
+        The figures of each section are then taken with :meth:`deferred_figures` and handed to
+        the study's writer by :meth:`adopt`.
+        """
+        self.writer = DeferredWriter()
+        self._placed = {}
+
+    def deferred_figures(self) -> DeferredFigures:
+        """The figures kept since the last call (:meth:`defer_figures`), by number, with their captions."""
+        assert isinstance(self.writer, DeferredWriter)
+        taken = {i: (*r, self._placed.pop(i)[1]) for i, r in self.writer.requests.items()}
+        self.writer.requests = {}
+        return taken
+
+    def adopt(self, section: Section, figures: DeferredFigures) -> Section:
+        """``section``, built in another process, with its figures (:meth:`deferred_figures`) written here.
+
+        They go to :attr:`writer` (its figure process) under this context's numbers, and the
+        section's placeholders are renumbered: the report embeds them as it embeds this
+        process's own (:meth:`embedded`). Without a :class:`FigureWriter` they are drawn and
+        embedded at once.
+        """
+        parts = {}
+        for index, (request, path, root, caption) in figures.items():
+            if isinstance(self.writer, FigureWriter):
+                number = self.writer.submit_pickled(request, path, root)
+                self._placed[number] = (Path(path), caption)
+                parts[index] = _PLACEHOLDER.format(number)
+            else:
+                FigureWriter(use_worker=False).submit_pickled(request, path, root)
+                parts[index] = image_html(Path(path).read_bytes(), caption)
+        return replace(section, body=_PLACEHOLDER_PATTERN.sub(lambda m: parts[int(m.group(1))], section.body))
+
     def png(self, path: Path, caption: str) -> str:
         """Embed a PNG file written by a section, and record it."""
         self.record()["figures"].append({"file": str(Path(path).relative_to(self.out)), "caption": caption})
@@ -167,4 +206,4 @@ class StudyContext:
         return [replace(s, body=_PLACEHOLDER_PATTERN.sub(embed, s.body)) for s in sections]
 
 
-__all__ = ["StudyContext", "json_value"]
+__all__ = ["DeferredFigures", "StudyContext", "json_value"]

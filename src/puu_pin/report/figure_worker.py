@@ -4,9 +4,10 @@ Started by :class:`puu_pin.report.figure_writer.FigureWriter`: forked from the s
 where fork exists (it then has the plot modules and the data's classes already imported, and
 imports matplotlib once), else run as a script (``python figure_worker.py``) that imports
 matplotlib, and what a plot needs when it unpickles one. Each message is a 4-byte big-endian
-length and a pickle: in, ``(index, path, dpi, bbox_inches, figure)`` (a matplotlib figure,
-drawn) or ``(index, path, dpi, PLOT, (function, args, kwargs))`` (a plot function, pickled by
-module and qualified name, and its data: the figure is built here, :func:`plot_bytes`); out,
+length and a pickle: in, ``(index, request)`` with ``request`` a pickle (made once, in the
+study's process or its lane) of ``(path, dpi, bbox_inches, figure)`` (a matplotlib figure,
+drawn) or ``(path, dpi, PLOT, (function, args, kwargs))`` (a plot function, pickled by module
+and qualified name, and its data: the figure is built here, :func:`plot_bytes`); out,
 ``(index, error, data)`` with ``error`` ``None`` and ``data`` the file's bytes once drawn, else
 the one-line reason and ``None`` (the parent then draws that figure itself). The parent writes
 every file (:mod:`puu_pin.output_files`: whole, never through a link); the worker writes none.
@@ -196,9 +197,9 @@ def serve(source: BinaryIO, sink: BinaryIO) -> None:
         message = read_message(source)
         if message is None:
             return
-        index, *request = message
+        index, request = message
         try:
-            error, data = None, request_bytes(*request)
+            error, data = None, request_bytes(*pickle.loads(request))
         except Exception as failure:  # the parent draws this figure itself and meets the error
             error, data = f"{type(failure).__name__}: {failure}", None
         write_message(sink, (index, error, data))

@@ -75,6 +75,14 @@ def worker_wanted() -> bool:
     return cores >= 2
 
 
+def pickled(request: tuple) -> bytes | None:
+    """``request`` pickled for the figure process, or None when it does not pickle (then drawn here)."""
+    try:
+        return pickle.dumps(request, protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception:  # a lambda, an open file, a local class: anything pickle refuses
+        return None
+
+
 def fork_available() -> bool:
     """Whether the worker can be forked from this process (Linux; macOS's frameworks break in a fork)."""
     return hasattr(os, "fork") and sys.platform.startswith("linux")
@@ -140,7 +148,7 @@ class FigureWriter:
         self._closing = False
         self._in_flight = 0  # taken by the sender, not answered yet: the worker is busy
         self._changed = threading.Condition()
-        # per figure not confirmed yet: its pickled message (what it draws here: the data as it
+        # per figure not confirmed yet: its pickled request (what it draws here: the data as it
         # was when submitted), its path and root
         self._pending: dict[int, tuple[bytes, Path, str | Path | None]] = {}
         self._written: set[int] = set()
@@ -255,22 +263,42 @@ class FigureWriter:
         return self._submit((str(path), dpi, PLOT, (function, tuple(args), dict(kwargs))), path, root)
 
     def _submit(self, request: tuple, path: Path, root: str | Path | None) -> int:
-        index = self._count
-        self._count += 1
-        blob = None
-        if self._process is not None and not self._dead:
-            try:
-                blob = pickle.dumps((index, *request), protocol=pickle.HIGHEST_PROTOCOL)
-            except Exception:  # what does not pickle is drawn here, as before
-                blob = None
-        if blob is None:
+        blob = pickled(request) if self._process is not None and not self._dead else None
+        if blob is None:  # no worker, or what does not pickle: drawn here, as before
+            index = self._new_index()
             write_bytes(path, request_bytes(*request), root=root)
             self._written.add(index)
             return index
-        self._pending[index] = (blob, Path(path), root)
+        return self.submit_pickled(blob, path, root)
+
+    def submit_pickled(self, request: bytes | None, path: Path, root: str | Path | None = None) -> int:
+        """Write the file of a request pickled elsewhere (:class:`DeferredWriter`), soon.
+
+        Args:
+            request: The pickled request, or None when its file is written already.
+            path: The file.
+            root: The output folder ``path`` must stay inside.
+
+        Returns:
+            The figure's number, for :meth:`written` and :meth:`finish`.
+        """
+        index = self._new_index()
+        if request is None:
+            self._written.add(index)
+            return index
+        self._pending[index] = (request, Path(path), root)
+        if self._process is None or self._dead:
+            self._draw_here(index)
+            return index
+        frame = pickle.dumps((index, request), protocol=pickle.HIGHEST_PROTOCOL)
         with self._changed:
-            self._outbox.append((index, blob))
+            self._outbox.append((index, frame))
             self._changed.notify_all()
+        return index
+
+    def _new_index(self) -> int:
+        index = self._count
+        self._count += 1
         return index
 
     def written(self, index: int) -> bool:
@@ -308,7 +336,7 @@ class FigureWriter:
         entry = self._pending.get(index)
         if entry is not None:
             blob, path, root = entry
-            _, *request = pickle.loads(blob)  # as the worker would have: the data as submitted
+            request = pickle.loads(blob)  # as the worker would have: the data as submitted
             write_bytes(path, request_bytes(*request), root=root)
             self.drawn_here += 1
         with self._changed:
@@ -361,4 +389,48 @@ class FigureWriter:
                     pass
 
 
-__all__ = ["FigureWriter", "fork_available", "save_figure", "worker_wanted"]
+class DeferredWriter:
+    """A writer that keeps its requests for the study's :class:`FigureWriter` (the lane's process).
+
+    The study's second lane (:mod:`puu_pin.report.lane`) is forked from the study's process and
+    does not share its figure writer's threads and pipe; with this writer it hands its plots
+    and figures, pickled, back with each section, and the study's process passes them to its
+    figure process (:meth:`FigureWriter.submit_pickled`), so the lane neither builds nor draws
+    them (nor imports matplotlib). What does not pickle is drawn here at once, and only its
+    file goes back.
+    """
+
+    def __init__(self) -> None:
+        self.requests: dict[int, tuple[bytes | None, Path, str | Path | None]] = {}
+        """By figure number: the pickled request (None: its file is written), its path and root."""
+        self._count = 0
+
+    def submit(
+        self, fig: Figure, path: Path, dpi: int, bbox_inches: str | None, root: str | Path | None = None
+    ) -> int:
+        """Keep ``fig`` for :meth:`FigureWriter.submit`'s file; returns its number."""
+        return self._keep((str(path), dpi, bbox_inches, fig), path, root)
+
+    def submit_plot(
+        self,
+        function: Callable[..., Figure],
+        args: tuple,
+        kwargs: dict[str, Any],
+        path: Path,
+        dpi: int,
+        root: str | Path | None = None,
+    ) -> int:
+        """Keep a plot for :meth:`FigureWriter.submit_plot`'s file; returns its number."""
+        return self._keep((str(path), dpi, PLOT, (function, tuple(args), dict(kwargs))), path, root)
+
+    def _keep(self, request: tuple, path: Path, root: str | Path | None) -> int:
+        index = self._count
+        self._count += 1
+        blob = pickled(request)
+        if blob is None:
+            write_bytes(path, request_bytes(*request), root=root)
+        self.requests[index] = (blob, Path(path), root)
+        return index
+
+
+__all__ = ["DeferredWriter", "FigureWriter", "fork_available", "pickled", "save_figure", "worker_wanted"]

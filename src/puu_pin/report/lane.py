@@ -5,8 +5,9 @@ for much of the run. :data:`LANE` names a group of sections that need nothing th
 (:data:`DEPENDS` says who uses whose output; a test checks it against what each section reads
 and writes), and :class:`Lane` runs them in a child forked after the imports and the robot (so
 they are not paid twice), while the study's process runs the others. Each finished section comes
-back whole: its :class:`~puu_pin.report.html.Section` (figures embedded: the child draws its own,
-the figure writer's threads and pipe stay the parent's), its ``results.json`` record, the
+back whole: its :class:`~puu_pin.report.html.Section` (its figures as the plot requests the
+study's process hands to its figure process: the figure writer's threads and pipe stay the
+parent's, and the child builds no figure), its ``results.json`` record, the
 headline numbers it published and the ``ctx.cache`` entries it left (the drilling plan, which
 the 3D scene reuses). The study merges them in report order, so
 ``report.html`` and ``results.json`` are the serial run's.
@@ -123,6 +124,8 @@ class Finished:
     record: dict
     results: dict
     cache: dict = field(default_factory=dict)
+    figures: dict = field(default_factory=dict)
+    """The section's figures, for the study's figure writer (:meth:`StudyContext.adopt`)."""
 
 
 def _die_with_parent(parent: int) -> None:
@@ -150,7 +153,9 @@ def _child(
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _die_with_parent(parent)
-    ctx.writer = None  # the figure writer's threads and pipe are the parent's: figures drawn here
+    # The figure writer's threads and pipe are the parent's: the figures go back with each section,
+    # and the parent hands them to its figure process (none is built or drawn here).
+    ctx.defer_figures()
     ctx.cache = {k: v for k, v in ctx.cache.items() if k != SCENE_SERVER}  # the parent's server
     try:
         for name, build in builds:
@@ -159,8 +164,9 @@ def _child(
             section, published = build_section(ctx, name, build, out_dir)
             made = {k: v for k, v in ctx.cache.items() if k not in cached}
             path = Path(folder) / f"{name}.pickle"
+            finished = Finished(name, section, ctx.sections[name], published, made, ctx.deferred_figures())
             with open(path, "wb") as handle:
-                pickle.dump(Finished(name, section, ctx.sections[name], published, made), handle, protocol=5)
+                pickle.dump(finished, handle, protocol=5)
             connection.send(("done", str(path)))
     except BaseException as error:  # a KeyboardInterrupt of its own, or a section that does not pickle
         try:

@@ -227,7 +227,7 @@ def _run_loop(
                 ctx.sections[item.name] = item.record
                 ctx.results.update(item.results)
                 ctx.cache.update(item.cache)
-                finished(item.name, item.section, item.results)
+                finished(item.name, ctx.adopt(item.section, item.figures), item.results)
 
     def wait_for(wanted: list[str]) -> None:
         # The lane's sections in ``wanted``, from the lane, or built here if it ended without them.
