@@ -40,12 +40,12 @@ def _calibration(seed: int) -> tuple:
 PLOTS = [(actuator_curves_figure, _curves), (calibration_figure, _calibration)]
 
 
-def _here(function, args, path) -> bytes:
+def _here(function, args, path, dpi: int = 90) -> bytes:
     """The file as the study's process builds and draws it without a worker (ctx.figure's route)."""
     from puu_pin.report.figure_writer import save_figure
 
     fig = function(*args)
-    save_figure(fig, path, 90, fitted_bbox(fig))
+    save_figure(fig, path, dpi, fitted_bbox(fig))
     return path.read_bytes()
 
 
@@ -149,17 +149,65 @@ def test_the_data_drawn_is_the_data_submitted(tmp_path):
     assert (tmp_path / "a.png").read_bytes() == _here(actuator_curves_figure, _curves(6), tmp_path / "h.png")
 
 
+def test_a_section_built_elsewhere_has_its_figures_written_by_this_writer(tmp_path):
+    # the lane's process defers its figures (defer_figures); the study's process adopts them
+    import copy
+
+    import puu_pin
+    from puu_pin.report.context import StudyContext
+    from puu_pin.report.html import Section
+
+    writer = FigureWriter(use_worker=True)
+    try:
+        ctx = StudyContext(robot=puu_pin.load(), out=tmp_path, quick=True, writer=writer)
+        ctx.section = "kinematics"
+        own = ctx.plot(calibration_figure, "own", "drawn for the study's process", *_calibration(7))
+        lane = copy.copy(ctx)  # as the fork gives the lane its copy
+        lane.sections = {}
+        lane.defer_figures()
+        lane.section = "accuracy"
+        body = "<p>a</p>" + lane.plot(actuator_curves_figure, "deferred", "from the lane", *_curves(7))
+        body += lane.plot(actuator_curves_figure, "unpicklable", "drawn in the lane", *_unpicklable(8))
+        figures = lane.deferred_figures()
+        assert [f[3] for f in figures.values()] == ["from the lane", "drawn in the lane"]
+        assert figures[1][0] is None and (tmp_path / "figures" / "unpicklable.png").exists()
+        assert lane.deferred_figures() == {}  # taken once
+        adopted = ctx.adopt(Section("Lane", body), figures)
+        assert adopted.body.count("puu-pin figure") == 2 and adopted.body != body
+        page = ctx.embedded([Section("Own", own), adopted], wait=True)
+        assert all("puu-pin figure" not in s.body and "<img " in s.body for s in page)
+        assert page[1].body.count("<img ") == 2
+    finally:
+        writer.close()
+    files = tmp_path / "figures"
+    assert (files / "deferred.png").read_bytes() == _here(
+        actuator_curves_figure, _curves(7), tmp_path / "h7.png", 110
+    )
+    assert (files / "unpicklable.png").read_bytes() == _here(
+        actuator_curves_figure, _curves(8), tmp_path / "h8.png", 110
+    )
+    assert (files / "own.png").read_bytes() == _here(
+        calibration_figure, _calibration(7), tmp_path / "c7.png", 110
+    )
+
+
+def _unpicklable(seed: int) -> tuple:
+    angles, displacements, parasitic = _curves(seed)
+    return angles, displacements, types.MappingProxyType(parasitic)
+
+
 _STUDY = (
     "import sys, puu_pin\n"
     "from puu_pin.report import study\n"
     "study.run_study(puu_pin.Design(), sys.argv[1], quick=True, progress=False,"
-    " only=['kinematics', 'dynamics', 'claims'])\n"
+    " only=['kinematics', 'dynamics', 'claims', 'accuracy'])\n"
     "print(sorted(m for m in sys.modules if m.split('.')[0] == 'matplotlib')[:3])\n"
 )
 
 
 @pytest.mark.parametrize("worker", ["1", "0"])
 def test_the_study_process_imports_matplotlib_only_when_it_draws_itself(tmp_path, worker):
+    # the accuracy section runs in the lane (two cores): its figures come back as plot requests
     env = dict(os.environ, PUU_PIN_FIGURE_PROCESS=worker)
     done = subprocess.run(
         [sys.executable, "-c", _STUDY, str(tmp_path / "s")],
@@ -171,7 +219,9 @@ def test_the_study_process_imports_matplotlib_only_when_it_draws_itself(tmp_path
     assert done.returncode == 0, done.stderr
     imported = done.stdout.strip().splitlines()[-1]
     figures = sorted(p.name for p in (tmp_path / "s" / "figures").glob("*.png"))
-    assert len(figures) == 4, figures
+    assert len(figures) >= 6 and "accuracy_calibration.png" in figures, figures  # the lane's too
+    page = (tmp_path / "s" / "report.html").read_text()
+    assert page.count("<figure><img ") == len(figures) and "puu-pin figure" not in page
     if worker == "1" and len(os.sched_getaffinity(0)) >= 2:
         assert imported == "[]", f"the study's process imported {imported} on the worker path"
     else:
