@@ -29,19 +29,26 @@ def _capture(full: bool, folder: str) -> list[bytes]:
     os.environ["PUU_PIN_FIGURE_PROCESS"] = "0"
     from puu_pin import Design
     from puu_pin.report import figure_writer, study
+    from puu_pin.report.figure_worker import fitted_bbox
 
     kept: list[bytes] = []
-    submit = figure_writer.FigureWriter.submit
+    submit, submit_plot = figure_writer.FigureWriter.submit, figure_writer.FigureWriter.submit_plot
 
     def keep(self, fig, path, dpi, bbox_inches, root=None):
         kept.append(pickle.dumps((str(path), dpi, bbox_inches, fig), protocol=pickle.HIGHEST_PROTOCOL))
         return submit(self, fig, path, dpi, bbox_inches, root)
 
-    figure_writer.FigureWriter.submit = keep
+    def keep_plot(self, function, args, kwargs, path, dpi, root=None):
+        # the sections hand over plots (ctx.plot): the figure as the figure process builds it
+        fig = function(*args, **kwargs)
+        kept.append(pickle.dumps((str(path), dpi, fitted_bbox(fig), fig), protocol=pickle.HIGHEST_PROTOCOL))
+        return submit_plot(self, function, args, kwargs, path, dpi, root)
+
+    figure_writer.FigureWriter.submit, figure_writer.FigureWriter.submit_plot = keep, keep_plot
     try:
         study.run_study(Design(), folder, quick=not full, progress=False)
     finally:
-        figure_writer.FigureWriter.submit = submit
+        figure_writer.FigureWriter.submit, figure_writer.FigureWriter.submit_plot = submit, submit_plot
     return kept
 
 

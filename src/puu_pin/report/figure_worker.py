@@ -214,10 +214,10 @@ def main() -> None:
 def forked_main(source: int, sink: int) -> None:
     """Entry point of the worker forked from the study's process: serve on the pipe ends given, then exit.
 
-    Never returns (``os._exit``: no atexit handler or finalizer of the study runs here). Every
-    other inherited descriptor is closed, so that no pipe of the study's other processes stays
-    open here; the inherited heap is frozen out of the garbage collector's passes
-    (:func:`gc.freeze`), as the study freezes its own.
+    Never returns (``os._exit``: no atexit handler or finalizer of the study runs here). Its
+    standard streams are put on ``/dev/null`` and every other inherited descriptor is closed, so
+    that no pipe of the study's caller or other processes stays open here; the inherited heap is
+    frozen out of the garbage collector's passes (:func:`gc.freeze`), as the study freezes its own.
     """
     status = 1
     try:
@@ -226,9 +226,14 @@ def forked_main(source: int, sink: int) -> None:
         gc.freeze()
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        # its standard streams on /dev/null, as the script's stderr: a pipe the study's caller
+        # reads (its stdout) ends with the study, not with this process
+        null = os.open(os.devnull, os.O_RDWR)
+        for fd in {0, 1, 2} - {source, sink}:  # a pipe end is 0-2 when the study had those closed
+            os.dup2(null, fd)
         for name in os.listdir("/proc/self/fd") if os.path.isdir("/proc/self/fd") else ():
             fd = int(name)
-            if fd > 2 and fd not in (source, sink):
+            if fd > 2 and fd not in (source, sink, null):
                 try:
                     os.close(fd)
                 except OSError:  # the listing's own descriptor, already closed
