@@ -57,9 +57,9 @@ LANE: tuple[str, ...] = ("scan", "drilling", "accuracy")
 """The sections run in the second process, in this order (closed under :data:`DEPENDS`).
 
 About half of the sections' time (3.1 + 1.0 s of 11 s on a quiet machine; its figures are
-built in the figure process): the accuracy section needs the plan and runs beside the section that makes
-it; the 3D scene, last in the study's process and with the meshcat server the study launched,
-gets the plan long before it needs it. A first split, the drilling and drilling-hole sections
+built in the figure process): the accuracy section needs the plan and runs beside the section
+that makes it; the 3D scene, last in the study's process and with the meshcat server the study
+launched, gets the plan long before it needs it. A first split, the drilling and drilling-hole sections
 here (5.8 s and seven figures), left this lane 6 s behind the other on the loaded machine
 (docs/performance.md).
 """
