@@ -7,19 +7,16 @@ pickle, an error in the worker, a worker that died) builds it in the study's pro
 
 from __future__ import annotations
 
-import ast
-import json
 import os
 import subprocess
 import sys
-import time
 import types
 
 import numpy as np
 import pytest
 
 from puu_pin.report.figure_worker import fitted_bbox, plot_bytes
-from puu_pin.report.figure_writer import HELP_FROM, FigureWriter, fork_available
+from puu_pin.report.figure_writer import FigureWriter, fork_available
 from puu_pin.report.plots.accuracy import calibration_figure
 from puu_pin.report.plots.kinematics import actuator_curves_figure
 
@@ -69,11 +66,6 @@ def test_a_plot_built_in_the_worker_gives_the_bytes_built_here(tmp_path, fork):
             writer.submit_plot(function, args, {}, tmp_path / f"w{k}.png", 90)
             for k, (function, args) in enumerate(cases)
         ]
-        # waited for without finish(), which would draw the newest here (this process has
-        # matplotlib): the worker alone builds them
-        deadline = time.monotonic() + 120
-        while not all(writer.written(i) for i in indices) and time.monotonic() < deadline:
-            time.sleep(0.02)
         for index in indices:
             writer.finish(index)
         assert writer.drawn_here == 0, "every plot should have been built by the worker"
@@ -204,72 +196,11 @@ def _unpicklable(seed: int) -> tuple:
     return angles, displacements, types.MappingProxyType(parasitic)
 
 
-_WAITING = (
-    "import json, sys\n"
-    "from pathlib import Path\n"
-    "sys.path.insert(0, sys.argv[2])\n"
-    "from test_figure_plot import _calibration\n"
-    "from puu_pin.report.figure_writer import HELP_FROM, FigureWriter\n"
-    "from puu_pin.report.plots.accuracy import calibration_figure\n"
-    "out, count = Path(sys.argv[1]), int(sys.argv[3])\n"
-    "w = FigureWriter(use_worker=True)\n"
-    "indices = [w.submit_plot(calibration_figure, _calibration(s), {}, out / f'w{s}.png', 90)"
-    " for s in range(count)]\n"
-    "if count < 8:  # the worker holds two: fewer than HELP_FROM left to take\n"
-    "    while len(w._outbox) >= HELP_FROM: pass\n"
-    "before = 'matplotlib' in sys.modules\n"
-    "for index in reversed(indices): w.finish(index)\n"
-    "w.close()\n"
-    "print(json.dumps([before, 'matplotlib' in sys.modules, w.drawn_here]))\n"
-)
-
-
-def _wait_for(tmp_path, count: int) -> tuple[bool, bool, int]:
-    """A fresh process submits ``count`` plots and waits for them: matplotlib before, after; drawn here."""
-    done = subprocess.run(
-        [sys.executable, "-c", _WAITING, str(tmp_path), os.path.dirname(__file__), str(count)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert done.returncode == 0, done.stderr
-    before, after, drawn_here = json.loads(done.stdout.strip().splitlines()[-1])
-    for s in range(count):
-        assert (tmp_path / f"w{s}.png").read_bytes() == _here(
-            calibration_figure, _calibration(s), tmp_path / f"h{s}.png"
-        )
-    return before, after, drawn_here
-
-
-def test_a_process_waiting_for_many_plots_imports_matplotlib_and_draws_the_newest(tmp_path):
-    # the end of a study: the worker holds two, six wait; the waiting process draws from the
-    # newest end on the otherwise idle core (small requests too: they stay out of the pipe)
-    before, after, drawn_here = _wait_for(tmp_path, 8)
-    assert not before and after, "matplotlib: imported before the wait, or never"
-    assert 1 <= drawn_here <= 6, f"drew {drawn_here} of 8 here"  # not the two the worker holds
-
-
-def test_a_process_waiting_for_fewer_than_help_from_plots_does_not_import_matplotlib(tmp_path):
-    before, after, drawn_here = _wait_for(tmp_path, 3)
-    assert HELP_FROM >= 2  # the import and a first figure cost more than the worker's one figure
-    assert (before, after, drawn_here) == (False, False, 0)
-
-
 _STUDY = (
     "import sys, puu_pin\n"
-    "from puu_pin.report import context, figure_writer, study\n"
-    "seen = {}\n"
-    "embedded, close = context.StudyContext.embedded, figure_writer.FigureWriter.close\n"
-    "def waits(self, sections, wait):\n"
-    "    if wait: seen.setdefault('before the final wait', 'matplotlib' in sys.modules)\n"
-    "    return embedded(self, sections, wait)\n"
-    "def closes(self):\n"
-    "    seen['drawn here'] = self.drawn_here\n"
-    "    return close(self)\n"
-    "context.StudyContext.embedded, figure_writer.FigureWriter.close = waits, closes\n"
+    "from puu_pin.report import study\n"
     "study.run_study(puu_pin.Design(), sys.argv[1], quick=True, progress=False,"
     " only=['kinematics', 'dynamics', 'claims', 'accuracy'])\n"
-    "print(seen)\n"
     "print(sorted(m for m in sys.modules if m.split('.')[0] == 'matplotlib')[:3])\n"
 )
 
@@ -292,13 +223,6 @@ def test_the_study_process_imports_matplotlib_only_when_it_draws_itself(tmp_path
     page = (tmp_path / "s" / "report.html").read_text()
     assert page.count("<figure><img ") == len(figures) and "puu-pin figure" not in page
     if worker == "1" and len(os.sched_getaffinity(0)) >= 2:
-        # on the worker path the sections never import matplotlib; the final wait does only to
-        # draw figures the worker has not taken (at least HELP_FROM were waiting)
-        seen = ast.literal_eval(done.stdout.strip().splitlines()[-2])
-        assert seen["before the final wait"] is False, "a section imported matplotlib on the worker path"
-        if seen["drawn here"] == 0:
-            assert imported == "[]", f"the study's process imported {imported} and drew nothing"
-        else:
-            assert "'matplotlib'" in imported
+        assert imported == "[]", f"the study's process imported {imported} on the worker path"
     else:
         assert "'matplotlib'" in imported  # the fallback draws here, and imports it to do so

@@ -6,15 +6,13 @@ is about 40 % of a quick study, and it needs nothing the study computes afterwar
 it each plot (:meth:`FigureWriter.submit_plot`: the plot function, by module and qualified
 name, and its data, pickled; the worker builds the figure) or figure (:meth:`FigureWriter.submit`,
 pickled); the study keeps computing and only waits for a file when the report needs its bytes
-(and while it waits for a busy worker, it draws the newest figures not yet sent itself: at the
-study's end the second core is otherwise idle). A plot
+(and while it waits for a busy worker, it draws the newest figures not yet sent itself). A plot
 built and drawn in the worker gives the same PNG bytes as built and drawn in the study's process
 (same function, data, matplotlib, fonts and settings; tested), and anything the worker cannot
 do (a plot or figure that does not pickle, an error while building or drawing, a worker that
 died or never started) is built and drawn in the study's process as before, so the files and
-the report do not depend on the worker. On the worker path the study's process imports
-matplotlib only when it waits for figures the worker has not taken (:meth:`FigureWriter.finish`),
-at least :data:`HELP_FROM` of them: never while it computes.
+the report do not depend on the worker. On the worker path the study's process never imports
+matplotlib.
 
 The worker is forked from the study's process where fork exists (Linux): it then has the plot
 modules and the classes of their data already imported and pays only matplotlib's import; else
@@ -53,15 +51,6 @@ if TYPE_CHECKING:
 _WORKER = Path(__file__).with_name("figure_worker.py")
 _CLOSE_TIMEOUT_S = 30.0
 """How long :meth:`FigureWriter.close` waits for an idle worker to end before killing it."""
-_AHEAD = 2
-"""How many figures the worker holds at most: the one it draws and the next, in its pipe. The
-rest stay in the outbox, where a waiting study can take them (a small request, 3-30 kB, would
-otherwise sit in the pipe's 64 kB out of its reach)."""
-HELP_FROM = 2
-"""How many figures the worker has not taken make a waiting study without matplotlib import it
-to draw the newest itself. Measured at the end of a full study (load 6-8): the import and the
-first figure cost the study's process about 0.6-1 s, the worker one figure 0.2-0.7 s, so one
-figure taken is about even, two or more pay; with matplotlib imported already, one pays."""
 
 
 def save_figure(
@@ -206,11 +195,9 @@ class FigureWriter:
         stdin = self._process.stdin
         while True:
             with self._changed:
-                while not self._dead and (
-                    (self._outbox and self._in_flight >= _AHEAD) or (not self._outbox and not self._closing)
-                ):
+                while not self._outbox and not self._closing:
                     self._changed.wait()
-                if self._dead or not self._outbox:
+                if not self._outbox:
                     break
                 _, blob = self._outbox.popleft()
                 self._in_flight += 1
@@ -323,19 +310,16 @@ class FigureWriter:
         """Wait until figure ``index``'s file is complete; draw it here if the worker did not.
 
         While it waits for a busy worker, this process draws the newest figures the worker has
-        not been sent yet (it takes the oldest first), so that the last figures are drawn on
-        both cores. With matplotlib imported already (a figure built by its caller, a fallback,
-        an earlier one taken) it takes one whenever there is one; without, only when at least
-        :data:`HELP_FROM` wait, as its import (about 0.5 s of CPU) and first figure must pay:
-        the study's process then imports matplotlib, at its end, not while it computes. An idle
-        worker is left to take the next one.
+        not been sent yet (it takes the oldest first), when it has matplotlib imported already
+        (a figure built by its caller, a fallback): then the last figures are drawn by both
+        processes. It does not import matplotlib for that: the import (about 0.4 s of CPU) is
+        what the figure process saves it. An idle worker is left to take the next one.
         """
         while True:
             with self._changed:
                 if index in self._written or index in self._refused or self._dead:
                     break
-                ready = "matplotlib.figure" in sys.modules
-                helps = self._in_flight and len(self._outbox) >= (1 if ready else HELP_FROM)
+                helps = self._outbox and self._in_flight and "matplotlib.figure" in sys.modules
                 stolen = self._outbox.pop()[0] if helps else None
                 if stolen is None:
                     self._changed.wait(timeout=0.2)  # a timeout: Ctrl-C is handled between waits
@@ -449,12 +433,4 @@ class DeferredWriter:
         return index
 
 
-__all__ = [
-    "HELP_FROM",
-    "DeferredWriter",
-    "FigureWriter",
-    "fork_available",
-    "pickled",
-    "save_figure",
-    "worker_wanted",
-]
+__all__ = ["DeferredWriter", "FigureWriter", "fork_available", "pickled", "save_figure", "worker_wanted"]
