@@ -90,6 +90,26 @@ def lane_wanted(names: list[str]) -> bool:
     return bool(inside) and len(inside) < len(names)
 
 
+def load_shared(ctx: StudyContext) -> None:
+    """Load, before the fork, what the sections of both lanes load on first use.
+
+    Measured (sys.modules of each process after each section, docs/performance.md): the only
+    modules both lanes imported after the fork were numba and the kernel modules (0.15 s of CPU
+    to import), and both loaded the batch IK kernel from numba's disk cache, the first kernel
+    of each process and so 0.3 s (numba's code generator starts then; every later kernel loads
+    in about 5 ms). Loaded here, once, both lanes have them. Called only when the lane is forked
+    (never while the compile-ahead process compiles: the kernels are then in numba's cache or
+    compiled here once, where each lane would have compiled them).
+    """
+    import numpy as np
+
+    from puu_pin.collision import compiled_bone_grid, compiled_segments  # noqa: F401  (both lanes)
+    from puu_pin.kinematics import compiled_inverse, compiled_scalar  # noqa: F401  (both lanes)
+
+    pose = np.zeros(1)
+    compiled_inverse.solve_mask(ctx.robot.design, pose, pose, pose, True)
+
+
 def build_section(ctx: StudyContext, name: str, build: Build, out_dir: Path) -> tuple[Section, dict]:
     """Build one section, its failure included, and complete its ``results.json`` record.
 
@@ -289,4 +309,14 @@ def ordered(mapping: dict, order: list[str], parts: dict[str, dict] | None = Non
     return result
 
 
-__all__ = ["DEPENDS", "ENV", "LANE", "Finished", "Lane", "build_section", "lane_wanted", "ordered"]
+__all__ = [
+    "DEPENDS",
+    "ENV",
+    "LANE",
+    "Finished",
+    "Lane",
+    "build_section",
+    "lane_wanted",
+    "load_shared",
+    "ordered",
+]

@@ -29,7 +29,7 @@ from puu_pin.report.compile_ahead import Ahead
 from puu_pin.report.context import StudyContext
 from puu_pin.report.figure_writer import FigureWriter
 from puu_pin.report.html import Section, write
-from puu_pin.report.lane import DEPENDS, LANE, Lane, build_section, lane_wanted, ordered
+from puu_pin.report.lane import DEPENDS, LANE, Lane, build_section, lane_wanted, load_shared, ordered
 from puu_pin.report.sections import (
     SCENE_SERVER,
     accuracy_section,
@@ -149,7 +149,9 @@ def _run_sections(
     """:func:`run_study`'s loop over the sections, with its figures handed to ``writer``."""
     with frozen_heap() as freeze:
         ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick, writer=writer, scan=scan)
-        freeze()  # and the robot, which lives as long as the study
+        if lanes and lane_wanted([name for name, _ in selected]):  # _run_loop forks the lane
+            load_shared(ctx)  # what both lanes would each load after the fork
+        freeze()  # and the robot, which lives as long as the study (and what both lanes share)
         return _run_loop(design, out_dir, quick, progress, selected, writer, ctx, lanes)
 
 

@@ -6,7 +6,15 @@ Meshcat views of the closed loop, with the bone, overlays and export: the :class
 (:mod:`~puu_pin.viz.placements`), the actuator paths it plays (:mod:`~puu_pin.viz.paths`) and
 what it draws over the robot (:mod:`~puu_pin.viz.overlays`). Imports analysis and below; the
 report embeds its scenes.
+
+The viewer and the one-call functions load meshcat (about 0.2 s with tornado, zmq and IPython):
+they are imported on first use, so that the server functions (:mod:`~puu_pin.viz.server`) and
+the paths and placements stay light for a caller that draws nothing yet (the study launches
+its meshcat server at its start and draws its scene last).
 """
+
+from importlib import import_module
+from typing import Any
 
 from puu_pin.viz.overlays import (
     BONE_COLOR,
@@ -20,9 +28,16 @@ from puu_pin.viz.overlays import (
 )
 from puu_pin.viz.paths import actuator_path, tilt_sweep
 from puu_pin.viz.placements import configurations, geometry_placements, placements_along
-from puu_pin.viz.server import launch_server, server_addresses, start_server, stop_server
-from puu_pin.viz.shortcuts import export_html, play, show
-from puu_pin.viz.viewer import CLOSURE_FRAMES, LOCALHOST, Viewer
+from puu_pin.viz.server import LOCALHOST, launch_server, server_addresses, start_server, stop_server
+
+_LAZY = {
+    "CLOSURE_FRAMES": "viewer",
+    "Viewer": "viewer",
+    "export_html": "shortcuts",
+    "play": "shortcuts",
+    "show": "shortcuts",
+}
+"""Public names that load meshcat, and the module of this package that defines each."""
 
 __all__ = [
     "BONE_COLOR",
@@ -49,3 +64,9 @@ __all__ = [
     "tilt_sweep",
     "workspace_points",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -5,7 +5,6 @@ from __future__ import annotations
 from puu_pin.analysis import STUDY_HOLE, plan_drilling
 from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section, scene_html
-from puu_pin.viz import Viewer, export_html, tilt_sweep
 
 SCENE_SERVER = "scene_server"
 """Key of ``ctx.cache`` under which the study leaves a meshcat server launched at its start."""
@@ -19,6 +18,10 @@ def scene_section(ctx: StudyContext) -> Section:
     publishes ``scene_frames``. Uses the meshcat server in ``ctx.cache[SCENE_SERVER]`` if the
     study launched one.
     """
+    # here, not at the top: meshcat (about 0.2 s) is this section's alone, and the study imports
+    # its sections before it forks its second lane (report/lane.py), which never draws a scene
+    from puu_pin.viz import Viewer, export_html, tilt_sweep
+
     robot = ctx.robot
     plan = ctx.cache.get("plan")
     if plan is None:
