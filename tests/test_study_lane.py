@@ -136,6 +136,30 @@ def test_the_lane_gives_the_serial_studys_files_in_the_same_order(serial_and_lan
         assert _masked((serial / name).read_bytes()) == _masked((laned / name).read_bytes()), name
 
 
+def test_the_study_forks_with_what_both_lanes_load_and_without_the_scenes_meshcat(tmp_path):
+    # A fresh process: what the study's imports bring before the fork, then load_shared.
+    code = textwrap.dedent(
+        f"""
+        import sys
+        from pathlib import Path
+        from puu_pin.report import study
+        from puu_pin.report.context import StudyContext
+        from puu_pin.report.lane import load_shared
+        print("meshcat" in sys.modules, "numba" in sys.modules)
+        ctx = StudyContext(robot=study.Robot(study.Design()), out=Path({str(tmp_path)!r}), quick=True)
+        load_shared(ctx)
+        from puu_pin.kinematics import compiled_inverse as k
+        loaded = bool(k.solve_2r1t.overloads or k.solve_3t.overloads)
+        print("numba" in sys.modules, "meshcat" in sys.modules, loaded)
+        """
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    # meshcat is the scene's alone (imported there, in the study's process); numba and the batch
+    # IK kernel are loaded once for both lanes
+    assert run.stdout.split() == ["False", "False", "True", "False", "True"], run.stdout
+
+
 def _fake(title: str, value: float = 1.0):
     def build(ctx: StudyContext) -> Section:
         ctx.results[f"{ctx.section}_value"] = value
