@@ -257,3 +257,26 @@ def test_the_demo_tilt_sweep_is_a_closed_loop_from_home(mobility):
     coords = robot.fk(d).coordinates(robot.coordinates)
     span = 0.3 if mobility == "2R1T" else 0.01
     assert np.abs(coords[:, :2]).max() == pytest.approx(2 * span, rel=1e-3)
+
+
+def test_the_viewer_names_load_meshcat_on_first_use_and_are_the_modules_own():
+    import subprocess
+    import sys
+
+    from puu_pin.viz import shortcuts, viewer
+
+    code = (
+        "import sys\n"
+        "from puu_pin.viz import launch_server, stop_server, tilt_sweep\n"
+        "print('meshcat' in sys.modules)\n"
+        "from puu_pin.viz import Viewer\n"
+        "print('meshcat' in sys.modules)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.split() == ["False", "True"]  # the server's functions without meshcat
+    assert viz.Viewer is viewer.Viewer and viz.CLOSURE_FRAMES is viewer.CLOSURE_FRAMES
+    assert (viz.show, viz.play, viz.export_html) == (shortcuts.show, shortcuts.play, shortcuts.export_html)
+    assert set(viz.__all__) >= {"Viewer", "CLOSURE_FRAMES", "show", "play", "export_html", "launch_server"}
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        _ = viz.nope
