@@ -3,8 +3,9 @@
 The study's sections run one after the other in one process; on two cores that leaves one idle
 for much of the run. :data:`LANE` names a group of sections that need nothing the others make
 (:data:`DEPENDS` says who uses whose output; a test checks it against what each section reads
-and writes), and :class:`Lane` runs them in a child forked after the imports and the robot (so
-they are not paid twice), while the study's process runs the others. Each finished section comes
+and writes), and :class:`Lane` runs them in a child forked after the imports, the robot and
+what both processes load on first use (:func:`load_shared`), so none is paid twice, while the
+study's process runs the others. Each finished section comes
 back whole: its :class:`~puu_pin.report.html.Section` (figures embedded: the child draws its own,
 the figure writer's threads and pipe stay the parent's), its ``results.json`` record, the
 headline numbers it published and the ``ctx.cache`` entries it left (the drilling plan, which
@@ -60,7 +61,10 @@ its own figures): the accuracy section needs the plan and runs beside the sectio
 it; the 3D scene, last in the study's process and with the meshcat server the study launched,
 gets the plan long before it needs it. A first split, the drilling and drilling-hole sections
 here (5.8 s and seven figures), left this lane 6 s behind the other on the loaded machine
-(docs/performance.md).
+(docs/performance.md). Measured again with the lane's numba loaded before the fork: both
+processes end their last sections within about 0.3 s of each other, and adding the sweeps,
+kinematics or paper section here (or trading the accuracy section for the drilling hole)
+leaves the lane 1-5 s behind.
 """
 
 _STOP_WAIT_S = 5.0
