@@ -101,9 +101,9 @@ def load_shared(ctx: StudyContext) -> None:
     modules both lanes imported after the fork were numba and the kernel modules (0.15 s of CPU
     to import), and both loaded the batch IK kernel from numba's disk cache, the first kernel
     of each process and so 0.3 s (numba's code generator starts then; every later kernel loads
-    in about 5 ms). Loaded here, once, both lanes have them. Called only when the lane is forked
-    (never while the compile-ahead process compiles: the kernels are then in numba's cache or
-    compiled here once, where each lane would have compiled them).
+    in about 5 ms). Loaded here, once, both lanes have them. Called only when the lane is
+    forked, so never while the compile-ahead process compiles; with an empty numba cache and no
+    such process the kernel is compiled here once instead of in each lane.
     """
     import numpy as np
 
@@ -111,7 +111,10 @@ def load_shared(ctx: StudyContext) -> None:
     from puu_pin.kinematics import compiled_inverse, compiled_scalar  # noqa: F401  (both lanes)
 
     pose = np.zeros(1)
-    compiled_inverse.solve_mask(ctx.robot.design, pose, pose, pose, True)
+    try:
+        compiled_inverse.solve_mask(ctx.robot.design, pose, pose, pose, True)
+    except Exception:  # only a head start: a section that meets the failure reports it itself
+        pass
 
 
 def build_section(ctx: StudyContext, name: str, build: Build, out_dir: Path) -> tuple[Section, dict]:
