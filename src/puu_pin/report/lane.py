@@ -3,8 +3,9 @@
 The study's sections run one after the other in one process; on two cores that leaves one idle
 for much of the run. :data:`LANE` names a group of sections that need nothing the others make
 (:data:`DEPENDS` says who uses whose output; a test checks it against what each section reads
-and writes), and :class:`Lane` runs them in a child forked after the imports and the robot (so
-they are not paid twice), while the study's process runs the others. Each finished section comes
+and writes), and :class:`Lane` runs them in a child forked after the imports, the robot and
+what both processes load on first use (:func:`load_shared`), so none is paid twice, while the
+study's process runs the others. Each finished section comes
 back whole: its :class:`~puu_pin.report.html.Section` (its figures as the plot requests the
 study's process hands to its figure process: the figure writer's threads and pipe stay the
 parent's, and the child builds no figure), its ``results.json`` record, the
@@ -61,7 +62,10 @@ built in the figure process): the accuracy section needs the plan and runs besid
 that makes it; the 3D scene, last in the study's process and with the meshcat server the study
 launched, gets the plan long before it needs it. A first split, the drilling and drilling-hole sections
 here (5.8 s and seven figures), left this lane 6 s behind the other on the loaded machine
-(docs/performance.md).
+(docs/performance.md). Measured again with the lane's numba loaded before the fork: both
+processes end their last sections within about 0.3 s of each other, and adding the sweeps,
+kinematics or paper section here (or trading the accuracy section for the drilling hole)
+leaves the lane 1-5 s behind.
 """
 
 _STOP_WAIT_S = 5.0
@@ -89,6 +93,29 @@ def lane_wanted(names: list[str]) -> bool:
         return False
     inside = [n for n in names if n in LANE]
     return bool(inside) and len(inside) < len(names)
+
+
+def load_shared(ctx: StudyContext) -> None:
+    """Load, before the fork, what the sections of both lanes load on first use.
+
+    Measured (sys.modules of each process after each section, docs/performance.md): the only
+    modules both lanes imported after the fork were numba and the kernel modules (0.15 s of CPU
+    to import), and both loaded the batch IK kernel from numba's disk cache, the first kernel
+    of each process and so 0.3 s (numba's code generator starts then; every later kernel loads
+    in about 5 ms). Loaded here, once, both lanes have them. Called only when the lane is
+    forked, so never while the compile-ahead process compiles; with an empty numba cache and no
+    such process the kernel is compiled here once instead of in each lane.
+    """
+    import numpy as np
+
+    from puu_pin.collision import compiled_bone_grid, compiled_segments  # noqa: F401  (both lanes)
+    from puu_pin.kinematics import compiled_inverse, compiled_scalar  # noqa: F401  (both lanes)
+
+    pose = np.zeros(1)
+    try:
+        compiled_inverse.solve_mask(ctx.robot.design, pose, pose, pose, True)
+    except Exception:  # only a head start: a section that meets the failure reports it itself
+        pass
 
 
 def build_section(ctx: StudyContext, name: str, build: Build, out_dir: Path) -> tuple[Section, dict]:
@@ -295,4 +322,14 @@ def ordered(mapping: dict, order: list[str], parts: dict[str, dict] | None = Non
     return result
 
 
-__all__ = ["DEPENDS", "ENV", "LANE", "Finished", "Lane", "build_section", "lane_wanted", "ordered"]
+__all__ = [
+    "DEPENDS",
+    "ENV",
+    "LANE",
+    "Finished",
+    "Lane",
+    "build_section",
+    "lane_wanted",
+    "load_shared",
+    "ordered",
+]
