@@ -200,9 +200,7 @@ def inverse_dynamics_state(
     Q, V, A = motion_samples(("q", "q_dot", "q_ddot"), (q, q_dot, q_ddot), ws.model.nv)
     W = wrench_samples(tool_wrench, Q.shape[0])
     kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, max_condition)
-    tau = np.empty_like(Q)
-    for k in range(Q.shape[0]):
-        tau[k] = pin.rnea(ws.model, ws.data, Q[k], V[k], A[k])
+    tau = rnea_pass(ws, Q, V, A)
     return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, (Jp_inv, cond))
 
 
@@ -311,12 +309,12 @@ def inverse_dynamics(
         Q = model.configuration(D[0], seed=seed, verify=False)[None, :]
     else:
         Q = model.configuration(D, seed=seed, verify=False)
-    kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, max_condition, anchors=True)
+    kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, max_condition)
     Jc_a = kin["Jc"][:, :, ws.act]
     V = np.empty_like(Q)
     V[:, ws.act] = Dd
     V[:, ws.pas] = -mv(Jp_inv, mv(Jc_a, Dd))
-    drift = closure_drift(ws, kin, V, motion_pass(ws, Q, V, platform=False))
+    drift = closure_drift(ws, kin, V, motion_pass(ws, Q, V))
     A = np.empty_like(Q)
     A[:, ws.act] = Ddd
     A[:, ws.pas] = -mv(Jp_inv, drift + mv(Jc_a, Ddd))

@@ -1,24 +1,34 @@
 """The inverse-dynamics solver of a mechanism: its constant parts, cached, and the batched passes.
 
-:func:`solver_cache` builds, once per mechanism, what every call needs (its own Pinocchio data,
-the closure geometry, the actuated and passive columns, the row scaling of the closure block).
-The passes over N samples are the only Python loops of the inverse dynamics (one Pinocchio call
-a sample); all that follows them is batched numpy:
+:func:`solver_cache` builds, once per mechanism, what every call needs (its own Pinocchio data
+and a pool of one model for Pinocchio's batched RNEA, the closure geometry, the actuated and
+passive columns, the row scaling of the closure block). Two passes over the N samples are the
+only Python loops of the inverse dynamics; all that follows them is batched numpy, and the RNEA
+is one Pinocchio call for all the samples:
 
-- :func:`kinematic_pass`: closure Jacobian Jc, weld residual, frame Jacobians;
-- :func:`motion_pass`: Pinocchio's Jacobian time variation dJ at (q, q_dot) (and the
-  platform frame's), from which :func:`closure_drift` and :func:`platform_motion` take the
-  q_ddot = 0 accelerations;
+- :func:`kinematic_pass`: Pinocchio's world joint Jacobian ``data.J`` at q (one
+  ``computeJointJacobians`` a sample), the welds' closure (``calc`` and ``c1Mc2.isIdentity``) and
+  the placement oMc1 of the first weld's frame 1; from them, batched, the closure Jacobian Jc
+  and the ``platform`` and ``drill_tip`` frame Jacobians (:func:`frame_jacobians`);
+- :func:`motion_pass`: Pinocchio's world Jacobian time variation ``data.dJ`` at (q, q_dot), from
+  which :func:`closure_drift` and :func:`platform_motion` take the q_ddot = 0 accelerations;
 - :func:`passive_inverse`: the inverse of the passive closure block Jc_p and its Type II
   conditioning, the one 12 x 12 inverse that serves velocities, accelerations and multipliers;
-- :func:`rnea_pass`: tau = rnea(q, q_dot, q_ddot).
+- :func:`rnea_pass`: tau = rnea(q, q_dot, q_ddot), ``pin.rneaInParallel`` on one thread.
 
-The drifts come from dJ, one array a sample, and not from the joint motions of an RNEA pass
-(six ``getVelocity``/``a_gf`` reads a sample, 7 us): the world spatial velocities of a weld's
-two bodies differ by (J1 - J2) q_dot, zero on the closure, so their rates differ by
-(dJ1 - dJ2) q_dot at q_ddot = 0, which the LOCAL frame of frame 1 sees through oMc1. On the
-closure this is :func:`puu_pin.kinematics.manifold.closure_drift` (a1 - X a2 + (v1 - X v2) x
-X v2, from the joint motions; its last term is zero there), the reference the tests hold it to.
+Every weld's frame 1 and both task frames are on one joint, the platform (the tip of leg 1;
+:func:`solver_cache` checks it), so one placement a sample, oMc1 of weld 0, places them all by
+constant offsets. Pinocchio's Jc of a 6D weld in the LOCAL frame of frame 1 is the world
+velocity difference of its two bodies, (J1 - J2) q_dot, seen from frame 1: X (J * signs), with
+X the world-to-LOCAL motion transform of oMc1 and the columns of J1 - J2 the weld's
+:func:`weld_signs`. Its rate at q_ddot = 0 is the closure drift, X (dJ * signs) q_dot (the
+world velocities of the two bodies are equal on the closure, so no velocity product is left);
+on the closure this is :func:`puu_pin.kinematics.manifold.closure_drift` (a1 - X a2 + (v1 - X
+v2) x X v2, from the joint motions; its last term is zero there), the reference the tests hold
+it to. A frame Jacobian in LOCAL_WORLD_ALIGNED is the world Jacobian's supporting columns with
+their linear rows moved to the frame's origin. tests/solver_reference.py keeps the route of one
+Pinocchio call per quantity and sample (``getConstraintsJacobian``, ``getFrameJacobian``,
+``getFrameJacobianTimeVariation``, ``rnea``), which the tests hold this one to.
 """
 
 from __future__ import annotations
@@ -29,16 +39,20 @@ import numpy as np
 import pinocchio as pin
 
 from puu_pin.description import PLATFORM_FRAME, TOOL_FRAME, Mechanism
-from puu_pin.dynamics.spatial import mtv, mv
-from puu_pin.exceptions import KinematicsError, SingularPoseError
+from puu_pin.dynamics.spatial import mv
+from puu_pin.exceptions import InvalidValueError, KinematicsError, SingularPoseError
 from puu_pin.kinematics import CLOSURE_TOLERANCE, IDENTITY_PRECISION
-from puu_pin.kinematics.vectors import cross
+from puu_pin.kinematics.vectors import cross, skew
 
 MAX_CONDITION = 1e8
 """Largest accepted 1-norm condition number of the scaled passive closure block Jc_p.
 
 Measured at home with the default design: 39 (2R1T) and 313 (3T). It grows like the inverse
 distance to a Type II singularity, and the actuator forces with it."""
+
+RNEA_THREADS = 1
+"""Threads of the batched RNEA (``pin.rneaInParallel``): one, so a call never takes a core that
+another job of the machine holds; its pool has one model and data."""
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -58,8 +72,12 @@ class SolverCache:
     platform_id: int
     joints1: tuple[int, ...]
     joints2: tuple[int, ...]
-    weld_signs: np.ndarray  # (2, nv) +1 / -1 / 0: the columns of J1 - J2 of each weld
-    anchor_offset: np.ndarray | None  # (4, 4) c1 of weld 0 -> c1 of weld 1, both on one joint
+    weld_signs: np.ndarray  # (nc, nv) +1 / -1 / 0: the columns of J1 - J2 of each weld
+    weld_transforms: np.ndarray  # (nc, 6, 6) motion transforms c1 of weld 0 -> c1 of weld c
+    platform_columns: np.ndarray  # the columns of v that move the platform joint
+    platform_point: np.ndarray  # (3,) the platform frame's origin in c1 of weld 0 [m]
+    tool_point: np.ndarray  # (3,) the drill_tip frame's origin in c1 of weld 0 [m]
+    pool: pin.ModelPool  # one copy of the model and a data, for pin.rneaInParallel
     mobility: str
     joint_names: tuple[str, ...] = ()
 
@@ -69,6 +87,11 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
 
     It has its own Pinocchio data, so kinematics calls on ``mechanism.data`` and dynamics calls
     never overwrite each other.
+
+    Raises:
+        InvalidValueError: A mechanism whose welds' frames 1 and the platform and tool frames
+            are not all on one joint (every mechanism :func:`~puu_pin.description.build_mechanism`
+            builds has them on the platform).
     """
     ws = mechanism.__dict__.get("_dynamics_solver_cache")
     if ws is not None:
@@ -80,7 +103,16 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
     pas = np.setdiff1d(np.arange(model.nv), act)
     row_scale = np.tile(np.r_[np.full(3, 1.0 / mechanism.design.leg_length), np.ones(3)], len(cms))
     platform_id = mechanism.frame_id(PLATFORM_FRAME)
-    signs = weld_signs(model, cms)
+    tool_id = mechanism.frame_id(TOOL_FRAME)
+    body = cms[0].joint1_id
+    joints = {cm.joint1_id for cm in cms} | {model.frames[f].parentJoint for f in (platform_id, tool_id)}
+    if joints != {body}:
+        raise InvalidValueError(
+            "the mechanism's joints of the welds' frames 1 and of the platform and tool frames",
+            sorted(joints),
+            "one joint, the platform's",
+        )
+    c1 = cms[0].joint1_placement.inverse()  # the platform joint's frame -> c1 of weld 0
     ws = SolverCache(
         model=model,
         data=data,
@@ -89,16 +121,16 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
         act=act,
         pas=pas,
         row_scale=row_scale,
-        tool_id=mechanism.frame_id(TOOL_FRAME),
+        tool_id=tool_id,
         platform_id=platform_id,
         joints1=tuple(cm.joint1_id for cm in cms),
         joints2=tuple(cm.joint2_id for cm in cms),
-        weld_signs=signs,
-        anchor_offset=(
-            (cms[0].joint1_placement.inverse() * cms[1].joint1_placement).homogeneous
-            if len(cms) == 2 and cms[0].joint1_id == cms[1].joint1_id
-            else None
-        ),
+        weld_signs=weld_signs(model, cms),
+        weld_transforms=np.array([(c1 * cm.joint1_placement).inverse().action for cm in cms]),
+        platform_columns=np.flatnonzero(_support(model)[body]),
+        platform_point=(c1 * model.frames[platform_id].placement).translation.copy(),
+        tool_point=(c1 * model.frames[tool_id].placement).translation.copy(),
+        pool=pin.ModelPool(model, RNEA_THREADS),
         mobility=mechanism.design.mobility,
         joint_names=tuple(
             sorted(
@@ -111,66 +143,102 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
     return ws
 
 
-def weld_signs(model: pin.Model, cms) -> np.ndarray:
-    """(nc, nv): +1 where column k moves the weld's joint 1 and not its joint 2, -1 the reverse, else 0.
-
-    So (J1 - J2) of a weld is the world Jacobian's columns times these signs.
-    """
+def _support(model: pin.Model) -> np.ndarray:
+    """(njoints, nv): 1 where column k of v moves joint j (k is j's or one of its ancestors')."""
     support = np.zeros((model.njoints, model.nv))
     for j in range(1, model.njoints):
         for i in model.supports[j]:
             if i > 0:
                 joint = model.joints[i]
                 support[j, joint.idx_v : joint.idx_v + joint.nv] = 1.0
+    return support
+
+
+def weld_signs(model: pin.Model, cms) -> np.ndarray:
+    """(nc, nv): +1 where column k moves the weld's joint 1 and not its joint 2, -1 the reverse, else 0.
+
+    So (J1 - J2) of a weld is the world Jacobian's columns times these signs.
+    """
+    support = _support(model)
     return np.array([support[cm.joint1_id] - support[cm.joint2_id] for cm in cms])
 
 
-def kinematic_pass(ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool, anchors: bool = False) -> dict:
+def kinematic_pass(ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool) -> dict:
     """Jc, closure residual and optional frame Jacobians for every sample.
 
-    ``residual`` is :func:`weld_residual` of the sample, or IDENTITY_PRECISION (half the
-    tolerance) where ``c1Mc2.isIdentity(IDENTITY_PRECISION)`` already shows each weld closed:
-    every entry of p and of R - I within it bounds the residual by it (two Pinocchio calls
-    instead of reading two 4 x 4 arrays). ``anchors`` adds ``anchor`` (N, nc, 4, 4), the world
-    placements oMc1 of the welds' frames 1 (the drifts need them); when every weld's frame 1 is
-    on the same joint (the platform), the others follow from the first by a constant placement.
+    Per sample, Pinocchio's ``computeJointJacobians`` and both welds' ``calc``; ``data.J`` and
+    oMc1 of weld 0 are read through views taken once (the arrays Pinocchio writes into), so a
+    sample costs three Pinocchio calls, two ``isIdentity`` and three array copies. ``residual``
+    is :func:`weld_residual` of the sample, or IDENTITY_PRECISION (half the tolerance) where
+    ``c1Mc2.isIdentity(IDENTITY_PRECISION)`` already shows each weld closed: every entry of p
+    and of R - I within it bounds the residual by it.
+
+    Returns:
+        ``Jc`` (N, 6 nc, nv), ``residual`` (N,), ``X`` (N, 6, 6) the world-to-LOCAL motion
+        transform of oMc1 of weld 0, and ``Jp``, ``Jt`` (N, 6, nv), the ``platform`` and
+        ``drill_tip`` frame Jacobians (LOCAL_WORLD_ALIGNED), or None where not asked for.
     """
     model, data, cms, cds = ws.model, ws.data, ws.cms, ws.cds
     n, nv = Q.shape[0], model.nv
-    nc = len(cms)
-    Jc = np.empty((n, 6 * nc, nv))
-    residual = np.empty(n)
-    Jp = np.empty((n, 6, nv)) if platform else None
-    Jt = np.empty((n, 6, nv)) if tool else None
-    anchor = np.empty((n, nc, 4, 4)) if anchors else None
-    cjj, get_cj, get_fj = pin.computeJointJacobians, pin.getConstraintsJacobian, pin.getFrameJacobian
-    cm0, cm1 = cms[0], cms[1]
-    cd0, cd1 = cds[0], cds[1]
-    pid, tid = ws.platform_id, ws.tool_id
+    J = np.empty((n, 6, nv))
+    R = np.empty((n, 3, 3))
+    p = np.empty((n, 3))
+    residual = np.full(n, IDENTITY_PRECISION)
+    cjj = pin.computeJointJacobians
+    (cm0, cm1), (cd0, cd1) = cms, cds
+    calc0, calc1 = cm0.calc, cm1.calc
+    x0, x1 = cd0.c1Mc2, cd1.c1Mc2  # held: Pinocchio's calc writes into them
+    closed0, closed1 = x0.isIdentity, x1.isIdentity
+    J_view, anchor = data.J, cd0.oMc1
+    R_view, p_view = anchor.rotation, anchor.translation
     prec = IDENTITY_PRECISION
-    offset = ws.anchor_offset
-    for k in range(n):
-        q = Q[k]
+    for k, q in enumerate(Q):
         cjj(model, data, q)
-        cm0.calc(model, data, cd0)
-        cm1.calc(model, data, cd1)
-        Jc[k] = get_cj(model, data, cms, cds)
-        x0, x1 = cd0.c1Mc2, cd1.c1Mc2
-        if x0.isIdentity(prec) and x1.isIdentity(prec):
-            residual[k] = prec
-        else:
+        calc0(model, data, cd0)
+        calc1(model, data, cd1)
+        if not (closed0(prec) and closed1(prec)):
             residual[k] = weld_residual(np.array([[x0.homogeneous, x1.homogeneous]]))[0]
-        if anchors:
-            anchor[k, 0] = cd0.oMc1.homogeneous
-            if offset is None:
-                anchor[k, 1] = cd1.oMc1.homogeneous
-        if platform:
-            Jp[k] = get_fj(model, data, pid, LWA)
-        if tool:
-            Jt[k] = get_fj(model, data, tid, LWA)
-    if anchors and offset is not None:
-        anchor[:, 1] = anchor[:, 0] @ offset
-    return {"Jc": Jc, "residual": residual, "anchor": anchor, "Jp": Jp, "Jt": Jt}
+        J[k] = J_view
+        R[k] = R_view
+        p[k] = p_view
+    X = world_to_local(R, p)
+    Jc = np.empty((n, 6 * len(cms), nv))
+    for c, (T, signs) in enumerate(zip(ws.weld_transforms, ws.weld_signs, strict=True)):
+        Jc[:, 6 * c : 6 * c + 6] = (X @ J if c == 0 else (T @ X) @ J) * signs
+    Jp = frame_jacobians(ws, J, R, p, ws.platform_point) if platform else None
+    Jt = frame_jacobians(ws, J, R, p, ws.tool_point) if tool else None
+    return {"Jc": Jc, "residual": residual, "X": X, "R": R, "p": p, "Jp": Jp, "Jt": Jt}
+
+
+def world_to_local(R: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """(N, 6, 6) motion transforms from the world to the frames placed at (R (N, 3, 3), p (N, 3)).
+
+    A world spatial motion (linear at the origin; angular) seen in the frame: (R^T (v - p x w);
+    R^T w), Pinocchio's ``actInv`` of the placement.
+    """
+    Rt = R.transpose(0, 2, 1)
+    X = np.zeros((R.shape[0], 6, 6))
+    X[:, :3, :3] = Rt
+    X[:, 3:, 3:] = Rt
+    X[:, :3, 3:] = -Rt @ skew(p)
+    return X
+
+
+def frame_jacobians(
+    ws: SolverCache, J: np.ndarray, R: np.ndarray, p: np.ndarray, point: np.ndarray
+) -> np.ndarray:
+    """(N, 6, nv) LOCAL_WORLD_ALIGNED Jacobian of a frame on the platform at ``point`` (c1 of weld 0).
+
+    The world Jacobian's platform columns, their linear rows moved from the world origin to the
+    frame's origin o: v_o = v - o x w (``getFrameJacobian``'s, to rounding).
+    """
+    cols = ws.platform_columns
+    origin = p + mv(R, np.broadcast_to(point, p.shape))
+    sub = J[:, :, cols]
+    out = np.zeros(J.shape)
+    out[:, 3:, cols] = sub[:, 3:]
+    out[:, :3, cols] = sub[:, :3] - skew(origin) @ sub[:, 3:]
+    return out
 
 
 def weld_residual(X: np.ndarray) -> np.ndarray:
@@ -248,72 +316,87 @@ def closed_pass(
     platform: bool,
     tool: bool,
     max_condition: float,
-    anchors: bool = False,
 ) -> tuple[dict, np.ndarray, np.ndarray]:
     """:func:`kinematic_pass` of closed configurations: (kin, Jc_p^-1, condition).
 
     Raises:
         KinematicsError: A configuration does not close. SingularPoseError: Type II sample.
     """
-    kin = kinematic_pass(ws, Q, platform=platform, tool=tool, anchors=anchors)
+    kin = kinematic_pass(ws, Q, platform=platform, tool=tool)
     check_closed(kin["residual"])
     Jp_inv, cond = passive_inverse(ws, kin["Jc"], max_condition)
     return kin, Jp_inv, cond
 
 
-def motion_pass(ws: SolverCache, Q: np.ndarray, V: np.ndarray, platform: bool) -> dict:
+def motion_pass(ws: SolverCache, Q: np.ndarray, V: np.ndarray, platform: bool = False) -> dict:
     """Pinocchio's world Jacobian time variation ``dJ`` (N, 6, nv) at (q, q_dot) of every sample.
 
-    With ``platform``, also ``dJp`` (N, 6, nv), the ``platform`` frame's (LOCAL_WORLD_ALIGNED).
+    One ``computeJointJacobiansTimeVariation`` a sample, ``data.dJ`` read through a view taken
+    once. ``platform`` is not used any more (the platform's bias comes from ``dJ`` too, in
+    :func:`platform_motion`); it stays for the callers that pass it.
     """
     model, data = ws.model, ws.data
-    n = Q.shape[0]
-    dJ = np.empty((n, 6, model.nv))
-    dJp = np.empty((n, 6, model.nv)) if platform else None
-    cjjtv, get_fjtv = pin.computeJointJacobiansTimeVariation, pin.getFrameJacobianTimeVariation
-    pid = ws.platform_id
-    for k in range(n):
-        cjjtv(model, data, Q[k], V[k])
-        dJ[k] = data.dJ
-        if platform:
-            dJp[k] = get_fjtv(model, data, pid, LWA)
-    return {"dJ": dJ, "dJp": dJp}
+    dJ = np.empty((Q.shape[0], 6, model.nv))
+    cjjtv = pin.computeJointJacobiansTimeVariation
+    dJ_view = data.dJ
+    for k, (q, v) in enumerate(zip(Q, V, strict=True)):
+        cjjtv(model, data, q, v)
+        dJ[k] = dJ_view
+    return {"dJ": dJ}
 
 
 def rnea_pass(ws: SolverCache, Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
-    """(N, nv) tau = rnea(q, q_dot, q_ddot) of every sample (gravity of the model)."""
-    model, data = ws.model, ws.data
-    tau = np.empty_like(A)
-    rnea = pin.rnea
-    for k in range(Q.shape[0]):
-        tau[k] = rnea(model, data, Q[k], V[k], A[k])
-    return tau
+    """(N, nv) tau = rnea(q, q_dot, q_ddot) of every sample (gravity of the model).
+
+    One ``pin.rneaInParallel`` on :data:`RNEA_THREADS` thread(s): Pinocchio's RNEA on each
+    column, the same bits as ``pin.rnea`` a sample. Its pool holds a copy of the model, renewed
+    here when the model no longer equals it (a gravity set after the cache was built).
+    """
+    model = ws.model
+    if not ws.pool.getModel(0) == model:
+        ws.pool = pin.ModelPool(model, RNEA_THREADS)
+    tau = np.empty((model.nv, Q.shape[0]), order="F")  # columns are samples
+    pin.rneaInParallel(
+        RNEA_THREADS,
+        ws.pool,
+        np.ascontiguousarray(Q, dtype=float).T,
+        np.ascontiguousarray(V, dtype=float).T,
+        np.ascontiguousarray(A, dtype=float).T,
+        tau,
+    )
+    return tau.T
 
 
 def closure_drift(ws: SolverCache, kin: dict, V: np.ndarray, motion: dict) -> np.ndarray:
-    """(N, 12) relative spatial acceleration of the welded frames at q_ddot = 0, LOCAL of frame 1.
+    """(N, 6 nc) relative spatial acceleration of the welded frames at q_ddot = 0, LOCAL of frame 1.
 
-    oMc1^-1 of (dJ1 - dJ2) q_dot (see the module docstring); ``kin`` from a kinematic pass with
-    ``anchors``, ``motion`` from :func:`motion_pass`. The same as
+    X_c (dJ * signs_c) q_dot (see the module docstring); ``kin`` from :func:`kinematic_pass`,
+    ``motion`` from :func:`motion_pass`. The same as
     :func:`puu_pin.kinematics.manifold.closure_drift` on the closure.
     """
-    dJ = motion["dJ"]
+    dJ, X = motion["dJ"], kin["X"]
     out = np.empty((V.shape[0], 6 * len(ws.weld_signs)))
-    for c, signs in enumerate(ws.weld_signs):
-        rel = mv(dJ, V * signs)  # world spatial (linear at the origin; angular)
-        H = kin["anchor"][:, c]
-        R, p = H[:, :3, :3], H[:, :3, 3]
-        out[:, 6 * c : 6 * c + 3] = mtv(R, rel[:, :3] - cross(p, rel[:, 3:]))
-        out[:, 6 * c + 3 : 6 * c + 6] = mtv(R, rel[:, 3:])
+    for c, (T, signs) in enumerate(zip(ws.weld_transforms, ws.weld_signs, strict=True)):
+        local = mv(X, mv(dJ, V * signs))  # world spatial (linear at the origin; angular) -> c1 of weld 0
+        out[:, 6 * c : 6 * c + 6] = local if c == 0 else local @ T.T
     return out
 
 
-def platform_motion(kin: dict, V: np.ndarray, motion: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def platform_motion(
+    ws: SolverCache, kin: dict, V: np.ndarray, motion: dict
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Platform angular velocity, angular and classical linear acceleration at q_ddot = 0.
 
-    World frame, each (N, 3): the bias of the task coordinates, from the ``platform`` frame's
-    LOCAL_WORLD_ALIGNED Jacobian (``kin["Jp"]``) and its time variation (``motion["dJp"]``),
-    whose product with q_dot is the rate of (origin velocity; angular velocity) in the world.
+    World frame, each (N, 3): the bias of the task coordinates. The platform body's world
+    spatial velocity (v; w) is J q_dot and its acceleration at q_ddot = 0 (a; w_dot) is dJ
+    q_dot, over the platform's columns; its frame's origin o moves at o_dot = v + w x o, with
+    the classical acceleration a + w_dot x o + w x o_dot (``getFrameJacobianTimeVariation`` in
+    LOCAL_WORLD_ALIGNED times q_dot, to rounding).
     """
-    bias = mv(motion["dJp"], V)
-    return mv(kin["Jp"][:, 3:], V), bias[:, 3:], bias[:, :3]
+    cols = ws.platform_columns
+    origin = kin["p"] + mv(kin["R"], np.broadcast_to(ws.platform_point, kin["p"].shape))
+    twist = mv(kin["Jp"], V)  # (o_dot; w), the platform frame's LOCAL_WORLD_ALIGNED velocity
+    bias = mv(motion["dJ"][:, :, cols], V[:, cols])
+    omega = twist[:, 3:]
+    lin_acc = bias[:, :3] + cross(bias[:, 3:], origin) + cross(omega, twist[:, :3])
+    return omega, bias[:, 3:], lin_acc

@@ -165,7 +165,7 @@ def task_space_forces(
     C, Cd, Cdd = motion
     ws = solver_cache(mechanism)
     W = wrench_samples(tool_wrench, C.shape[0])
-    kin, Jp_inv, cond = closed_pass(ws, Q, True, W is not None, max_condition, anchors=True)
+    kin, Jp_inv, cond = closed_pass(ws, Q, True, W is not None, max_condition)
     G, einv = _task_rows(ws, kin, C)
     # [Jc; G] x = [b; r] by blocks: x_p = -Jc_p^-1 (b + Jc_a x_a) and S x_a = r + G_p Jc_p^-1 b,
     # S = G_a - G_p Jc_p^-1 Jc_a = dc/dd (3 x 3); one 12 x 12 inverse serves velocity,
@@ -176,9 +176,9 @@ def task_space_forces(
     V = np.empty_like(Q)
     V[:, ws.act] = _solve_task(S, Cd)
     V[:, ws.pas] = -mv(P, V[:, ws.act])
-    rates = motion_pass(ws, Q, V, platform=True)
+    rates = motion_pass(ws, Q, V)
     drift = closure_drift(ws, kin, V, rates)
-    omega, omega_dot, lin_acc = platform_motion(kin, V, rates)
+    omega, omega_dot, lin_acc = platform_motion(ws, kin, V, rates)
     jd = mv(Jp_inv, drift)
     A = np.empty_like(Q)
     A[:, ws.act] = _solve_task(S, Cdd - _task_bias(ws, C, einv, omega, omega_dot, lin_acc) + mv(G_p, jd))
