@@ -120,7 +120,9 @@ def reference_pose_forces(mechanism, C, Cd, Cdd, tool_wrench=None, reactions=Fal
     return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, (Jp_inv, cond))
 
 
-def reference_actuator_forces(mechanism, D, Dd, Ddd, tool_wrench=None, reactions=False) -> InverseDynamicsResult:
+def reference_actuator_forces(
+    mechanism, D, Dd, Ddd, tool_wrench=None, reactions=False
+) -> InverseDynamicsResult:
     """``joint_space.inverse_dynamics`` (actuator coordinates) through the reference passes."""
     D, Dd, Ddd = motion_samples(("d", "d_dot", "d_ddot"), (D, Dd, Ddd), 3)
     ws = solver.solver_cache(mechanism)
