@@ -167,8 +167,9 @@ def kinematic_pass(ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool) -
     """Jc, closure residual and optional frame Jacobians for every sample.
 
     Per sample, Pinocchio's ``computeJointJacobians`` and both welds' ``calc``; ``data.J`` and
-    oMc1 of weld 0 are read through views taken once (the arrays Pinocchio writes into), so a
-    sample costs three Pinocchio calls, two ``isIdentity`` and three array copies. ``residual``
+    oMc1 of weld 0 are copied from views taken once (the arrays Pinocchio writes into; see
+    :func:`_rows`), so a sample costs three Pinocchio calls, two ``isIdentity`` and three
+    memcpy. ``residual``
     is :func:`weld_residual` of the sample, or IDENTITY_PRECISION (half the tolerance) where
     ``c1Mc2.isIdentity(IDENTITY_PRECISION)`` already shows each weld closed: every entry of p
     and of R - I within it bounds the residual by it.
@@ -179,18 +180,17 @@ def kinematic_pass(ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool) -
         ``drill_tip`` frame Jacobians (LOCAL_WORLD_ALIGNED), or None where not asked for.
     """
     model, data, cms, cds = ws.model, ws.data, ws.cms, ws.cds
-    n, nv = Q.shape[0], model.nv
-    J = np.empty((n, 6, nv))
-    R = np.empty((n, 3, 3))
-    p = np.empty((n, 3))
+    n = Q.shape[0]
     residual = np.full(n, IDENTITY_PRECISION)
     cjj = pin.computeJointJacobians
     (cm0, cm1), (cd0, cd1) = cms, cds
     calc0, calc1 = cm0.calc, cm1.calc
     x0, x1 = cd0.c1Mc2, cd1.c1Mc2  # held: Pinocchio's calc writes into them
     closed0, closed1 = x0.isIdentity, x1.isIdentity
-    J_view, anchor = data.J, cd0.oMc1
-    R_view, p_view = anchor.rotation, anchor.translation
+    anchor = cd0.oMc1
+    J, J_out, J_in, sj = _rows(data.J, n)
+    R, R_out, R_in, sr = _rows(anchor.rotation, n)
+    p, p_out, p_in, sp = _rows(anchor.translation, n)
     prec = IDENTITY_PRECISION
     for k, q in enumerate(Q):
         cjj(model, data, q)
@@ -198,16 +198,31 @@ def kinematic_pass(ws: SolverCache, Q: np.ndarray, platform: bool, tool: bool) -
         calc1(model, data, cd1)
         if not (closed0(prec) and closed1(prec)):
             residual[k] = weld_residual(np.array([[x0.homogeneous, x1.homogeneous]]))[0]
-        J[k] = J_view
-        R[k] = R_view
-        p[k] = p_view
+        j, r, t = k * sj, k * sr, k * sp
+        J_out[j : j + sj] = J_in
+        R_out[r : r + sr] = R_in
+        p_out[t : t + sp] = p_in
     X = world_to_local(R, p)
-    Jc = np.empty((n, 6 * len(cms), nv))
+    Jc = np.empty((n, 6 * len(cms), model.nv))
     for c, (T, signs) in enumerate(zip(ws.weld_transforms, ws.weld_signs, strict=True)):
-        Jc[:, 6 * c : 6 * c + 6] = (X @ J if c == 0 else (T @ X) @ J) * signs
+        np.multiply((X if c == 0 else T @ X) @ J, signs, out=Jc[:, 6 * c : 6 * c + 6])
     Jp = frame_jacobians(ws, J, R, p, ws.platform_point) if platform else None
     Jt = frame_jacobians(ws, J, R, p, ws.tool_point) if tool else None
     return {"Jc": Jc, "residual": residual, "X": X, "R": R, "p": p, "Jp": Jp, "Jt": Jt}
+
+
+def _rows(view: np.ndarray, n: int) -> tuple[np.ndarray, memoryview, memoryview, int]:
+    """An (n, *view.shape) array to copy a Pinocchio view into, row k a sample, byte for byte.
+
+    Returns the array and the byte memoryviews of its storage and of the view, and the view's
+    size in bytes: ``out[k * size : (k + 1) * size] = src`` is one memcpy, where numpy's
+    ``array[k] = view`` costs three times as much (0.3 us) in the per-sample loops. Eigen's
+    matrices are column-major, so their transpose is C-contiguous: the array stores each
+    sample's transpose and is returned as the transposed view (a cast of anything else raises).
+    """
+    src = memoryview(view.T).cast("B")
+    store = np.empty((n, *view.T.shape))
+    return store.transpose(0, *range(view.ndim, 0, -1)), memoryview(store).cast("B"), src, src.nbytes
 
 
 def world_to_local(R: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -281,13 +296,16 @@ def passive_inverse(
     """
     # LAPACK's batched inverse, not the one-sample route's compiled Gauss-Jordan: that one
     # costs 3 us a sample less here, but compiling it costs a fresh environment's study 3-7 s
-    scaled = Jc[:, :, ws.pas] * ws.row_scale[None, :, None]
+    scaled = np.take(Jc, ws.pas, axis=2)
+    scaled *= ws.row_scale[:, None]
+    ones = np.ones(scaled.shape[1])
     with np.errstate(all="ignore"):
         try:
             inv_scaled = np.linalg.inv(scaled)
         except np.linalg.LinAlgError:
             inv_scaled = np.stack([_safe_inv(s) for s in scaled])
-        cond = np.abs(scaled).sum(axis=1).max(axis=1) * np.abs(inv_scaled).sum(axis=1).max(axis=1)
+        # 1-norms, the largest column sum of |entries|; ones @ |A| sums a column in one product
+        cond = (ones @ np.abs(scaled)).max(axis=1) * (ones @ np.abs(inv_scaled)).max(axis=1)
     cond = np.where(np.isfinite(cond), cond, np.inf)
     bad = np.flatnonzero(~(cond <= max_condition))
     if bad.size:
@@ -300,7 +318,8 @@ def passive_inverse(
         err.index = k + offset
         err.condition = float(cond[k])
         raise err
-    return inv_scaled * ws.row_scale[None, None, :], cond  # Jc_p^-1 = inv(D Jc_p) D
+    inv_scaled *= ws.row_scale  # Jc_p^-1 = inv(D Jc_p) D
+    return inv_scaled, cond
 
 
 def _safe_inv(a: np.ndarray) -> np.ndarray:
@@ -331,17 +350,16 @@ def closed_pass(
 def motion_pass(ws: SolverCache, Q: np.ndarray, V: np.ndarray, platform: bool = False) -> dict:
     """Pinocchio's world Jacobian time variation ``dJ`` (N, 6, nv) at (q, q_dot) of every sample.
 
-    One ``computeJointJacobiansTimeVariation`` a sample, ``data.dJ`` read through a view taken
-    once. ``platform`` is not used any more (the platform's bias comes from ``dJ`` too, in
+    One ``computeJointJacobiansTimeVariation`` a sample, ``data.dJ`` copied from a view taken
+    once (:func:`_rows`). ``platform`` is not used any more (the platform's bias comes from ``dJ`` too, in
     :func:`platform_motion`); it stays for the callers that pass it.
     """
     model, data = ws.model, ws.data
-    dJ = np.empty((Q.shape[0], 6, model.nv))
+    dJ, out, src, size = _rows(data.dJ, Q.shape[0])
     cjjtv = pin.computeJointJacobiansTimeVariation
-    dJ_view = data.dJ
     for k, (q, v) in enumerate(zip(Q, V, strict=True)):
         cjjtv(model, data, q, v)
-        dJ[k] = dJ_view
+        out[k * size : (k + 1) * size] = src
     return {"dJ": dJ}
 
 
