@@ -17,8 +17,8 @@ import solver_reference as ref
 
 import puu_pin
 from puu_pin import dynamics as dy
+from puu_pin.dynamics import blocks, solver
 from puu_pin.dynamics import loads as drilling_loads
-from puu_pin.dynamics import solver
 from puu_pin.dynamics.trajectory import Feed, drilling_feed
 from puu_pin.exceptions import KinematicsError, SingularPoseError
 
@@ -152,6 +152,12 @@ def test_the_actuator_route_is_the_reference(robot, tool):
         _close(getattr(new, field), getattr(old, field))
 
 
+def _closed(ws, Q, max_condition=dy.MAX_CONDITION):
+    """(kin, Jc_p^-1, condition) of every sample, through the blocks."""
+    parts = blocks.closed_blocks(ws, Q, True, True, max_condition, lambda rows, kin, passive: (kin, *passive))
+    return parts
+
+
 def test_the_errors_are_the_references(robot):
     """An opened configuration and a Type II block: the same error, at the same sample."""
     ws = dy.solver_cache(robot.mechanism)
@@ -159,16 +165,78 @@ def test_the_errors_are_the_references(robot):
     opened = Q.copy()
     opened[5, 8] += 1e-6
     with pytest.raises(KinematicsError, match="sample 5 does not close") as new:
-        solver.closed_pass(ws, opened, True, True, dy.MAX_CONDITION)
+        _closed(ws, opened)
     old = ref.kinematic_pass(ws, opened, True, True)
     with pytest.raises(KinematicsError) as reference:
         solver.check_closed(old["residual"])
     assert str(new.value) == str(reference.value)
     # A threshold at the median condition: the first sample above it is named, with its figure.
-    cond = solver.closed_pass(ws, Q, False, False, dy.MAX_CONDITION)[2]
+    cond = _closed(ws, Q)[0][2]
     threshold = float(np.median(cond))
     k = int(np.flatnonzero(cond > threshold)[0])
     with pytest.raises(SingularPoseError, match=f"sample {k}") as error:
-        solver.closed_pass(ws, Q, False, False, threshold)
+        _closed(ws, Q, threshold)
     assert error.value.index == k
     assert error.value.condition == cond[k]
+
+
+@pytest.fixture
+def small_blocks(monkeypatch):
+    """Blocks of 4 samples, so that a few dozen samples make several blocks."""
+    monkeypatch.setattr(blocks, "BLOCK", 4)
+
+
+def test_blocks_give_the_one_batch_results(robot, small_blocks):
+    """11 blocks of 4 (the last of 2) and one block of 42: the same numbers, bit for bit."""
+    traj, wrench = _feed(robot, 42)
+    args = (robot.mechanism, traj.coords, traj.coords_dot, traj.coords_ddot, wrench)
+    many = dy.inverse_dynamics_pose(*args, reactions=True)
+    d, d_dot, d_ddot = many.d, many.d_dot, many.d_ddot
+    many_actuated = dy.inverse_dynamics(robot.mechanism, d, d_dot, d_ddot, wrench, reactions=True)
+    many_states = dy.inverse_dynamics_state(robot.mechanism, many.q, many.q_dot, many.q_ddot, wrench)
+    blocks.BLOCK = 1024
+    one = dy.inverse_dynamics_pose(*args, reactions=True)
+    one_actuated = dy.inverse_dynamics(robot.mechanism, d, d_dot, d_ddot, wrench, reactions=True)
+    one_states = dy.inverse_dynamics_state(robot.mechanism, one.q, one.q_dot, one.q_ddot, wrench)
+    for a, b in ((many, one), (many_actuated, one_actuated), (many_states, one_states)):
+        assert len(a) == len(b) == 42 and a.joint_names == b.joint_names
+        for field in FIELDS:
+            x, y = getattr(a, field), getattr(b, field)
+            assert (x is None and y is None) or np.array_equal(x, y), field
+
+
+def test_blocks_raise_the_one_batch_error(robot, small_blocks):
+    """A later check failing in an earlier block: the blocks after it are checked first."""
+    ws = dy.solver_cache(robot.mechanism)
+    Q, _, _ = _states(robot, 20, seed=7)
+    cond = _closed(ws, Q)
+    cond = np.concatenate([part[2] for part in cond])
+    threshold = float(np.median(cond))
+    first_singular = int(np.flatnonzero(cond > threshold)[0])
+    assert first_singular < 12
+    # Type II in an early block, an open configuration in a later one: the closure comes first.
+    opened = Q.copy()
+    opened[17, 3] += 1e-6
+    with pytest.raises(KinematicsError, match="sample 17 does not close"):
+        _closed(ws, opened, threshold)
+    # Without it, the first Type II sample and its condition.
+    with pytest.raises(SingularPoseError, match=f"sample {first_singular}") as error:
+        _closed(ws, Q, threshold)
+    assert error.value.index == first_singular and error.value.condition == cond[first_singular]
+
+    # What the work raises (a singular task map) comes after every closure and Type II check.
+    def task_map_fails(rows, kin, passive):
+        raise SingularPoseError("singular task map")
+
+    with pytest.raises(KinematicsError, match="sample 17"):
+        blocks.closed_blocks(ws, opened, False, False, dy.MAX_CONDITION, task_map_fails)
+    # The worst-conditioned sample moved into the last block, the only one above the threshold.
+    worst, best = int(np.argmax(cond)), int(np.argmin(cond))
+    late = Q.copy()
+    late[worst], late[17] = Q[best], Q[worst]
+    threshold = 0.5 * (cond[worst] + np.max(np.delete(cond, worst)))
+    with pytest.raises(SingularPoseError, match="sample 17") as error:
+        blocks.closed_blocks(ws, late, False, False, threshold, task_map_fails)
+    assert error.value.condition == cond[worst]
+    with pytest.raises(SingularPoseError, match="singular task map"):
+        blocks.closed_blocks(ws, Q, False, False, dy.MAX_CONDITION, task_map_fails)

@@ -37,7 +37,7 @@ limits (first bad sample index and the reason), closure residual of every config
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 import pinocchio as pin
@@ -45,13 +45,13 @@ from numpy.typing import ArrayLike
 from scipy.linalg import lapack
 
 from puu_pin.description import Mechanism
+from puu_pin.dynamics.blocks import closed_blocks
 from puu_pin.dynamics.inputs import motion_samples, wrench_samples
 from puu_pin.dynamics.reactions import joint_reactions
 from puu_pin.dynamics.solver import (
     LWA,
     MAX_CONDITION,
     SolverCache,
-    closed_pass,
     closure_drift,
     motion_pass,
     rnea_pass,
@@ -168,6 +168,25 @@ def actuator_forces(
     )
 
 
+def concatenate(parts: list[InverseDynamicsResult]) -> InverseDynamicsResult:
+    """One result of consecutive blocks' results (the blocks of :mod:`puu_pin.dynamics.blocks`)."""
+    if len(parts) == 1:
+        return parts[0]
+    joined = {
+        f.name: np.concatenate([getattr(part, f.name) for part in parts])
+        for f in fields(InverseDynamicsResult)
+        if f.name not in ("joint_reactions", "joint_names")
+    }
+    first = parts[0]
+    return InverseDynamicsResult(
+        **joined,
+        joint_reactions=(
+            None if first.joint_reactions is None else np.concatenate([p.joint_reactions for p in parts])
+        ),
+        joint_names=first.joint_names,
+    )
+
+
 def inverse_dynamics_state(
     mechanism: Mechanism,
     q: ArrayLike,
@@ -199,9 +218,13 @@ def inverse_dynamics_state(
     ws = solver_cache(mechanism)
     Q, V, A = motion_samples(("q", "q_dot", "q_ddot"), (q, q_dot, q_ddot), ws.model.nv)
     W = wrench_samples(tool_wrench, Q.shape[0])
-    kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, max_condition)
-    tau = rnea_pass(ws, Q, V, A)
-    return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, (Jp_inv, cond))
+
+    def block(rows: slice, kin: dict, passive: tuple[np.ndarray, np.ndarray]) -> InverseDynamicsResult:
+        q, v, a = Q[rows], V[rows], A[rows]
+        w = None if W is None else W[rows]
+        return actuator_forces(ws, kin, (q, v, a), rnea_pass(ws, q, v, a), w, reactions, passive)
+
+    return concatenate(closed_blocks(ws, Q, False, W is not None, max_condition, block))
 
 
 _gesv, _gecon, _lange = lapack.dgesv, lapack.dgecon, lapack.dlange
@@ -309,7 +332,26 @@ def inverse_dynamics(
         Q = model.configuration(D[0], seed=seed, verify=False)[None, :]
     else:
         Q = model.configuration(D, seed=seed, verify=False)
-    kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, max_condition)
+
+    def block(rows: slice, kin: dict, passive: tuple[np.ndarray, np.ndarray]) -> InverseDynamicsResult:
+        w = None if W is None else W[rows]
+        return _actuator_block(ws, Q[rows], (Dd[rows], Ddd[rows]), w, kin, passive, reactions)
+
+    return concatenate(closed_blocks(ws, Q, False, W is not None, max_condition, block))
+
+
+def _actuator_block(
+    ws: SolverCache,
+    Q: np.ndarray,
+    rates: tuple[np.ndarray, np.ndarray],
+    W: np.ndarray | None,
+    kin: dict,
+    passive: tuple[np.ndarray, np.ndarray],
+    reactions: bool,
+) -> InverseDynamicsResult:
+    """The forces of one block of :func:`inverse_dynamics`: q_dot, q_ddot on the closure, then RNEA."""
+    Dd, Ddd = rates
+    Jp_inv = passive[0]
     Jc_a = kin["Jc"][:, :, ws.act]
     V = np.empty_like(Q)
     V[:, ws.act] = Dd
@@ -319,4 +361,4 @@ def inverse_dynamics(
     A[:, ws.act] = Ddd
     A[:, ws.pas] = -mv(Jp_inv, drift + mv(Jc_a, Ddd))
     tau = rnea_pass(ws, Q, V, A)
-    return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, (Jp_inv, cond))
+    return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, passive)

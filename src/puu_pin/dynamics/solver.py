@@ -329,24 +329,6 @@ def _safe_inv(a: np.ndarray) -> np.ndarray:
         return np.full_like(a, np.inf)
 
 
-def closed_pass(
-    ws: SolverCache,
-    Q: np.ndarray,
-    platform: bool,
-    tool: bool,
-    max_condition: float,
-) -> tuple[dict, np.ndarray, np.ndarray]:
-    """:func:`kinematic_pass` of closed configurations: (kin, Jc_p^-1, condition).
-
-    Raises:
-        KinematicsError: A configuration does not close. SingularPoseError: Type II sample.
-    """
-    kin = kinematic_pass(ws, Q, platform=platform, tool=tool)
-    check_closed(kin["residual"])
-    Jp_inv, cond = passive_inverse(ws, kin["Jc"], max_condition)
-    return kin, Jp_inv, cond
-
-
 def motion_pass(ws: SolverCache, Q: np.ndarray, V: np.ndarray, platform: bool = False) -> dict:
     """Pinocchio's world Jacobian time variation ``dJ`` (N, 6, nv) at (q, q_dot) of every sample.
 

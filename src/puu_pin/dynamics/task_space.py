@@ -17,12 +17,12 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from puu_pin.description import Mechanism
+from puu_pin.dynamics.blocks import closed_blocks
 from puu_pin.dynamics.inputs import motion_samples, samples, wrench_samples
-from puu_pin.dynamics.joint_space import InverseDynamicsResult, actuator_forces
+from puu_pin.dynamics.joint_space import InverseDynamicsResult, actuator_forces, concatenate
 from puu_pin.dynamics.solver import (
     MAX_CONDITION,
     SolverCache,
-    closed_pass,
     closure_drift,
     motion_pass,
     platform_motion,
@@ -89,12 +89,15 @@ def _task_bias(ws, C, einv, omega, omega_dot, lin_acc) -> np.ndarray:
     return out
 
 
-def _solve_task(S: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """Solve the (N, 3, 3) systems dc/dd x = rhs; a singular one is a leg singularity."""
+def _solve_task(S: np.ndarray, rhs: np.ndarray, offset: int = 0) -> np.ndarray:
+    """Solve the (N, 3, 3) systems dc/dd x = rhs; a singular one is a leg singularity.
+
+    The error names the sample of smallest |det| (``offset`` added: the first of its block).
+    """
     try:
         return np.linalg.solve(S, rhs[..., None])[..., 0]
     except np.linalg.LinAlgError:
-        k = int(np.argmin(np.abs(np.linalg.det(S))))
+        k = offset + int(np.argmin(np.abs(np.linalg.det(S))))
         err = SingularPoseError(
             f"singular task map dc/dd at sample {k}: the actuators cannot move the coordinates "
             "(Type I, a leg at right angles to its rail)"
@@ -165,7 +168,29 @@ def task_space_forces(
     C, Cd, Cdd = motion
     ws = solver_cache(mechanism)
     W = wrench_samples(tool_wrench, C.shape[0])
-    kin, Jp_inv, cond = closed_pass(ws, Q, True, W is not None, max_condition)
+
+    def block(rows: slice, kin: dict, passive: tuple[np.ndarray, np.ndarray]) -> InverseDynamicsResult:
+        w = None if W is None else W[rows]
+        return _task_block(
+            ws, (C[rows], Cd[rows], Cdd[rows]), Q[rows], w, kin, passive, reactions, rows.start
+        )
+
+    return concatenate(closed_blocks(ws, Q, True, W is not None, max_condition, block))
+
+
+def _task_block(
+    ws: SolverCache,
+    motion: tuple[np.ndarray, np.ndarray, np.ndarray],
+    Q: np.ndarray,
+    W: np.ndarray | None,
+    kin: dict,
+    passive: tuple[np.ndarray, np.ndarray],
+    reactions: bool,
+    offset: int,
+) -> InverseDynamicsResult:
+    """The forces of one block of :func:`task_space_forces` (its first sample is ``offset``)."""
+    C, Cd, Cdd = motion
+    Jp_inv = passive[0]
     G, einv = _task_rows(ws, kin, C)
     # [Jc; G] x = [b; r] by blocks: x_p = -Jc_p^-1 (b + Jc_a x_a) and S x_a = r + G_p Jc_p^-1 b,
     # S = G_a - G_p Jc_p^-1 Jc_a = dc/dd (3 x 3); one 12 x 12 inverse serves velocity,
@@ -174,14 +199,15 @@ def task_space_forces(
     G_p = G[:, :, ws.pas]
     S = G[:, :, ws.act] - (G_p @ P)
     V = np.empty_like(Q)
-    V[:, ws.act] = _solve_task(S, Cd)
+    V[:, ws.act] = _solve_task(S, Cd, offset)
     V[:, ws.pas] = -mv(P, V[:, ws.act])
     rates = motion_pass(ws, Q, V)
     drift = closure_drift(ws, kin, V, rates)
     omega, omega_dot, lin_acc = platform_motion(ws, kin, V, rates)
     jd = mv(Jp_inv, drift)
     A = np.empty_like(Q)
-    A[:, ws.act] = _solve_task(S, Cdd - _task_bias(ws, C, einv, omega, omega_dot, lin_acc) + mv(G_p, jd))
+    bias = _task_bias(ws, C, einv, omega, omega_dot, lin_acc)
+    A[:, ws.act] = _solve_task(S, Cdd - bias + mv(G_p, jd), offset)
     A[:, ws.pas] = -jd - mv(P, A[:, ws.act])
     tau = rnea_pass(ws, Q, V, A)
-    return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, (Jp_inv, cond))
+    return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, passive)
