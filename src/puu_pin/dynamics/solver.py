@@ -248,11 +248,10 @@ def frame_jacobians(
     frame's origin o: v_o = v - o x w (``getFrameJacobian``'s, to rounding).
     """
     cols = ws.platform_columns
-    origin = p + mv(R, np.broadcast_to(point, p.shape))
-    sub = J[:, :, cols]
+    sub = np.take(J, cols, axis=2)
+    sub[:, :3] -= skew(p + R @ point) @ sub[:, 3:]
     out = np.zeros(J.shape)
-    out[:, 3:, cols] = sub[:, 3:]
-    out[:, :3, cols] = sub[:, :3] - skew(origin) @ sub[:, 3:]
+    out[:, :, cols] = sub
     return out
 
 
@@ -394,7 +393,7 @@ def platform_motion(
     LOCAL_WORLD_ALIGNED times q_dot, to rounding).
     """
     cols = ws.platform_columns
-    origin = kin["p"] + mv(kin["R"], np.broadcast_to(ws.platform_point, kin["p"].shape))
+    origin = kin["p"] + kin["R"] @ ws.platform_point
     twist = mv(kin["Jp"], V)  # (o_dot; w), the platform frame's LOCAL_WORLD_ALIGNED velocity
     bias = mv(motion["dJ"][:, :, cols], V[:, cols])
     omega = twist[:, 3:]
