@@ -74,7 +74,7 @@ class SolverCache:
     joints2: tuple[int, ...]
     weld_signs: np.ndarray  # (nc, nv) +1 / -1 / 0: the columns of J1 - J2 of each weld
     weld_transforms: np.ndarray  # (nc, 6, 6) motion transforms c1 of weld 0 -> c1 of weld c
-    platform_columns: np.ndarray  # the columns of v that move the platform joint
+    platform_columns: slice | np.ndarray  # the columns of v that move the platform joint
     platform_point: np.ndarray  # (3,) the platform frame's origin in c1 of weld 0 [m]
     tool_point: np.ndarray  # (3,) the drill_tip frame's origin in c1 of weld 0 [m]
     pool: pin.ModelPool  # one copy of the model and a data, for pin.rneaInParallel
@@ -127,7 +127,7 @@ def solver_cache(mechanism: Mechanism) -> SolverCache:
         joints2=tuple(cm.joint2_id for cm in cms),
         weld_signs=weld_signs(model, cms),
         weld_transforms=np.array([(c1 * cm.joint1_placement).inverse().action for cm in cms]),
-        platform_columns=np.flatnonzero(_support(model)[body]),
+        platform_columns=_columns(np.flatnonzero(_support(model)[body])),
         platform_point=(c1 * model.frames[platform_id].placement).translation.copy(),
         tool_point=(c1 * model.frames[tool_id].placement).translation.copy(),
         pool=pin.ModelPool(model, RNEA_THREADS),
@@ -152,6 +152,13 @@ def _support(model: pin.Model) -> np.ndarray:
                 joint = model.joints[i]
                 support[j, joint.idx_v : joint.idx_v + joint.nv] = 1.0
     return support
+
+
+def _columns(index: np.ndarray) -> slice | np.ndarray:
+    """A slice for consecutive column indices (numpy views, no copies), else the indices."""
+    if index.size and np.array_equal(index, np.arange(index[0], index[0] + index.size)):
+        return slice(int(index[0]), int(index[0]) + index.size)
+    return index
 
 
 def weld_signs(model: pin.Model, cms) -> np.ndarray:
@@ -248,10 +255,9 @@ def frame_jacobians(
     frame's origin o: v_o = v - o x w (``getFrameJacobian``'s, to rounding).
     """
     cols = ws.platform_columns
-    sub = np.take(J, cols, axis=2)
-    sub[:, :3] -= skew(p + R @ point) @ sub[:, 3:]
     out = np.zeros(J.shape)
-    out[:, :, cols] = sub
+    out[:, :, cols] = J[:, :, cols]
+    out[:, :3, cols] -= skew(p + R @ point) @ J[:, 3:, cols]
     return out
 
 
