@@ -168,18 +168,27 @@ def actuator_forces(
     )
 
 
-def concatenate(parts: list[InverseDynamicsResult]) -> InverseDynamicsResult:
-    """One result of consecutive blocks' results (the blocks of :mod:`puu_pin.dynamics.blocks`)."""
+def concatenate(
+    parts: list[InverseDynamicsResult], states: tuple[np.ndarray, np.ndarray, np.ndarray]
+) -> InverseDynamicsResult:
+    """One result of consecutive blocks' results (the blocks of :mod:`puu_pin.dynamics.blocks`).
+
+    ``states`` are the whole (Q, V, A), which the blocks' q, q_dot, q_ddot are views of: the
+    result holds them instead of joined copies.
+    """
     if len(parts) == 1:
         return parts[0]
     joined = {
         f.name: np.concatenate([getattr(part, f.name) for part in parts])
         for f in fields(InverseDynamicsResult)
-        if f.name not in ("joint_reactions", "joint_names")
+        if f.name not in ("q", "q_dot", "q_ddot", "joint_reactions", "joint_names")
     }
     first = parts[0]
     return InverseDynamicsResult(
         **joined,
+        q=states[0],
+        q_dot=states[1],
+        q_ddot=states[2],
         joint_reactions=(
             None if first.joint_reactions is None else np.concatenate([p.joint_reactions for p in parts])
         ),
@@ -224,7 +233,7 @@ def inverse_dynamics_state(
         w = None if W is None else W[rows]
         return actuator_forces(ws, kin, (q, v, a), rnea_pass(ws, q, v, a), w, reactions, passive)
 
-    return concatenate(closed_blocks(ws, Q, False, W is not None, max_condition, block))
+    return concatenate(closed_blocks(ws, Q, False, W is not None, max_condition, block), (Q, V, A))
 
 
 _gesv, _gecon, _lange = lapack.dgesv, lapack.dgecon, lapack.dlange
@@ -335,29 +344,33 @@ def inverse_dynamics(
 
     def block(rows: slice, kin: dict, passive: tuple[np.ndarray, np.ndarray]) -> InverseDynamicsResult:
         w = None if W is None else W[rows]
-        return _actuator_block(ws, Q[rows], (Dd[rows], Ddd[rows]), w, kin, passive, reactions)
+        states = (Q[rows], V[rows], A[rows])
+        return _actuator_block(ws, states, (Dd[rows], Ddd[rows]), w, kin, passive, reactions)
 
-    return concatenate(closed_blocks(ws, Q, False, W is not None, max_condition, block))
+    V, A = np.empty_like(Q), np.empty_like(Q)  # the blocks fill their rows
+    return concatenate(closed_blocks(ws, Q, False, W is not None, max_condition, block), (Q, V, A))
 
 
 def _actuator_block(
     ws: SolverCache,
-    Q: np.ndarray,
+    states: tuple[np.ndarray, np.ndarray, np.ndarray],
     rates: tuple[np.ndarray, np.ndarray],
     W: np.ndarray | None,
     kin: dict,
     passive: tuple[np.ndarray, np.ndarray],
     reactions: bool,
 ) -> InverseDynamicsResult:
-    """The forces of one block of :func:`inverse_dynamics`: q_dot, q_ddot on the closure, then RNEA."""
+    """The forces of one block of :func:`inverse_dynamics`: q_dot, q_ddot on the closure, then RNEA.
+
+    ``states`` are the block's rows of Q and of the V, A it fills.
+    """
+    Q, V, A = states
     Dd, Ddd = rates
     Jp_inv = passive[0]
     Jc_a = kin["Jc"][:, :, ws.act]
-    V = np.empty_like(Q)
     V[:, ws.act] = Dd
     V[:, ws.pas] = -mv(Jp_inv, mv(Jc_a, Dd))
     drift = closure_drift(ws, kin, V, motion_pass(ws, Q, V))
-    A = np.empty_like(Q)
     A[:, ws.act] = Ddd
     A[:, ws.pas] = -mv(Jp_inv, drift + mv(Jc_a, Ddd))
     tau = rnea_pass(ws, Q, V, A)

@@ -171,25 +171,30 @@ def task_space_forces(
 
     def block(rows: slice, kin: dict, passive: tuple[np.ndarray, np.ndarray]) -> InverseDynamicsResult:
         w = None if W is None else W[rows]
-        return _task_block(
-            ws, (C[rows], Cd[rows], Cdd[rows]), Q[rows], w, kin, passive, reactions, rows.start
-        )
+        block_motion = (C[rows], Cd[rows], Cdd[rows])
+        states = (Q[rows], V[rows], A[rows])
+        return _task_block(ws, block_motion, states, w, kin, passive, reactions, rows.start)
 
-    return concatenate(closed_blocks(ws, Q, True, W is not None, max_condition, block))
+    V, A = np.empty_like(Q), np.empty_like(Q)  # the blocks fill their rows
+    return concatenate(closed_blocks(ws, Q, True, W is not None, max_condition, block), (Q, V, A))
 
 
 def _task_block(
     ws: SolverCache,
     motion: tuple[np.ndarray, np.ndarray, np.ndarray],
-    Q: np.ndarray,
+    states: tuple[np.ndarray, np.ndarray, np.ndarray],
     W: np.ndarray | None,
     kin: dict,
     passive: tuple[np.ndarray, np.ndarray],
     reactions: bool,
     offset: int,
 ) -> InverseDynamicsResult:
-    """The forces of one block of :func:`task_space_forces` (its first sample is ``offset``)."""
+    """The forces of one block of :func:`task_space_forces` (its first sample is ``offset``).
+
+    ``states`` are the block's rows of Q and of the V, A it fills.
+    """
     C, Cd, Cdd = motion
+    Q, V, A = states
     Jp_inv = passive[0]
     G, einv = _task_rows(ws, kin, C)
     # [Jc; G] x = [b; r] by blocks: x_p = -Jc_p^-1 (b + Jc_a x_a) and S x_a = r + G_p Jc_p^-1 b,
@@ -198,14 +203,12 @@ def _task_block(
     P = Jp_inv @ kin["Jc"][:, :, ws.act]
     G_p = G[:, :, ws.pas]
     S = G[:, :, ws.act] - (G_p @ P)
-    V = np.empty_like(Q)
     V[:, ws.act] = _solve_task(S, Cd, offset)
     V[:, ws.pas] = -mv(P, V[:, ws.act])
     rates = motion_pass(ws, Q, V)
     drift = closure_drift(ws, kin, V, rates)
     omega, omega_dot, lin_acc = platform_motion(ws, kin, V, rates)
     jd = mv(Jp_inv, drift)
-    A = np.empty_like(Q)
     bias = _task_bias(ws, C, einv, omega, omega_dot, lin_acc)
     A[:, ws.act] = _solve_task(S, Cdd - bias + mv(G_p, jd), offset)
     A[:, ws.pas] = -jd - mv(P, A[:, ws.act])
