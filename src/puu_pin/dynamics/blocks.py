@@ -22,9 +22,11 @@ import numpy as np
 from puu_pin.dynamics.solver import SolverCache, check_closed, kinematic_pass, passive_inverse
 from puu_pin.exceptions import KinematicsError, SingularPoseError
 
-BLOCK = 1024
-"""Samples a block: 1024 and 2048 ran 10 000 drilling-feed samples without a page fault
-(``resource.getrusage``'s minor faults), 4096 page-faulted more than one batch."""
+BLOCK = 512
+"""Samples a block. On the 10 000-sample drilling feed (``resource.getrusage``'s minor faults a
+call, process time): one batch 6 747 faults; blocks of 2048 about 5 300, of 1024 2 300-2 700,
+of 512 300-1 300, and 512 as fast as 1024 or faster (17.6-18.1 us a sample against 17.9-20.3);
+of 256 almost none, but 19-21 us (the numpy calls of a block cost more than the faults save)."""
 
 T = TypeVar("T")
 
