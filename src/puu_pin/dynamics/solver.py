@@ -301,16 +301,17 @@ def passive_inverse(
     """
     # LAPACK's batched inverse, not the one-sample route's compiled Gauss-Jordan: that one
     # costs 3 us a sample less here, but compiling it costs a fresh environment's study 3-7 s
-    scaled = np.take(Jc, ws.pas, axis=2)
-    scaled *= ws.row_scale[:, None]
-    ones = np.ones(scaled.shape[1])
+    Jcp = np.take(Jc, ws.pas, axis=2)
+    rs = ws.row_scale
+    ones = np.ones(Jcp.shape[1])
     with np.errstate(all="ignore"):
         try:
-            inv_scaled = np.linalg.inv(scaled)
+            inv = np.linalg.inv(Jcp)
         except np.linalg.LinAlgError:
-            inv_scaled = np.stack([_safe_inv(s) for s in scaled])
-        # 1-norms, the largest column sum of |entries|; ones @ |A| sums a column in one product
-        cond = (ones @ np.abs(scaled)).max(axis=1) * (ones @ np.abs(inv_scaled)).max(axis=1)
+            inv = np.stack([_safe_inv(s) for s in Jcp])
+        # The 1-norms (largest column sums of |entries|) of D Jc_p and of its inverse Jc_p^-1 D^-1,
+        # from Jc_p and Jc_p^-1 with D's row weights: no scaled copies.
+        cond = (rs @ np.abs(Jcp)).max(axis=1) * ((ones @ np.abs(inv)) / rs).max(axis=1)
     cond = np.where(np.isfinite(cond), cond, np.inf)
     bad = np.flatnonzero(~(cond <= max_condition))
     if bad.size:
@@ -323,8 +324,7 @@ def passive_inverse(
         err.index = k + offset
         err.condition = float(cond[k])
         raise err
-    inv_scaled *= ws.row_scale  # Jc_p^-1 = inv(D Jc_p) D
-    return inv_scaled, cond
+    return inv, cond
 
 
 def _safe_inv(a: np.ndarray) -> np.ndarray:
