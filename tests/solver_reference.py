@@ -106,7 +106,8 @@ def reference_pose_forces(mechanism, C, Cd, Cdd, tool_wrench=None, reactions=Fal
     G_p = G[:, :, ws.pas]
     S = G[:, :, ws.act] - (G_p @ P)
     V = np.empty_like(Q)
-    V[:, ws.act] = task_space._solve_task(S, Cd)
+    S_inv = task_space._task_inverse(S)
+    V[:, ws.act] = mv(S_inv, Cd)
     V[:, ws.pas] = -mv(P, V[:, ws.act])
     rates = motion_pass(ws, Q, V, platform=True)
     drift = closure_drift(ws, kin, V, rates)
@@ -114,7 +115,7 @@ def reference_pose_forces(mechanism, C, Cd, Cdd, tool_wrench=None, reactions=Fal
     jd = mv(Jp_inv, drift)
     A = np.empty_like(Q)
     bias = task_space._task_bias(ws, C, einv, omega, omega_dot, lin_acc)
-    A[:, ws.act] = task_space._solve_task(S, Cdd - bias + mv(G_p, jd))
+    A[:, ws.act] = mv(S_inv, Cdd - bias + mv(G_p, jd))
     A[:, ws.pas] = -jd - mv(P, A[:, ws.act])
     tau = rnea_pass(ws, Q, V, A)
     return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, (Jp_inv, cond))

@@ -89,13 +89,14 @@ def _task_bias(ws, C, einv, omega, omega_dot, lin_acc) -> np.ndarray:
     return out
 
 
-def _solve_task(S: np.ndarray, rhs: np.ndarray, offset: int = 0) -> np.ndarray:
-    """Solve the (N, 3, 3) systems dc/dd x = rhs; a singular one is a leg singularity.
+def _task_inverse(S: np.ndarray, offset: int = 0) -> np.ndarray:
+    """(N, 3, 3) inverses of the task maps dc/dd (one LU each serves q_dot and q_ddot).
 
-    The error names the sample of smallest |det| (``offset`` added: the first of its block).
+    A singular one is a leg singularity: the error names the sample of smallest |det|
+    (``offset`` added: the first of its block).
     """
     try:
-        return np.linalg.solve(S, rhs[..., None])[..., 0]
+        return np.linalg.inv(S)
     except np.linalg.LinAlgError:
         k = offset + int(np.argmin(np.abs(np.linalg.det(S))))
         err = SingularPoseError(
@@ -203,14 +204,15 @@ def _task_block(
     P = Jp_inv @ kin["Jc"][:, :, ws.act]
     G_p = G[:, :, ws.pas]
     S = G[:, :, ws.act] - (G_p @ P)
-    V[:, ws.act] = _solve_task(S, Cd, offset)
+    S_inv = _task_inverse(S, offset)
+    V[:, ws.act] = mv(S_inv, Cd)
     V[:, ws.pas] = -mv(P, V[:, ws.act])
     rates = motion_pass(ws, Q, V)
     drift = closure_drift(ws, kin, V, rates)
     omega, omega_dot, lin_acc = platform_motion(ws, kin, V, rates)
     jd = mv(Jp_inv, drift)
     bias = _task_bias(ws, C, einv, omega, omega_dot, lin_acc)
-    A[:, ws.act] = _solve_task(S, Cdd - bias + mv(G_p, jd), offset)
+    A[:, ws.act] = mv(S_inv, Cdd - bias + mv(G_p, jd))
     A[:, ws.pas] = -jd - mv(P, A[:, ws.act])
     tau = rnea_pass(ws, Q, V, A)
     return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, passive)
