@@ -40,6 +40,7 @@ def cached(pristine, tmp_path, monkeypatch):
     folder.mkdir()
     (folder / name).write_bytes(data)
     monkeypatch.setenv(grid_cache.CACHE_ENV, str(folder))
+    monkeypatch.setattr(grid_cache, "SHIPPED_GRIDS", tmp_path / "none")  # a rebuild builds
     builds = []
     monkeypatch.setattr(grid_cache, "distance_grid", lambda m: builds.append(1) or reference)
     return mesh, reference, folder / name, builds

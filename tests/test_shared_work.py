@@ -109,6 +109,7 @@ def test_a_damaged_cache_file_is_rebuilt_and_an_unwritable_one_only_costs_the_bu
     from puu_pin.collision import bone_grid, grid_cache, load_bone
 
     monkeypatch.setenv(grid_cache.CACHE_ENV, str(tmp_path))
+    monkeypatch.setattr(grid_cache, "SHIPPED_GRIDS", tmp_path / "none")  # built here, not the package's
     mesh = load_bone().mesh
     reference = grid_cache.cached_distance_grid(mesh)
     path = tmp_path / f"grid-{grid_cache.grid_key(mesh)}.npz"
@@ -137,6 +138,7 @@ def test_a_grid_being_built_by_another_process_is_waited_for_and_read(tmp_path, 
     from puu_pin.collision import bone_grid, grid_cache, load_bone
 
     monkeypatch.setenv(grid_cache.CACHE_ENV, str(tmp_path))
+    monkeypatch.setattr(grid_cache, "SHIPPED_GRIDS", tmp_path / "none")  # built here, not the package's
     mesh = load_bone().mesh
     key = grid_cache.grid_key(mesh)
     reference = bone_grid.distance_grid(mesh)

@@ -21,6 +21,13 @@ the one that was built, bit for bit (tested).
 
 Where: ``$PUU_PIN_CACHE_DIR`` if set (``off`` or an empty value: no disk cache), else
 ``$XDG_CACHE_HOME/puu_pin`` or ``~/.cache/puu_pin``.
+
+The default bone's grid ships with the package (:data:`SHIPPED_GRIDS`, about 0.2 MB compressed,
+made by ``tools/ship_bone_grid.py``): where a grid would be built, a shipped file of the same key
+is read instead (checked as any cache file) and written to the disk cache. Its name is the key,
+so it serves only a mesh whose vertices and faces are those it was built from, bit for bit, and
+this package version; on a machine whose procedural femur differs in one bit the grid is built
+as before. tests/test_shipped_grid.py builds the grid again and compares it byte for byte.
 """
 
 from __future__ import annotations
@@ -51,6 +58,9 @@ from puu_pin.version import __version__
 
 FORMAT = 2
 """Version of the cached file's layout and of the grid's construction (part of the hash)."""
+
+SHIPPED_GRIDS = Path(__file__).with_name("data")
+"""The package's folder of shipped grids, ``grid-<key>.npz`` (read only)."""
 
 
 def grid_key(mesh, pitch: float = GRID_PITCH, margin: float = GRID_MARGIN) -> str:
@@ -144,6 +154,12 @@ def _read(path: Path, key: str, mesh) -> DistanceGrid | None:
     )
 
 
+def _arrays(grid: DistanceGrid) -> dict[str, np.ndarray]:
+    """The fields a file holds, by name, in the dtypes it holds them in."""
+    types = {name: np.float32 if name == "sdf" else np.float64 for name in _FIELDS}
+    return {name: np.asarray(getattr(grid, name), dtype=types[name]) for name in _FIELDS}
+
+
 def _shared_with_others(folder: Path) -> str | None:
     """Why ``folder`` may hold another user's files (None when only this user can write it)."""
     try:
@@ -159,8 +175,7 @@ def _shared_with_others(folder: Path) -> str | None:
 
 def _write(folder: Path, path: Path, key: str, grid: DistanceGrid) -> None:
     """Write atomically (a temporary file renamed), so a reader never sees half a file."""
-    types = {name: np.float32 if name == "sdf" else np.float64 for name in _FIELDS}
-    values = {name: np.asarray(getattr(grid, name), dtype=types[name]) for name in _FIELDS}
+    values = _arrays(grid)
     try:
         folder.mkdir(parents=True, exist_ok=True, mode=0o700)
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=".grid-", suffix=".npz")
@@ -178,18 +193,19 @@ def _write(folder: Path, path: Path, key: str, grid: DistanceGrid) -> None:
 def cached_distance_grid(mesh) -> DistanceGrid:
     """:func:`~puu_pin.collision.bone_grid.distance_grid` of ``mesh``, read from the disk cache when there.
 
-    Built (and written to the cache) when the cache is off, empty for this mesh, or unreadable.
+    Otherwise (the cache off, empty for this mesh, or unreadable) the shipped grid of the same key
+    if there is one, else built; either is written to the cache.
     """
+    key = grid_key(mesh)
     folder = cache_dir()
     if folder is None:
-        return distance_grid(mesh)
+        return _shipped_or_built(mesh, key)
     shared = _shared_with_others(folder)
     if shared is not None:
         warnings.warn(
             GridCacheWarning(f"bone grid cache folder {str(folder)!r} not used ({shared})"), stacklevel=2
         )
-        return distance_grid(mesh)
-    key = grid_key(mesh)
+        return _shipped_or_built(mesh, key)
     path = folder / f"grid-{key}.npz"
     seen = _stamp(path)
     grid = _read(path, key, mesh)
@@ -198,9 +214,36 @@ def cached_distance_grid(mesh) -> DistanceGrid:
             if _stamp(path) != seen:  # written by another process while this one waited
                 grid = _read(path, key, mesh)
             if grid is None:
-                grid = distance_grid(mesh)
+                grid = _shipped_or_built(mesh, key)
                 _write(folder, path, key, grid)
     return grid
+
+
+def _shipped_or_built(mesh, key: str) -> DistanceGrid:
+    """The shipped grid named ``key`` (checked as a cache file), else the grid built from ``mesh``."""
+    shipped = SHIPPED_GRIDS / f"grid-{key}.npz"
+    grid = _read(shipped, key, mesh) if shipped.is_file() else None
+    return distance_grid(mesh) if grid is None else grid
+
+
+def write_shipped_grid(mesh, folder: Path = SHIPPED_GRIDS) -> Path:
+    """Build the grid of ``mesh`` and write it into ``folder`` as the shipped grid (compressed).
+
+    Every other ``grid-*.npz`` of ``folder`` is removed (a package ships the default bone's grid
+    only). Returns the file's path. Run by ``tools/ship_bone_grid.py`` when the grid's key changes
+    (the package version, :data:`FORMAT`, the procedural femur); tests/test_shipped_grid.py fails
+    until then.
+    """
+    key = grid_key(mesh)
+    values = _arrays(distance_grid(mesh))
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"grid-{key}.npz"
+    for old in folder.glob("grid-*.npz"):
+        if old != path:
+            old.unlink()
+    with open(path, "wb") as handle:
+        np.savez_compressed(handle, key=np.array(key), checksum=np.array(_checksum(key, values)), **values)
+    return path
 
 
 LOCK_WAIT_S = 60.0
@@ -251,4 +294,12 @@ def _building(folder: Path, key: str) -> Iterator[None]:
         os.close(fd)  # releases the lock
 
 
-__all__ = ["CACHE_ENV", "GridCacheWarning", "cache_dir", "cached_distance_grid", "grid_key"]
+__all__ = [
+    "CACHE_ENV",
+    "SHIPPED_GRIDS",
+    "GridCacheWarning",
+    "cache_dir",
+    "cached_distance_grid",
+    "grid_key",
+    "write_shipped_grid",
+]
