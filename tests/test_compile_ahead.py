@@ -28,8 +28,10 @@ if mode == "later" and started:  # the study reaches the kernels after the proce
 from puu_pin import Design
 from puu_pin.collision.bone_grid import DistanceGrid
 from puu_pin.collision.segments import box_sdf, segment_convex_sdf
+from puu_pin.kinematics import feasible
 from puu_pin.kinematics.forward import NO_LEGS, NO_Q, compiled_pose
 pending_before = sorted(ahead.pending)  # the kernel modules are imported on the first call only
+mask = feasible(Design(), np.zeros(4), np.zeros(4), np.linspace(0.15, 0.25, 4))
 segment_convex_sdf(np.zeros((3, 3)), np.ones((3, 3)), box_sdf, (0.02, 0.01, 0.01))
 grid = DistanceGrid(sdf=np.ones((3, 3, 3), dtype=np.float32), origin=np.zeros(3), pitch=0.5, slack=0.1,
                     box_lo=np.zeros(3), box_hi=np.ones(3))
@@ -37,14 +39,15 @@ grid.part_bounds(np.full((2, 3, 3), 0.25), np.ones(3, dtype=bool))
 pose = compiled_pose(Design(), np.full(3, 0.001), NO_LEGS, NO_Q)
 pending_after = sorted(ahead.pending)
 from puu_pin.collision import compiled_bone_grid, compiled_segments
-from puu_pin.kinematics import compiled_scalar
-kernels = [compiled_segments.search, compiled_bone_grid.part_bounds, compiled_scalar.solve_pose]
+from puu_pin.kinematics import compiled_inverse, compiled_scalar
+kernels = [compiled_inverse.solve_2r1t, compiled_segments.search, compiled_bone_grid.part_bounds,
+           compiled_scalar.solve_pose]
 stats = [[sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values())] for k in kernels]
 if started:
     ahead._process.wait(timeout=120)
 ahead.close()
 print(json.dumps({"started": started, "stats": stats, "before": pending_before, "after": pending_after,
-                  "pose": list(pose)}))
+                  "pose": list(pose), "mask": mask.tolist()}))
 """
 
 
@@ -75,7 +78,7 @@ def test_the_study_loads_what_the_process_compiled_and_compiles_nothing_twice(tm
     again = _run(tmp_path, "later")
     assert not again["started"]
     assert again["stats"] == [[1, 0]] * len(KERNEL_MODULES)
-    assert again["pose"] == first["pose"]
+    assert again["pose"] == first["pose"] and again["mask"] == first["mask"]
 
 
 @pytest.mark.skipif(_cores() < 2, reason="the process is started with two cores or more only")
@@ -116,3 +119,24 @@ def test_nothing_is_started_when_switched_off_or_not_wanted(tmp_path, monkeypatc
     ahead = Ahead("2R1T")
     assert ahead.pid is None and not ahead.pending
     ahead.close()
+
+
+def test_the_process_compiles_in_the_studys_order_without_the_layers(tmp_path):
+    """What the process runs: each module's line in :data:`KERNEL_MODULES`' order, no layer's ``__init__``."""
+    code = (
+        "import sys, importlib.util as u\n"
+        f"spec = u.spec_from_file_location('puu_pin_compile_ahead', {compile_ahead.__file__!r})\n"
+        "module = u.module_from_spec(spec)\n"
+        "spec.loader.exec_module(module)\n"
+        f"module.prepare('2R1T', {str(tmp_path)!r})\n"
+        "print(' '.join(sorted(sys.modules)))\n"
+    )
+    environ = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    command = [sys.executable, "-P", "-c", code]
+    out = subprocess.run(command, env=environ, capture_output=True, text=True, check=True, timeout=300)
+    out = out.stdout.splitlines()
+    assert out[:-1] == [f"ready {m}" for m in KERNEL_MODULES]
+    modules = set(out[-1].split())
+    assert set(KERNEL_MODULES) <= modules
+    for heavy in ("puu_pin.robot", "puu_pin.dynamics", "trimesh", "scipy.ndimage", "matplotlib"):
+        assert heavy not in modules, heavy

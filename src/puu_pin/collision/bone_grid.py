@@ -6,7 +6,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
 
 GRID_PITCH = 0.001
 """Spacing of the bone's distance grid [m] (raised for large bones to keep :data:`GRID_NODES`)."""
@@ -148,6 +147,10 @@ def distance_grid(mesh, pitch: float = GRID_PITCH, margin: float = GRID_MARGIN) 
     idx = np.clip(np.rint((samples - origin) / pitch).astype(np.int64), 0, shape - 1)
     marked = np.zeros(tuple(shape), dtype=bool)
     marked[idx[:, 0], idx[:, 1], idx[:, 2]] = True
+    # scipy.ndimage (about 0.3 s to import) only where a grid is built: a process that reads one
+    # (the disk cache, the shipped grid) or looks it up (the compile-ahead process) does without it
+    from scipy import ndimage
+
     sdf = ndimage.distance_transform_edt(~marked, sampling=pitch)
     sdf[inside] *= -1.0
     return DistanceGrid(

@@ -1,12 +1,16 @@
-"""A first study's late numba kernels and bone grid made by a second process, each by one process.
+"""A first study's numba kernels compiled by a second process, each by one process.
 
 With an empty numba cache a quick study compiles its kernels on first use, several seconds of
 CPU (listed in docs/performance.md). numba's compiler is mostly Python and keeps the GIL (a
 thread compiling leaves the main thread a quarter of its speed), so a thread would not overlap
 it. :class:`Ahead` starts one process that compiles the kernels of :data:`KERNEL_MODULES`
-through their public routes, with the argument types the study passes (the one-pose FK, the
-largest and needed last, first); numba writes each into its disk cache (every kernel is
-``cache=True``) and the process then prints ``ready <module>``.
+through their public routes, with the argument types the study passes, in the order the study
+needs them; numba writes each into its disk cache (every kernel is ``cache=True``) and the
+process then prints ``ready <module>``. The process imports only what those routes need:
+``puu_pin`` and the subpackages of :data:`BARE_PACKAGES` are made importable without running
+their ``__init__`` (every layer, Pinocchio, coal, trimesh: about 1.2 s of CPU), so it starts
+compiling about half a second after it starts, early enough to have the batch IK, which the
+study needs about two seconds in.
 
 Each module is claimed by whichever process gets to it first (a file created with ``O_EXCL`` in
 a folder of this study). Until its first import of one of these modules the study computes; at
@@ -14,10 +18,10 @@ that import (the kernels are imported on their first call only) a module the pro
 claimed is waited for (its line), so numba finds its kernels in the disk cache when the study
 first calls them, and a module the process has not reached is claimed by the study, which
 compiles it, and skipped by the process. So no kernel is compiled twice, and the study waits at
-most for the module the process is on. The process then builds the default bone's distance grid
-if the study has not (the grid cache's lock makes the other process wait for it and read it).
-If the process fails, ends without the line or takes longer than :data:`WAIT_S`, the study
-compiles that module's kernels itself, as without this process.
+most for the module the process is on. If the process fails, ends without the line or takes
+longer than :data:`WAIT_S`, the study compiles that module's kernels itself, as without this
+process. (The default bone's distance grid is not built here: it ships with the package,
+:mod:`puu_pin.collision.grid_cache`.)
 
 Started only when the study runs every section, at least two cores are available, no stamp
 says it was done for these sources, this numba and Python and this numba cache folder, and
@@ -43,17 +47,20 @@ ENV = "PUU_PIN_COMPILE_AHEAD"
 """Set to ``0`` to switch the process off."""
 
 KERNEL_MODULES = (
-    "puu_pin.kinematics.compiled_scalar",
+    "puu_pin.kinematics.compiled_inverse",
     "puu_pin.collision.compiled_segments",
     "puu_pin.collision.compiled_bone_grid",
+    "puu_pin.kinematics.compiled_scalar",
 )
-"""The modules whose kernels a quick study needs late, in the order the process compiles them.
+"""The modules whose kernels a quick study needs, in the order the process compiles them.
 
-The one-pose FK first: the largest (about 2.5 s of CPU), needed last (the accuracy section), so
-the study never waits long for it; the golden search and the grid bounds, needed about halfway,
-are compiled by the study itself when the process has not reached them (on a loaded machine).
-Not the batch IK (:mod:`puu_pin.kinematics.compiled_inverse`): the study needs it a second or
-two after its start, before this process could have it (measured in docs/performance.md)."""
+The order the study needs them in: the batch IK (its kinematics section, about two seconds
+in), the golden search and the grid bounds (the workspace section, about halfway), the one-pose
+FK (the largest, about 2 s of CPU; the accuracy section, last). Measured in docs/performance.md
+("The cold start (issue 22, fifth round)")."""
+
+BARE_PACKAGES = ("puu_pin", "puu_pin.kinematics", "puu_pin.collision")
+"""The packages the process imports modules of without running their ``__init__``."""
 
 WAIT_S = 30.0
 """The longest the study waits for a module the process is compiling before it compiles it too [s]."""
@@ -101,21 +108,50 @@ def _claim(folder: str, module: str) -> bool:
     return True
 
 
+def _bare_packages() -> None:
+    """Make :data:`BARE_PACKAGES` importable as folders only (their ``__init__`` not run).
+
+    The kernels' modules and the routes to them import numpy, numba and a few modules of their
+    own layer, by module path; the packages' ``__init__`` would import every layer. The modules
+    keep their names and files, so numba's disk cache holds their kernels under the same keys
+    as in the study's process.
+    """
+    import importlib.machinery
+    import importlib.util
+
+    for name in BARE_PACKAGES:
+        if name in sys.modules:
+            continue
+        spec = importlib.machinery.ModuleSpec(name, None, is_package=True)
+        spec.submodule_search_locations = [str(_PACKAGE.joinpath(*name.split(".")[1:]))]
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        parent, _, child = name.rpartition(".")
+        if parent:
+            setattr(sys.modules[parent], child, module)
+
+
 def prepare(mobility: str, claims: str) -> None:
-    """Compile every kernel of :data:`KERNEL_MODULES`, then build the default bone's grid.
+    """Compile every kernel of :data:`KERNEL_MODULES`, in that order.
 
     What the process runs. Each module's kernels are called through the route the study calls
     them by, with the argument types it passes (one signature each), for a design of
     ``mobility``, and ``ready <module>`` is printed. A module the study has claimed (in the
     folder ``claims``) is skipped; for a step that fails ``failed <module>`` is printed, and the
-    study compiles it then. The grid last, into the grid cache under its lock
-    (:mod:`puu_pin.collision.grid_cache`): one of the two processes builds it, the other reads it.
+    study compiles it then.
     """
+    _bare_packages()
     import numpy as np
 
     from puu_pin.design import Design
 
     design = Design(mobility=mobility)
+
+    def inverse() -> None:
+        from puu_pin.kinematics.compiled_inverse import solve_mask
+
+        flat = np.zeros(2)
+        solve_mask(design, flat, flat, flat, True)
 
     def segments() -> None:
         from puu_pin.collision.segments import box_sdf, segment_convex_sdf
@@ -136,7 +172,7 @@ def prepare(mobility: str, claims: str) -> None:
 
         compiled_pose(design, np.zeros(3), NO_LEGS, NO_Q)
 
-    for module, step in zip(KERNEL_MODULES, (scalar, segments, bone_grid), strict=True):
+    for module, step in zip(KERNEL_MODULES, (inverse, segments, bone_grid, scalar), strict=True):
         try:
             if not _claim(claims, module):
                 continue  # the study got there first and compiles it
@@ -148,12 +184,6 @@ def prepare(mobility: str, claims: str) -> None:
             print(FAILED, module, flush=True)
             continue
         print(READY, module, flush=True)
-    try:  # the default bone's grid, under its lock: if the study builds it, this waits and reads it
-        from puu_pin.collision import cached_distance_grid, load_bone
-
-        cached_distance_grid(load_bone().mesh)
-    except Exception:  # the study builds it
-        pass
 
 
 class _WaitOnImport(importlib.abc.MetaPathFinder):
@@ -275,4 +305,4 @@ class Ahead:
             shutil.rmtree(self._claims, ignore_errors=True)
 
 
-__all__ = ["ENV", "KERNEL_MODULES", "WAIT_S", "Ahead", "prepare"]
+__all__ = ["BARE_PACKAGES", "ENV", "KERNEL_MODULES", "WAIT_S", "Ahead", "prepare"]
