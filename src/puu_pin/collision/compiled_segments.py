@@ -27,7 +27,11 @@ BOX, CYLINDER = 0, 1
 """The SDF kinds of :func:`search`."""
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+# Not ``inline="always"``: numba would type and lower its six calls in :func:`search` six times
+# (1.15-1.2 s to compile the search, 0.7-0.76 s without), and LLVM inlines the call anyway: the
+# same speed and the same bits (measured in docs/performance.md, "The cold start (issue 22,
+# fifth round)"; the search's loop has branches and is not vectorized either way).
+@njit(cache=True, error_model="numpy")
 def _sdf(kind, x, y, z, a, b, c):
     """box_sdf (half sizes a, b, c) or cylinder_sdf (radius a, half height b) at one point."""
     if kind == BOX:
