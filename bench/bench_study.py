@@ -114,6 +114,8 @@ def cold_start(repeats: int) -> None:
             first, first_study = _probed_study(cache, numba_cache)
             second, second_study = _probed_study(cache, numba_cache)
         waited = sum(w["wall"] for w in first_study["waits"])
+        compiled = sum(c["own_cpu"] for c in first_study["records"] if c["cache"] == "miss")
+        grids = sum(g["cpu"] for g in first_study["grids"])
         print(
             f"repeat {r + 1}: first (empty numba and grid caches) {first[0]:6.2f} s wall {first[1]:6.2f} s "
             f"CPU; second {second[0]:6.2f} s wall {second[1]:6.2f} s CPU; first / second "
@@ -121,6 +123,15 @@ def cold_start(repeats: int) -> None:
             f"{first_study['cpu']:5.2f} / {second_study['cpu']:5.2f} s CPU = "
             f"{first_study['cpu'] / second_study['cpu']:.2f}, it waited "
             f"{waited:4.2f} s for the compile-ahead process"
+        )
+        waits = ", ".join(
+            f"{w['module'].rpartition('.')[2]} at {w['start']:.1f} s {w['wall']:.2f} s"
+            + ("" if w["ready"] else " (then compiled here)")
+            for w in first_study["waits"]
+        )
+        print(
+            f"  first study process: compiled {compiled:4.2f} s CPU of kernels itself, built grids "
+            f"{grids:4.2f} s CPU; waits: {waits or 'none'}"
         )
 
 
