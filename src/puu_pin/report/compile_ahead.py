@@ -4,13 +4,13 @@ With an empty numba cache a quick study compiles its kernels on first use, sever
 CPU (listed in docs/performance.md). numba's compiler is mostly Python and keeps the GIL (a
 thread compiling leaves the main thread a quarter of its speed), so a thread would not overlap
 it. :class:`Ahead` starts one process that compiles the kernels of :data:`KERNEL_MODULES`
-through their public routes, with the argument types the study passes, in the order the study
-needs them; numba writes each into its disk cache (every kernel is ``cache=True``) and the
-process then prints ``ready <module>``. The process imports only what those routes need:
-``puu_pin`` and the subpackages of :data:`BARE_PACKAGES` are made importable without running
-their ``__init__`` (every layer, Pinocchio, coal, trimesh: about 1.2 s of CPU), so it starts
-compiling about half a second after it starts, early enough to have the batch IK, which the
-study needs about two seconds in.
+through their public routes, with the argument types the study passes (the batch IK first, then
+the one-pose FK, the largest); numba writes each into its disk cache (every kernel is
+``cache=True``) and the process then prints ``ready <module>``. The process imports only what
+those routes need: ``puu_pin`` and the subpackages of :data:`BARE_PACKAGES` are made importable
+without running their ``__init__`` (every layer, Pinocchio's robot, coal, trimesh: about 1.2 s
+of CPU), so it starts compiling about half a second after it starts, early enough to have the
+batch IK, which the study needs about two seconds in.
 
 Each module is claimed by whichever process gets to it first (a file created with ``O_EXCL`` in
 a folder of this study). Until its first import of one of these modules the study computes; at
@@ -48,15 +48,16 @@ ENV = "PUU_PIN_COMPILE_AHEAD"
 
 KERNEL_MODULES = (
     "puu_pin.kinematics.compiled_inverse",
+    "puu_pin.kinematics.compiled_scalar",
     "puu_pin.collision.compiled_segments",
     "puu_pin.collision.compiled_bone_grid",
-    "puu_pin.kinematics.compiled_scalar",
 )
 """The modules whose kernels a quick study needs, in the order the process compiles them.
 
-The order the study needs them in: the batch IK (its kinematics section, about two seconds
-in), the golden search and the grid bounds (the workspace section, about halfway), the one-pose
-FK (the largest, about 2 s of CPU; the accuracy section, last). Measured in docs/performance.md
+The batch IK first (the kinematics section, a fifth of the way in), then the one-pose FK (the
+largest, about 2 s of CPU; needed a little after halfway), then the golden search and the grid
+bounds (0.7 and 0.4 s; needed a third of the way in, so the study often compiles them itself).
+With the FK last the study waited 3.6-8.1 s for it under load; measured in docs/performance.md
 ("The cold start (issue 22, fifth round)")."""
 
 BARE_PACKAGES = ("puu_pin", "puu_pin.kinematics", "puu_pin.collision")
@@ -172,7 +173,7 @@ def prepare(mobility: str, claims: str) -> None:
 
         compiled_pose(design, np.zeros(3), NO_LEGS, NO_Q)
 
-    for module, step in zip(KERNEL_MODULES, (inverse, segments, bone_grid, scalar), strict=True):
+    for module, step in zip(KERNEL_MODULES, (inverse, scalar, segments, bone_grid), strict=True):
         try:
             if not _claim(claims, module):
                 continue  # the study got there first and compiles it
