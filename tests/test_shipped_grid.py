@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import warnings
+from importlib import metadata
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -38,25 +40,72 @@ def _same_bytes(grid, reference) -> None:
         assert _bytes(got) == _bytes(want), name
 
 
+MESH_LIBRARIES = ("trimesh", "manifold3d", "numpy")
+"""What the procedural femur's vertices and faces come from besides this package (its key hashes them)."""
+
+
+def _pinned(name: str) -> str | None:
+    """The version constraints.txt pins for ``name`` (the set CI tested and the grid was made with)."""
+    path = Path(__file__).resolve().parents[1] / "constraints.txt"
+    for line in path.read_text().splitlines() if path.is_file() else ():
+        if line.split("==")[0].strip().lower() == name:
+            return line.split("==")[1].split(";")[0].strip()
+    return None
+
+
+def _package_grid(mesh) -> Path:
+    """The package's shipped grid file for ``mesh``.
+
+    A file for another key is stale. When this environment's mesh libraries are not the pinned ones,
+    that can be theirs (a release that changes one bit of the femur's union changes the key): the
+    package then builds the grid as before (the other tests here check that route), and this
+    test says so as an expected failure instead of turning a new release's CI red. With the
+    pinned libraries a stale file is ours, and the test fails.
+    """
+    from puu_pin.collision import grid_cache
+
+    key = grid_cache.grid_key(mesh)
+    files = sorted(p.name for p in grid_cache.SHIPPED_GRIDS.glob("grid-*.npz"))
+    assert len(files) == 1, f"the package ships one grid, not {files}"
+    if files != [f"grid-{key}.npz"]:
+        versions = {n: (metadata.version(n), _pinned(n)) for n in MESH_LIBRARIES}
+        other = {n: v for n, v in versions.items() if v[0] != v[1]}
+        if other:
+            pytest.xfail(f"the femur's mesh differs with {other} (installed, pinned): the grid is built")
+        pytest.fail("the shipped grid is stale: run tools/ship_bone_grid.py")
+    return grid_cache.SHIPPED_GRIDS / files[0]
+
+
+@pytest.fixture(scope="module")
+def shipped_here(default_bone, tmp_path_factory):
+    """A folder holding the grid the tool writes for this environment's femur (fresh, never stale)."""
+    from puu_pin.collision import grid_cache
+
+    folder = tmp_path_factory.mktemp("shipped")
+    grid_cache.write_shipped_grid(default_bone[0], folder)
+    return folder
+
+
 def test_the_shipped_grid_is_the_default_bones_grid_byte_for_byte(default_bone):
     from puu_pin.collision import grid_cache
 
     mesh, reference = default_bone
-    key = grid_cache.grid_key(mesh)
-    files = sorted(p.name for p in grid_cache.SHIPPED_GRIDS.glob("grid-*.npz"))
-    assert files == [f"grid-{key}.npz"], "the shipped grid is stale: run tools/ship_bone_grid.py"
+    path = _package_grid(mesh)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # a failed check is a GridCacheWarning
-        shipped = grid_cache._read(grid_cache.SHIPPED_GRIDS / files[0], key, mesh)
+        shipped = grid_cache._read(path, grid_cache.grid_key(mesh), mesh)
     assert shipped is not None
     _same_bytes(shipped, reference)
-    assert (grid_cache.SHIPPED_GRIDS / files[0]).stat().st_size < 400_000  # compressed (2.2 MB raw)
+    assert path.stat().st_size < 400_000  # compressed (2.2 MB raw)
 
 
-def test_a_first_use_reads_the_shipped_grid_and_fills_the_cache(default_bone, tmp_path, monkeypatch):
+def test_a_first_use_reads_the_shipped_grid_and_fills_the_cache(
+    default_bone, shipped_here, tmp_path, monkeypatch
+):
     from puu_pin.collision import grid_cache
 
     mesh, reference = default_bone
+    monkeypatch.setattr(grid_cache, "SHIPPED_GRIDS", shipped_here)
 
     def no_build(*args, **kwargs):
         raise AssertionError("built instead of read from the package")
@@ -78,14 +127,16 @@ def test_a_first_use_reads_the_shipped_grid_and_fills_the_cache(default_bone, tm
         grid_cache.cached_distance_grid(other)
 
 
-def test_a_damaged_shipped_grid_is_ignored_with_one_line_and_built(default_bone, tmp_path, monkeypatch):
+def test_a_damaged_shipped_grid_is_ignored_with_one_line_and_built(
+    default_bone, shipped_here, tmp_path, monkeypatch
+):
     from puu_pin.collision import GridCacheWarning, bone_grid, grid_cache
 
     mesh, reference = default_bone
     key = grid_cache.grid_key(mesh)
     folder = tmp_path / "shipped"
     folder.mkdir()
-    source = grid_cache.SHIPPED_GRIDS / f"grid-{key}.npz"
+    source = shipped_here / f"grid-{key}.npz"
     with np.load(source, allow_pickle=False) as data:
         arrays = {name: data[name] for name in data.files}
     arrays["sdf"] = np.roll(arrays["sdf"], 1, axis=0)  # shifted: the checksum no longer matches
@@ -109,7 +160,7 @@ def test_the_tool_writes_the_file_the_package_ships(default_bone, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == [path.name]
     assert path.name == f"grid-{grid_cache.grid_key(mesh)}.npz"
     _same_bytes(grid_cache._read(path, grid_cache.grid_key(mesh), mesh), reference)
-    with np.load(path) as mine, np.load(grid_cache.SHIPPED_GRIDS / path.name) as shipped:
+    with np.load(path) as mine, np.load(_package_grid(mesh)) as shipped:
         assert sorted(mine.files) == sorted(shipped.files)
         assert str(mine["key"]) == str(shipped["key"])
         for name in FIELDS:  # the same arrays (not the checksum: it holds the zeros' signs)

@@ -232,7 +232,8 @@ def write_shipped_grid(mesh, folder: Path = SHIPPED_GRIDS) -> Path:
     Every other ``grid-*.npz`` of ``folder`` is removed (a package ships the default bone's grid
     only). Returns the file's path. Run by ``tools/ship_bone_grid.py`` when the grid's key changes
     (the package version, :data:`FORMAT`, the procedural femur); tests/test_shipped_grid.py fails
-    until then.
+    until then (or reports an expected failure when the mesh libraries are not the pinned ones
+    and their femur differs: the package then builds the grid, as it did before it shipped one).
     """
     key = grid_key(mesh)
     values = _arrays(distance_grid(mesh))
