@@ -37,7 +37,7 @@ limits (first bad sample index and the reason), closure residual of every config
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 import pinocchio as pin
@@ -45,13 +45,13 @@ from numpy.typing import ArrayLike
 from scipy.linalg import lapack
 
 from puu_pin.description import Mechanism
+from puu_pin.dynamics.blocks import closed_blocks
 from puu_pin.dynamics.inputs import motion_samples, wrench_samples
 from puu_pin.dynamics.reactions import joint_reactions
 from puu_pin.dynamics.solver import (
     LWA,
     MAX_CONDITION,
     SolverCache,
-    closed_pass,
     closure_drift,
     motion_pass,
     rnea_pass,
@@ -168,6 +168,34 @@ def actuator_forces(
     )
 
 
+def concatenate(
+    parts: list[InverseDynamicsResult], states: tuple[np.ndarray, np.ndarray, np.ndarray]
+) -> InverseDynamicsResult:
+    """One result of consecutive blocks' results (the blocks of :mod:`puu_pin.dynamics.blocks`).
+
+    ``states`` are the whole (Q, V, A), which the blocks' q, q_dot, q_ddot are views of: the
+    result holds them instead of joined copies.
+    """
+    if len(parts) == 1:
+        return parts[0]
+    joined = {
+        f.name: np.concatenate([getattr(part, f.name) for part in parts])
+        for f in fields(InverseDynamicsResult)
+        if f.name not in ("q", "q_dot", "q_ddot", "joint_reactions", "joint_names")
+    }
+    first = parts[0]
+    return InverseDynamicsResult(
+        **joined,
+        q=states[0],
+        q_dot=states[1],
+        q_ddot=states[2],
+        joint_reactions=(
+            None if first.joint_reactions is None else np.concatenate([p.joint_reactions for p in parts])
+        ),
+        joint_names=first.joint_names,
+    )
+
+
 def inverse_dynamics_state(
     mechanism: Mechanism,
     q: ArrayLike,
@@ -199,11 +227,13 @@ def inverse_dynamics_state(
     ws = solver_cache(mechanism)
     Q, V, A = motion_samples(("q", "q_dot", "q_ddot"), (q, q_dot, q_ddot), ws.model.nv)
     W = wrench_samples(tool_wrench, Q.shape[0])
-    kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, max_condition)
-    tau = np.empty_like(Q)
-    for k in range(Q.shape[0]):
-        tau[k] = pin.rnea(ws.model, ws.data, Q[k], V[k], A[k])
-    return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, (Jp_inv, cond))
+
+    def block(rows: slice, kin: dict, passive: tuple[np.ndarray, np.ndarray]) -> InverseDynamicsResult:
+        q, v, a = Q[rows], V[rows], A[rows]
+        w = None if W is None else W[rows]
+        return actuator_forces(ws, kin, (q, v, a), rnea_pass(ws, q, v, a), w, reactions, passive)
+
+    return concatenate(closed_blocks(ws, Q, False, W is not None, max_condition, block), (Q, V, A))
 
 
 _gesv, _gecon, _lange = lapack.dgesv, lapack.dgecon, lapack.dlange
@@ -311,14 +341,37 @@ def inverse_dynamics(
         Q = model.configuration(D[0], seed=seed, verify=False)[None, :]
     else:
         Q = model.configuration(D, seed=seed, verify=False)
-    kin, Jp_inv, cond = closed_pass(ws, Q, False, W is not None, max_condition, anchors=True)
+
+    def block(rows: slice, kin: dict, passive: tuple[np.ndarray, np.ndarray]) -> InverseDynamicsResult:
+        w = None if W is None else W[rows]
+        states = (Q[rows], V[rows], A[rows])
+        return _actuator_block(ws, states, (Dd[rows], Ddd[rows]), w, kin, passive, reactions)
+
+    V, A = np.empty_like(Q), np.empty_like(Q)  # the blocks fill their rows
+    return concatenate(closed_blocks(ws, Q, False, W is not None, max_condition, block), (Q, V, A))
+
+
+def _actuator_block(
+    ws: SolverCache,
+    states: tuple[np.ndarray, np.ndarray, np.ndarray],
+    rates: tuple[np.ndarray, np.ndarray],
+    W: np.ndarray | None,
+    kin: dict,
+    passive: tuple[np.ndarray, np.ndarray],
+    reactions: bool,
+) -> InverseDynamicsResult:
+    """The forces of one block of :func:`inverse_dynamics`: q_dot, q_ddot on the closure, then RNEA.
+
+    ``states`` are the block's rows of Q and of the V, A it fills.
+    """
+    Q, V, A = states
+    Dd, Ddd = rates
+    Jp_inv = passive[0]
     Jc_a = kin["Jc"][:, :, ws.act]
-    V = np.empty_like(Q)
     V[:, ws.act] = Dd
     V[:, ws.pas] = -mv(Jp_inv, mv(Jc_a, Dd))
-    drift = closure_drift(ws, kin, V, motion_pass(ws, Q, V, platform=False))
-    A = np.empty_like(Q)
+    drift = closure_drift(ws, kin, V, motion_pass(ws, Q, V))
     A[:, ws.act] = Ddd
     A[:, ws.pas] = -mv(Jp_inv, drift + mv(Jc_a, Ddd))
     tau = rnea_pass(ws, Q, V, A)
-    return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, (Jp_inv, cond))
+    return actuator_forces(ws, kin, (Q, V, A), tau, W, reactions, passive)
