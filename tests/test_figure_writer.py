@@ -65,7 +65,7 @@ def test_the_worker_writes_the_bytes_the_study_process_writes(tmp_path):
 
 
 def test_a_wait_for_the_last_figures_draws_the_newest_here_with_the_same_bytes(tmp_path):
-    writer = FigureWriter(use_worker=True)
+    writer = FigureWriter(use_worker=True, workers=1)  # with two, the second worker is the help
     try:
         seeds = range(10, 18)
         indices = [writer.submit(_figure(s), tmp_path / f"w{s}.png", 90, None) for s in seeds]
@@ -195,3 +195,37 @@ def test_a_signal_during_a_study_leaves_no_process_and_a_complete_interrupted_re
     for figure in figures:  # every figure of a finished section is embedded, from its complete file
         assert Path(out / figure["file"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert page.count("<figure><img ") == len(figures)
+
+
+def test_two_workers_draw_the_queued_figures_with_the_same_bytes_and_end(tmp_path):
+    writer = FigureWriter(use_worker=True, fork=True, workers=2)
+    try:
+        seeds = range(20, 26)
+        indices = [writer.submit(_figure(s), tmp_path / f"w{s}.png", 90, None) for s in seeds]
+        pids = writer.worker_pids
+        assert len(pids) == 2 and len(set(pids)) == 2, "requests waited: a second worker is forked"
+        for s, index in zip(seeds, indices, strict=True):
+            writer.finish(index)
+            save_figure(_figure(s), tmp_path / f"s{s}.png", 90)
+            assert (tmp_path / f"w{s}.png").read_bytes() == (tmp_path / f"s{s}.png").read_bytes()
+        assert writer.drawn_here == 0, "the two workers drew every figure"
+    finally:
+        writer.close()
+    assert _gone_within(pids, 5)
+
+
+def test_a_dead_second_worker_stops_the_first_and_its_figures_are_drawn_here(tmp_path):
+    writer = FigureWriter(use_worker=True, fork=True, workers=2)
+    try:
+        seeds = range(30, 36)
+        indices = [writer.submit(_figure(s), tmp_path / f"w{s}.png", 80, None) for s in seeds]
+        pids = writer.worker_pids
+        assert len(pids) == 2
+        os.kill(pids[1], signal.SIGKILL)
+        for s, index in zip(seeds, indices, strict=True):
+            writer.finish(index)
+            save_figure(_figure(s), tmp_path / f"s{s}.png", 80)
+            assert (tmp_path / f"w{s}.png").read_bytes() == (tmp_path / f"s{s}.png").read_bytes()
+        assert _gone_within(pids, 5), "a worker's death stops the other (the rest is drawn here)"
+    finally:
+        writer.close()

@@ -2,9 +2,10 @@
 
 Building and drawing a figure (matplotlib's artists, layout, text extents and Agg rasterising)
 is about 40 % of a quick study, and it needs nothing the study computes afterwards.
-:class:`FigureWriter` starts one worker process (:mod:`puu_pin.report.figure_worker`) and hands
-it each plot (:meth:`FigureWriter.submit_plot`: the plot function, by module and qualified
-name, and its data, pickled; the worker builds the figure) or figure (:meth:`FigureWriter.submit`,
+:class:`FigureWriter` starts a worker process (:mod:`puu_pin.report.figure_worker`; a second
+forked one when requests wait while it draws) and hands it each plot
+(:meth:`FigureWriter.submit_plot`: the plot function, by module and qualified name, and its
+data, pickled; the worker builds the figure) or figure (:meth:`FigureWriter.submit`,
 pickled); the study keeps computing and only waits for a file when the report needs its bytes
 (and while it waits for a busy worker, it draws the newest figures not yet sent itself). A plot
 built and drawn in the worker gives the same PNG bytes as built and drawn in the study's process
@@ -75,6 +76,16 @@ def worker_wanted() -> bool:
     return cores >= 2
 
 
+def workers_wanted() -> int:
+    """How many figure workers to allow: two (forked, the second only when requests wait).
+
+    ``PUU_PIN_FIGURE_WORKERS=1`` keeps one. With one core there is no worker at all
+    (:func:`worker_wanted`).
+    """
+    text = os.environ.get("PUU_PIN_FIGURE_WORKERS", "").strip()
+    return 1 if text == "1" else 2
+
+
 def pickled(request: tuple) -> bytes | None:
     """``request`` pickled for the figure process, or None when it does not pickle (then drawn here)."""
     try:
@@ -127,26 +138,41 @@ class _Forked:
         return self.returncode
 
 
+class _Lane:
+    """One worker, its two threads and how many requests it was sent and has not answered."""
+
+    def __init__(self, process: subprocess.Popen | _Forked) -> None:
+        self.process = process
+        self.in_flight = 0
+        self.threads: list[threading.Thread] = []
+
+
 class FigureWriter:
-    """Writes figures to PNG files, in a worker process when there is one.
+    """Writes figures to PNG files, in worker processes when there are any.
 
     Use :meth:`submit_plot` for each plot (or :meth:`submit` for a figure already built),
     :meth:`written` or :meth:`finish` before reading a file, :meth:`abort` on an interrupt and
     :meth:`close` at the end.
 
+    With two workers (forked only), the second is forked when a request waits while the first
+    draws, and a worker is sent a request only when idle: the next goes to the free one.
+
     Args:
         use_worker: Start a worker process (default: :func:`worker_wanted`).
         fork: Fork the worker from this process (default: :func:`fork_available`), else start
             it as a script.
+        workers: At most this many workers (default: :func:`workers_wanted`).
     """
 
-    def __init__(self, use_worker: bool | None = None, fork: bool | None = None) -> None:
-        self._process: subprocess.Popen | _Forked | None = None
-        # Pickled figures not yet taken by the sender, oldest first; a study waiting for the last
+    def __init__(
+        self, use_worker: bool | None = None, fork: bool | None = None, workers: int | None = None
+    ) -> None:
+        self._lanes: list[_Lane] = []
+        # Pickled figures not yet taken by a sender, oldest first; a study waiting for the last
         # ones draws from the newest end itself (finish), so both processes draw at the end.
         self._outbox: collections.deque[tuple[int, bytes]] = collections.deque()
         self._closing = False
-        self._in_flight = 0  # taken by the sender, not answered yet: the worker is busy
+        self._in_flight = 0  # taken by the senders, not answered yet: a worker is busy
         self._changed = threading.Condition()
         # per figure not confirmed yet: its pickled request (what it draws here: the data as it
         # was when submitted), its path and root
@@ -158,48 +184,65 @@ class FigureWriter:
         self.drawn_here = 0
         """How many figures this process drew itself (none could be sent, or it took them while
         waiting for the worker)."""
-        self._threads: list[threading.Thread] = []
+        self._fork = fork_available() if fork is None else fork
+        wanted = workers_wanted() if workers is None else workers
+        self._max_workers = max(1, wanted) if self._fork else 1
         if use_worker if use_worker is not None else worker_wanted():
-            self._start(fork_available() if fork is None else fork)
+            self._start()
 
-    def _start(self, fork: bool) -> None:
+    @property
+    def _process(self) -> subprocess.Popen | _Forked | None:  # the first worker
+        return self._lanes[0].process if self._lanes else None
+
+    def _start(self) -> None:
         try:
-            if fork:  # the plot modules and their data's classes come imported
-                self._process = _Forked()
+            if self._fork:  # the plot modules and their data's classes come imported
+                process: subprocess.Popen | _Forked = _Forked()
             else:  # matplotlib, and only what a plot's unpickling imports
-                self._process = subprocess.Popen(
+                process = subprocess.Popen(
                     script_command(_WORKER, "main"),
                     stdin=subprocess.PIPE,
                     stdout=subprocess.PIPE,
                     stderr=subprocess.DEVNULL,
                 )
-        except OSError:  # no worker: every figure is drawn here
-            self._process = None
+        except OSError:  # no (further) worker: what the others do not draw is drawn here
             return
-        self._threads = [
-            threading.Thread(target=self._send, daemon=True, name="puu-pin figure sender"),
-            threading.Thread(target=self._receive, daemon=True, name="puu-pin figure replies"),
+        lane = _Lane(process)
+        lane.threads = [
+            threading.Thread(target=self._send, args=(lane,), daemon=True, name="puu-pin figure sender"),
+            threading.Thread(target=self._receive, args=(lane,), daemon=True, name="puu-pin figure replies"),
         ]
-        for thread in self._threads:
+        with self._changed:
+            self._lanes.append(lane)
+        for thread in lane.threads:
             thread.start()
 
     @property
     def worker_pid(self) -> int | None:
-        """The worker's process id, or ``None`` when figures are drawn in this process."""
+        """The first worker's process id, or ``None`` when figures are drawn in this process."""
         return None if self._process is None else self._process.pid
 
-    def _send(self) -> None:
+    @property
+    def worker_pids(self) -> list[int]:
+        """Every worker's process id, the first first."""
+        return [lane.process.pid for lane in self._lanes]
+
+    def _send(self, lane: _Lane) -> None:
         # A thread: a pickled figure (0.1-1.3 MB) or plot's data fills the pipe while the worker
-        # draws the previous one.
-        assert self._process is not None and self._process.stdin is not None
-        stdin = self._process.stdin
+        # draws the previous one; with two workers, only an idle worker's: the free one draws next.
+        stdin = lane.process.stdin
+        assert stdin is not None
+        limit = 1 if self._max_workers > 1 else None
         while True:
             with self._changed:
-                while not self._outbox and not self._closing:
+                while not self._closing and (
+                    not self._outbox or (limit is not None and lane.in_flight >= limit)
+                ):
                     self._changed.wait()
-                if not self._outbox:
+                if not self._outbox or self._dead:
                     break
                 _, blob = self._outbox.popleft()
+                lane.in_flight += 1
                 self._in_flight += 1
             try:
                 write_frame(stdin, blob)
@@ -211,9 +254,9 @@ class FigureWriter:
         except OSError:
             pass
 
-    def _receive(self) -> None:
-        assert self._process is not None and self._process.stdout is not None
-        while (reply := read_message(self._process.stdout)) is not None:
+    def _receive(self, lane: _Lane) -> None:
+        assert lane.process.stdout is not None
+        while (reply := read_message(lane.process.stdout)) is not None:
             index, error, data = reply
             if error is None:
                 entry = self._pending.get(index)
@@ -223,14 +266,24 @@ class FigureWriter:
                     error = str(failure)
             with self._changed:
                 (self._refused if error else self._written).add(index)
+                lane.in_flight -= 1
                 self._in_flight -= 1
                 self._changed.notify_all()
         self._mark_dead()
+        if not self._closing:  # a worker died: the others are stopped, finish() draws the rest here
+            self._kill_all()
 
     def _mark_dead(self) -> None:
         with self._changed:
             self._dead = True
             self._changed.notify_all()
+
+    def _kill_all(self) -> None:
+        for lane in list(self._lanes):
+            try:
+                lane.process.kill()
+            except OSError:  # ended already
+                pass
 
     def submit(
         self, fig: Figure, path: Path, dpi: int, bbox_inches: str | None, root: str | Path | None = None
@@ -294,6 +347,14 @@ class FigureWriter:
         with self._changed:
             self._outbox.append((index, frame))
             self._changed.notify_all()
+            more = (
+                len(self._lanes) < self._max_workers
+                and not self._closing
+                and self._outbox  # a request waits
+                and all(lane.in_flight for lane in self._lanes)
+            )
+        if more:
+            self._start()
         return index
 
     def _new_index(self) -> int:
@@ -309,17 +370,18 @@ class FigureWriter:
     def finish(self, index: int) -> None:
         """Wait until figure ``index``'s file is complete; draw it here if the worker did not.
 
-        While it waits for a busy worker, this process draws the newest figures the worker has
-        not been sent yet (it takes the oldest first), when it has matplotlib imported already
-        (a figure built by its caller, a fallback): then the last figures are drawn by both
-        processes. It does not import matplotlib for that: the import (about 0.4 s of CPU) is
+        While it waits for a busy single worker, this process draws the newest figures the worker
+        has not been sent yet (it takes the oldest first), when it has matplotlib imported already
+        (a figure built by its caller, a fallback); with two workers, the second is that help.
+        It does not import matplotlib for that: the import (about 0.4 s of CPU) is
         what the figure process saves it. An idle worker is left to take the next one.
         """
         while True:
             with self._changed:
                 if index in self._written or index in self._refused or self._dead:
                     break
-                helps = self._outbox and self._in_flight and "matplotlib.figure" in sys.modules
+                helps = self._outbox and self._in_flight and self._max_workers == 1
+                helps = helps and "matplotlib.figure" in sys.modules
                 stolen = self._outbox.pop()[0] if helps else None
                 if stolen is None:
                     self._changed.wait(timeout=0.2)  # a timeout: Ctrl-C is handled between waits
@@ -344,49 +406,49 @@ class FigureWriter:
             self._changed.notify_all()
 
     def abort(self) -> None:
-        """Stop the worker now (an interrupt); :meth:`finish` then draws what it left here."""
-        process = self._process
-        if process is None:
+        """Stop the workers now (an interrupt); :meth:`finish` then draws what they left here."""
+        if not self._lanes:
             return
         self._mark_dead()
-        if process.poll() is None:
-            process.kill()
-        process.wait()
-        # A file the worker confirmed is complete (it replies after savefig returns); any other
+        self._kill_all()
+        for lane in list(self._lanes):
+            lane.process.wait()
+        # A file a worker confirmed is complete (it replies after savefig returns); any other
         # it may have left half written, and finish() writes it again here.
         self._end_sender()
         self._join()
 
     def close(self) -> None:
-        """End the worker once it has written everything submitted, and wait for it."""
-        process = self._process
-        if process is None:
+        """End the workers once they have written everything submitted, and wait for them."""
+        if not self._lanes:
             return
         self._end_sender()
-        try:
-            process.wait(timeout=_CLOSE_TIMEOUT_S)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
+        deadline = time.monotonic() + _CLOSE_TIMEOUT_S
+        for lane in list(self._lanes):
+            try:
+                lane.process.wait(timeout=max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                lane.process.kill()
+                lane.process.wait()
         self._join()
 
     def _end_sender(self) -> None:
-        # the sender sends what is left, then closes the worker's input
+        # the senders send what is left, then close the workers' input
         with self._changed:
             self._closing = True
             self._changed.notify_all()
 
     def _join(self) -> None:
-        # The process has ended: both threads stop at once (end of its output, closed input).
-        for thread in self._threads:
-            thread.join(timeout=5.0)
-        assert self._process is not None
-        for stream in (self._process.stdin, self._process.stdout):
-            if stream is not None and not any(t.is_alive() for t in self._threads):
-                try:
-                    stream.close()
-                except OSError:
-                    pass
+        # The processes have ended: their threads stop at once (end of output, closed input).
+        for lane in list(self._lanes):
+            for thread in lane.threads:
+                thread.join(timeout=5.0)
+            for stream in (lane.process.stdin, lane.process.stdout):
+                if stream is not None and not any(t.is_alive() for t in lane.threads):
+                    try:
+                        stream.close()
+                    except OSError:
+                        pass
 
 
 class DeferredWriter:
@@ -433,4 +495,5 @@ class DeferredWriter:
         return index
 
 
-__all__ = ["DeferredWriter", "FigureWriter", "fork_available", "pickled", "save_figure", "worker_wanted"]
+__all__ = ["DeferredWriter", "FigureWriter", "fork_available", "pickled", "save_figure"]
+__all__ += ["worker_wanted", "workers_wanted"]
