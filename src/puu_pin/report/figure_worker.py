@@ -36,6 +36,18 @@ PLOT = "plot"
 """The ``bbox_inches`` field of a message that carries a plot to build, not a figure."""
 
 
+def figure_request(figure: Figure, path: str | os.PathLike, dpi: float, bbox_inches: str | None) -> tuple:
+    """The request that draws a built ``figure`` to ``path``'s format (:func:`request_bytes`)."""
+    return (str(path), dpi, bbox_inches, figure)
+
+
+def plot_request(
+    function: Callable[..., Figure], args: tuple, kwargs: dict[str, Any], path: str | os.PathLike, dpi: float
+) -> tuple:
+    """The request that builds ``function(*args, **kwargs)`` where it is drawn (:func:`request_bytes`)."""
+    return (str(path), dpi, PLOT, (function, tuple(args), dict(kwargs)))
+
+
 def write_frame(stream: BinaryIO, blob: bytes) -> None:
     """Write one length-prefixed message (an already pickled value) to ``stream`` and flush it."""
     stream.write(_LENGTH.pack(len(blob)) + blob)

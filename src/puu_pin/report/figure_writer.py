@@ -37,9 +37,10 @@ from typing import TYPE_CHECKING, Any
 
 from puu_pin.output_files import write_bytes
 from puu_pin.report.figure_worker import (
-    PLOT,
     figure_bytes,
+    figure_request,
     forked_main,
+    plot_request,
     read_message,
     request_bytes,
     write_frame,
@@ -293,7 +294,7 @@ class FigureWriter:
         Returns:
             The figure's number, for :meth:`written` and :meth:`finish`.
         """
-        return self._submit((str(path), dpi, bbox_inches, fig), path, root)
+        return self._submit(figure_request(fig, path, dpi, bbox_inches), path, root)
 
     def submit_plot(
         self,
@@ -313,7 +314,7 @@ class FigureWriter:
         Returns:
             The figure's number, for :meth:`written` and :meth:`finish`.
         """
-        return self._submit((str(path), dpi, PLOT, (function, tuple(args), dict(kwargs))), path, root)
+        return self._submit(plot_request(function, args, kwargs, path, dpi), path, root)
 
     def _submit(self, request: tuple, path: Path, root: str | Path | None) -> int:
         blob = pickled(request) if self._process is not None and not self._dead else None
@@ -471,7 +472,7 @@ class DeferredWriter:
         self, fig: Figure, path: Path, dpi: int, bbox_inches: str | None, root: str | Path | None = None
     ) -> int:
         """Keep ``fig`` for :meth:`FigureWriter.submit`'s file; returns its number."""
-        return self._keep((str(path), dpi, bbox_inches, fig), path, root)
+        return self._keep(figure_request(fig, path, dpi, bbox_inches), path, root)
 
     def submit_plot(
         self,
@@ -483,7 +484,7 @@ class DeferredWriter:
         root: str | Path | None = None,
     ) -> int:
         """Keep a plot for :meth:`FigureWriter.submit_plot`'s file; returns its number."""
-        return self._keep((str(path), dpi, PLOT, (function, tuple(args), dict(kwargs))), path, root)
+        return self._keep(plot_request(function, args, kwargs, path, dpi), path, root)
 
     def _keep(self, request: tuple, path: Path, root: str | Path | None) -> int:
         index = self._count
