@@ -47,14 +47,20 @@ def _states(robot, n, seed):
         yield d, rng.normal(0.0, 0.05, 3), rng.normal(0.0, 2.0, 3)
 
 
+def _answered(robot, n, seed):
+    """(d, d_dot, d_ddot, (q, G, q_dot, q_ddot, tool map, condition)) of the states the kernel answers."""
+    run = _kernel(robot)
+    for d, d_dot, d_ddot in _states(robot, n, seed):
+        status, *out = run(d, d_dot, d_ddot)
+        if status == compiled_motion.OK:
+            yield d, d_dot, d_ddot, out
+
+
 def test_rates_and_accelerations_are_pinocchio_closures(robot):
     """q_dot solves Jc q_dot = 0 with d_dot on the actuators, q_ddot the closure acceleration: 1e-12."""
-    mech, run = robot.mechanism, _kernel(robot)
+    mech = robot.mechanism
     done = 0
-    for d, d_dot, d_ddot in _states(robot, 60, 1):
-        status, q, G, v, a, _tool, _cond = run(d, d_dot, d_ddot)
-        if status != compiled_motion.OK:
-            continue
+    for d, d_dot, d_ddot, (q, G, v, a, _tool, _cond) in _answered(robot, 60, 1):
         q_ref = manifold.configuration(mech, d)
         np.testing.assert_allclose(q, q_ref, rtol=0, atol=1e-12)
         v_ref = manifold.velocity(mech, q, d_dot)
@@ -76,12 +82,9 @@ def test_rates_and_accelerations_are_pinocchio_closures(robot):
 
 def test_rates_and_accelerations_are_fk_derivatives(robot):
     """Central differences of the FK along d(t) = d + d_dot t + d_ddot t^2 / 2."""
-    mech, run = robot.mechanism, _kernel(robot)
+    mech = robot.mechanism
     done = 0
-    for d, d_dot, d_ddot in _states(robot, 30, 2):
-        status, _q, G, v, a, _tool, _cond = run(d, d_dot, d_ddot)
-        if status != compiled_motion.OK:
-            continue
+    for d, d_dot, d_ddot, (_q, G, v, a, _tool, _cond) in _answered(robot, 30, 2):
         h = 1e-3
 
         def q_at(t):
@@ -108,14 +111,11 @@ def test_rates_and_accelerations_are_fk_derivatives(robot):
 
 def test_tool_map_and_condition_are_pinocchios(robot):
     """The tool twist per actuator rate is J_tool G; the condition is the batched route's (1e-12)."""
-    mech, run = robot.mechanism, _kernel(robot)
+    mech = robot.mechanism
     ws = dynamics.solver_cache(mech)
     model, data = mech.model, mech.model.createData()
     done = 0
-    for d, d_dot, d_ddot in _states(robot, 40, 3):
-        status, q, G, _v, _a, tool, cond = run(d, d_dot, d_ddot)
-        if status != compiled_motion.OK:
-            continue
+    for d, d_dot, d_ddot, (q, G, _v, _a, tool, cond) in _answered(robot, 40, 3):
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
         Jt = pin.getFrameJacobian(model, data, ws.tool_id, pin.LOCAL_WORLD_ALIGNED)
