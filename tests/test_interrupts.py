@@ -248,6 +248,88 @@ def test_an_interrupt_inside_the_workspace_section_stops_the_study(tmp_path, mon
     assert results["sections"]["workspace"]["status"] == "interrupted"
 
 
+def _raised_inside_c(interrupt):
+    # What Python raises when a signal's handler raised inside a C function (numba's dispatcher
+    # typing its arguments) that then returned a value: a SystemError caused by the interrupt.
+    error = SystemError("CPUDispatcher(<function part>) returned a result with an exception set")
+    error.__cause__ = interrupt
+    return error
+
+
+def test_the_interrupt_behind_an_error_is_found_along_its_causes_and_contexts():
+    from puu_pin.stop_signals import Terminated, interrupt_behind, unwrapped_interrupts
+
+    interrupt = Terminated()
+    assert interrupt_behind(interrupt) is interrupt
+    assert interrupt_behind(_raised_inside_c(interrupt)) is interrupt
+    outer = ValueError("while handling it")
+    outer.__context__ = _raised_inside_c(interrupt)
+    assert interrupt_behind(outer) is interrupt
+    looped = ValueError("a cycle")
+    looped.__context__ = RuntimeError("back")
+    looped.__context__.__context__ = looped
+    assert interrupt_behind(looped) is None and interrupt_behind(ValueError("plain")) is None
+    with pytest.raises(Terminated) as raised, unwrapped_interrupts():
+        raise _raised_inside_c(interrupt)
+    assert raised.value is interrupt
+    with pytest.raises(ValueError, match="plain"), unwrapped_interrupts():
+        raise ValueError("plain")
+
+
+def test_a_signal_met_inside_a_compiled_kernel_is_an_interrupt_of_the_workspace_run(tmp_path, monkeypatch):
+    # The landing CI at 65b1616 met this: SIGINT inside a numba call came back as a SystemError,
+    # and the run reported a failed block beside the interrupt (two lines instead of one).
+    from puu_pin.analysis import workspace_grid
+    from puu_pin.robot import load
+
+    classify, calls = workspace_grid._classify, []
+
+    def second_block_interrupted(*args):
+        calls.append(1)
+        if len(calls) == 2:
+            raise _raised_inside_c(KeyboardInterrupt())
+        return classify(*args)
+
+    monkeypatch.setattr(workspace_grid, "_classify", second_block_interrupted)
+    with pytest.raises(KeyboardInterrupt) as raised:
+        workspace_grid.workspace(
+            load(), samples=40, chunk=10, collisions=False, out=tmp_path / "w.npz", progress=False
+        )
+    partial = raised.value.partial
+    assert partial.error == "interrupted" and not partial.complete and partial.n_done == 10
+    assert (tmp_path / "w.npz").is_file()
+
+
+def test_a_signal_met_inside_a_compiled_kernel_stops_the_study_as_an_interrupt(tmp_path, monkeypatch, capsys):
+    from puu_pin.stop_signals import Terminated
+
+    def kernel_interrupted(ctx):
+        raise _raised_inside_c(Terminated())
+
+    sections = dict(study_module.SECTIONS)
+    chosen = [
+        ("design", sections["design"]),
+        ("kinematics", kernel_interrupted),
+        ("assumptions", sections["assumptions"]),
+    ]
+    monkeypatch.setattr(study_module, "SECTIONS", chosen)
+    status = main(["study", "--out", str(tmp_path), "--quick", "--no-progress"])
+    assert status == 143 and capsys.readouterr().err.strip().splitlines() == ["puu-pin study: interrupted"]
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["interrupted"]["finished_sections"] == ["design"]
+    assert results["sections"]["kinematics"]["status"] == "interrupted"
+
+
+def test_a_signal_met_inside_a_compiled_kernel_ends_any_command_with_130_and_one_line(monkeypatch, capsys):
+
+    def run_interrupted(self, args):
+        raise _raised_inside_c(KeyboardInterrupt())
+
+    monkeypatch.setattr(Command, "execute", run_interrupted)
+    assert main(["info"]) == 130
+    assert capsys.readouterr().err.strip().splitlines() == ["puu-pin info: interrupted"]
+
+
 def _alarm(signum, frame):
     # A real Ctrl-C: SIGINT to this process, so the command's own handler (which notes the signal
     # before it raises, cli/interrupts.py) takes it as it takes a user's. Raising here instead

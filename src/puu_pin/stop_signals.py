@@ -13,7 +13,9 @@ The lowest layer (standard library only), so that every layer may call it.
 
 from __future__ import annotations
 
+import contextlib
 import signal
+from collections.abc import Iterator
 
 _noted: list[int] = []
 """Signal numbers noted and not yet raised again or cleared, oldest first."""
@@ -58,3 +60,32 @@ def raise_noted() -> None:
         return
     clear()
     raise KeyboardInterrupt() if signum == signal.SIGINT else Terminated(signum)
+
+
+def interrupt_behind(error: BaseException) -> KeyboardInterrupt | None:
+    """The interrupt that caused ``error`` (itself, or along its causes and contexts), or None."""
+    seen: set[int] = set()
+    link: BaseException | None = error
+    while link is not None and id(link) not in seen:
+        if isinstance(link, KeyboardInterrupt):
+            return link
+        seen.add(id(link))
+        link = link.__cause__ or link.__context__
+    return None
+
+
+@contextlib.contextmanager
+def unwrapped_interrupts() -> Iterator[None]:
+    """Within the block, an exception caused by an interrupt is raised as that interrupt.
+
+    Raises:
+        KeyboardInterrupt: The interrupt behind an exception of the block (see
+            :func:`interrupt_behind`); exceptions without one pass unchanged.
+    """
+    try:
+        yield
+    except Exception as error:
+        interrupt = interrupt_behind(error)
+        if interrupt is None:
+            raise
+        raise interrupt from None

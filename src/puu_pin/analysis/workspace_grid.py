@@ -23,6 +23,7 @@ from puu_pin.collision import Scene, assemble, default_scene, placements_of
 from puu_pin.design import Design
 from puu_pin.exceptions import PuuPinError
 from puu_pin.kinematics import POSE_FIELDS, KinematicModel, Pose
+from puu_pin.stop_signals import unwrapped_interrupts
 
 CHUNK = 8192
 """Poses per block (progress bar step, and what an interruption loses at most)."""
@@ -178,11 +179,12 @@ def workspace(
     )
     bar = _progress(n, progress and n >= PROGRESS_POSES)
     try:
-        for start in range(0, n, chunk):
-            sl = slice(start, min(start + chunk, n))
-            block = (scene if collisions else None, coords[sl], min_inverse_condition, result, sl)
-            _classify(robot.kinematics, *block)
-            bar.update(sl.stop - sl.start)
+        with unwrapped_interrupts():  # a signal met inside a compiled kernel is not a failed block
+            for start in range(0, n, chunk):
+                sl = slice(start, min(start + chunk, n))
+                block = (scene if collisions else None, coords[sl], min_inverse_condition, result, sl)
+                _classify(robot.kinematics, *block)
+                bar.update(sl.stop - sl.start)
     except KeyboardInterrupt as interrupt:
         # The interrupt goes on (a study or sweep around this run must stop too, with 130 or
         # 143), carrying the finished part for a caller that reports it, as the CLI does.

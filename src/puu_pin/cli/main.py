@@ -37,7 +37,7 @@ from puu_pin.cli.commands import (
 )
 from puu_pin.cli.interrupts import closed_pipe, exit_status, terminate_as_interrupt
 from puu_pin.exceptions import PuuPinError
-from puu_pin.stop_signals import raise_noted
+from puu_pin.stop_signals import raise_noted, unwrapped_interrupts
 from puu_pin.version import __version__
 
 SUBCOMMANDS: tuple[Command, ...] = (
@@ -131,7 +131,8 @@ def _main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as stop:  # --help, --version and argparse's usage errors
         return stop.code if isinstance(stop.code, int) else (0 if stop.code is None else USAGE_ERROR)
     try:
-        with terminate_as_interrupt():
+        # A signal met inside a compiled kernel may come back as the SystemError it caused.
+        with terminate_as_interrupt(), unwrapped_interrupts():
             status = int(args.run(args) or 0)
             raise_noted()  # a signal whose raise Python dropped (in a finalizer) still stops
             return status

@@ -38,6 +38,7 @@ from pathlib import Path
 from puu_pin.report.context import StudyContext
 from puu_pin.report.html import Section
 from puu_pin.report.sections import SCENE_SERVER
+from puu_pin.stop_signals import unwrapped_interrupts
 
 ENV = "PUU_PIN_STUDY_LANE"
 """Environment variable: ``0`` runs every section in the study's process."""
@@ -113,7 +114,8 @@ def load_shared(ctx: StudyContext) -> None:
 
     pose = np.zeros(1)
     try:
-        compiled_inverse.solve_mask(ctx.robot.design, pose, pose, pose, True)
+        with unwrapped_interrupts():
+            compiled_inverse.solve_mask(ctx.robot.design, pose, pose, pose, True)
     except Exception:  # only a head start: a section that meets the failure reports it itself
         pass
 
@@ -128,7 +130,8 @@ def build_section(ctx: StudyContext, name: str, build: Build, out_dir: Path) -> 
     ctx.section = name
     before = dict(ctx.results)
     try:
-        section = build(ctx)
+        with unwrapped_interrupts():  # a signal met inside a compiled kernel stops the study
+            section = build(ctx)
     except Exception as error:  # a failed section must not lose the others
         detail = "".join(traceback.format_exception_only(type(error), error)).strip()
         section = Section(name, f"<pre>{html.escape(detail)}</pre>", error=detail)

@@ -59,6 +59,7 @@ from puu_pin.dynamics import feed_dynamics
 from puu_pin.exceptions import CriterionError, SweepError
 from puu_pin.kinematics import max_tilt
 from puu_pin.robot import Robot
+from puu_pin.stop_signals import unwrapped_interrupts
 from puu_pin.studies.options import BONE_LIFT_CLEARANCE, Options
 
 
@@ -81,7 +82,8 @@ def prepare_bone(options: Options) -> None:
     them in its rows (a bone pose the mesh cannot take, ...).
     """
     try:
-        bone_geometry(_bone(options.bone_pose))
+        with unwrapped_interrupts():
+            bone_geometry(_bone(options.bone_pose))
     except Exception:  # only a warm-up: the workers report what goes wrong
         return
 

@@ -23,7 +23,7 @@ from puu_pin.cli.sweep_args import (
     where,
 )
 from puu_pin.design import Design
-from puu_pin.stop_signals import clear
+from puu_pin.stop_signals import clear, unwrapped_interrupts
 
 if TYPE_CHECKING:
     from puu_pin.studies import SweepTable
@@ -139,11 +139,12 @@ def run(args: argparse.Namespace, base: Design) -> int:
     criteria = check_criteria(args.criteria) if args.criteria else DEFAULT_CRITERIA
     options = options_from_args(args)
     try:
-        table = run_sweep(
-            designs, criteria, options, base=base, out=args.out,
-            chunk_size=DEFAULT_CHUNK_SIZE if args.chunk_size is None else args.chunk_size,
-            **execution_from_args(args),
-        )
+        with unwrapped_interrupts():  # a signal met inside a compiled kernel is an interrupt
+            table = run_sweep(
+                designs, criteria, options, base=base, out=args.out,
+                chunk_size=DEFAULT_CHUNK_SIZE if args.chunk_size is None else args.chunk_size,
+                **execution_from_args(args),
+            )
     except KeyboardInterrupt as interrupt:  # Ctrl-C or SIGTERM: 130 or 143
         clear()  # handled here: main must not raise it again
         print(f"puu-pin sweep: interrupted; the finished chunks are in {args.out}/chunks, rerun the same "
