@@ -1,3 +1,4 @@
+import signal
 import sys
 from pathlib import Path
 
@@ -7,6 +8,13 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 
 import puu_pin
+
+# The interrupt tests press Ctrl-C as a terminal does. A runner started as a background job of
+# a shell without job control (`cmd &` in a script) has SIGINT ignored, and Python then leaves it
+# ignored in this process and in every child: the commands would rightly not stop, and those
+# tests would fail for the runner's sake. The suite takes SIGINT as a foreground run has it.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(scope="session", params=["2R1T", "3T"])

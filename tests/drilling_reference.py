@@ -72,11 +72,18 @@ def reference_loop(setup: LoopSetup) -> LoopRecord:
         if hi <= lo:
             return 0.0, 0.0
         cover = np.minimum(edges[lo + 1 : hi + 1], s_tip) - np.maximum(edges[lo:hi], s_tip - point)
-        w = np.maximum(cover, 0.0) / point
-        return (
-            float(w @ (f_nom[lo:hi] * ratio ** b_f[lo:hi])),
-            float(w @ (q_nom[lo:hi] * ratio ** b_q[lo:hi])),
-        )
+        w = (np.maximum(cover, 0.0) / point).tolist()
+        # The powers by the C library's pow and the sums layer by layer, as the loop takes them:
+        # numpy's array power is its own SIMD routine, whose last bit differs from pow's on some
+        # CPUs (5 % of random arguments on an AVX2 AMD EPYC, none on the machine this was first
+        # written on), and a BLAS dot may fuse or reorder its sum.
+        thrust = torque = 0.0
+        nominal = (f_nom[lo:hi].tolist(), q_nom[lo:hi].tolist(), b_f[lo:hi].tolist(), b_q[lo:hi].tolist())
+        layers = zip(w, *nominal, strict=True)
+        for share, f, q, bf, bq in layers:
+            thrust += share * (f * ratio**bf)
+            torque += share * (q * ratio**bq)
+        return thrust, torque
 
     def controller(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         k = state["k"]

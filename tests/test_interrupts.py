@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -193,8 +194,27 @@ def _cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def _first_progress(stream, total: int, deadline: float) -> tuple[bytes, bool]:
+    """Read ``stream`` until a progress bar shows a count between 0 and ``total``: (read, seen)."""
+    read = b""
+    counts = re.compile(rb"\| *(\d+)/" + str(total).encode())
+    while time.monotonic() < deadline:
+        chunk = os.read(stream.fileno(), 4096)
+        if not chunk:
+            break
+        read += chunk
+        if any(0 < int(n) < total for n in counts.findall(read)):
+            return read, True
+    return read, False
+
+
 @pytest.mark.parametrize(("signum", "status"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_a_signal_during_a_workspace_run_is_128_plus_it_with_the_finished_part_kept(tmp_path, signum, status):
+    # The signal is sent once the progress bar shows a first block done and the grid unfinished,
+    # whatever the machine's speed and the compile state of numba's cache (a clock or CPU delay
+    # was either before the first block on a slow machine with an empty cache, or after the last
+    # on a fast one with a warm cache: 8 s of CPU was both, on two machines).
+    total = 200 * 200 * 100
     process = subprocess.Popen(
         [
             sys.executable,
@@ -203,27 +223,21 @@ def test_a_signal_during_a_workspace_run_is_128_plus_it_with_the_finished_part_k
             "workspace",
             "--grid",
             "200,200,100",
-            "--no-progress",
             "--no-plots",
             "--out",
             str(tmp_path / "w"),
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
-        text=True,
     )
-    # Wait for 8 s of its CPU time, not of the clock: on a loaded machine 8 s of wall time may
-    # not reach the grid. Imports, robot and scene take about 2 s of CPU; with numba's cache still
-    # empty (a fresh CI venv) the first block compiles the IK and collision kernels, 3-4 s more
-    # (at 4 s a CI run had no block done); the whole grid takes 11-20 s.
-    deadline = time.monotonic() + 90
-    while _cpu_seconds(process.pid) < 8.0 and time.monotonic() < deadline and process.poll() is None:
-        time.sleep(0.1)
+    before, seen = _first_progress(process.stderr, total, time.monotonic() + 120)
     process.send_signal(signum)
-    _, err = process.communicate(timeout=60)
-    lines = [line for line in err.strip().splitlines() if line.strip()]
+    _, after = process.communicate(timeout=60)
+    err = (before + after).decode()
+    assert seen, f"no progress between 0 and {total} poses before the run ended: {err[-400:]}"
+    lines = [line for line in re.split(r"[\r\n]", err) if line.strip() and "%|" not in line]
     assert process.returncode == status, err
-    assert len(lines) == 1 and "interrupted" in lines[0] and "finished part is kept" in lines[0]
+    assert len(lines) == 1 and "interrupted" in lines[0] and "finished part is kept" in lines[0], lines
     assert json.loads((tmp_path / "w" / "summary.json").read_text())["evaluated"] > 0
 
 
