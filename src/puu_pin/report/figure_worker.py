@@ -169,15 +169,18 @@ def figure_bytes(figure: Figure, path: str, dpi: float, bbox_inches: str | None 
 
 
 def fitted_bbox(figure: Figure) -> str | None:
-    """The study's ``bbox_inches`` for ``figure``: ``None`` with a constrained layout, else ``"tight"``.
+    """The study's ``bbox_inches`` for ``figure``: ``None`` with a constrained or a fixed layout, else ``"tight"``.
 
-    A figure without a constrained layout is cropped to its artists (its labels and outside
-    legends are placed by hand); a constrained layout already fits every label inside the
-    figure, so the tight box, which costs another pass over all text extents, is skipped for it.
+    A figure without a layout engine is cropped to its artists; a constrained layout already fits
+    every label inside the figure, and a fixed one (``plots.canvas.new_figure(layout="fixed")``,
+    matplotlib's ``PlaceHolderLayoutEngine``: placed by hand, to be written whole) has room for
+    them by its margins, so the tight box, which costs another pass over all text extents, is
+    skipped for both.
     """
-    from matplotlib.layout_engine import ConstrainedLayoutEngine
+    from matplotlib.layout_engine import ConstrainedLayoutEngine, PlaceHolderLayoutEngine
 
-    return None if isinstance(figure.get_layout_engine(), ConstrainedLayoutEngine) else "tight"
+    whole = isinstance(figure.get_layout_engine(), ConstrainedLayoutEngine | PlaceHolderLayoutEngine)
+    return None if whole else "tight"
 
 
 def plot_bytes(

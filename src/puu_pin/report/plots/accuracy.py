@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from puu_pin.accuracy import TipErrorMap
-from puu_pin.report.plots.canvas import new_figure
+from puu_pin.report.plots.canvas import fixed_margins, new_figure
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -27,7 +27,8 @@ def deflection_figure(
         home: Per leg model, (6,) deflection at home (d = 0).
         thrust: The thrust [N], for the titles.
     """
-    fig = new_figure((10.0, 4.0))
+    fig = new_figure((10.0, 4.0), layout="fixed")  # placed by hand: drawn once, not measured
+    fixed_margins(fig, (1, 2), left=0.75, right=0.15, bottom=0.55, top=0.35, wgap=0.85)
     left, right = fig.subplots(1, 2)
     width = 0.8 / max(len(home), 1)
     for k, (name, dx) in enumerate(home.items()):
@@ -78,7 +79,9 @@ def budget_figure(
     shape = (len(alpha), len(beta))
     grid_rms, grid_deflection = grid.position_rms.reshape(shape), grid.deflection.reshape(shape)
     plan_rms, plan_deflection, terms = along.position_rms, along.deflection, largest_terms(along)
-    fig = new_figure((13.0, 7.5))
+    fig = new_figure((13.0, 7.5), layout="fixed")  # placed by hand: drawn once, not measured
+    # the gap between the columns holds the top left colorbar's ticks and the terms' names
+    fixed_margins(fig, (2, 2), left=0.7, right=0.55, bottom=0.55, top=0.55, wgap=1.35, hgap=0.75)
     axes = fig.subplots(2, 2)
     extent = (np.degrees(beta[0]), np.degrees(beta[-1]), np.degrees(alpha[0]), np.degrees(alpha[-1]))
     for ax, grid, title in (
@@ -86,7 +89,7 @@ def budget_figure(
         (axes[0, 1], grid_deflection, "tip deflection under the thrust [um]"),
     ):
         image = ax.imshow(grid * 1e6, origin="lower", extent=extent, aspect="auto", cmap="viridis")
-        fig.colorbar(image, ax=ax)
+        fig.colorbar(image, ax=ax, fraction=0.05, pad=0.03)
         ax.set_xlabel("beta [deg]")
         ax.set_ylabel("alpha [deg]")
         ax.set_title(title, fontsize=10)
@@ -120,7 +123,8 @@ def calibration_figure(
         singular_values: (30,) of the scaled identification Jacobian, largest first.
         rank: How many of them are identifiable.
     """
-    fig = new_figure((11.0, 4.0))
+    fig = new_figure((11.0, 4.0), layout="fixed")  # placed by hand: drawn once, not measured
+    fixed_margins(fig, (1, 2), left=0.7, right=0.15, bottom=0.55, top=0.35, wgap=0.95)
     left, right = fig.subplots(1, 2)
     bins = np.logspace(
         np.log10(max(min(after.min(), validation.min()) * 1e6, 1e-2)), np.log10(before.max() * 1e6), 40

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from puu_pin.process import NECROSIS_CEM43
-from puu_pin.report.plots.canvas import new_figure, save
+from puu_pin.report.plots.canvas import fixed_margins, new_figure, save
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -132,7 +132,8 @@ def plot_run(run, folder: str | Path, prefix: str = "drill_") -> list[Path]:
 
 def fits_figure(report) -> Figure:
     """Each shipped table (mean +- sd) beside the fitted law, thrust and torque against the speed."""
-    fig = new_figure((9, 4))
+    fig = new_figure((9, 4), layout="fixed")  # placed by hand: drawn once, not measured
+    fixed_margins(fig, (1, 2), left=0.75, right=0.12, bottom=0.55, top=0.4, wgap=0.9)
     ax, bx = fig.add_subplot(121), fig.add_subplot(122)
     colours = {}
     for i, row in enumerate(report.rows):

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from puu_pin.dynamics import FeedDynamics
-from puu_pin.report.plots.canvas import new_figure, save
+from puu_pin.report.plots.canvas import fixed_margins, new_figure, save
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -32,7 +32,8 @@ def _shade_cutting(ax: Axes, feed: FeedDynamics) -> None:
 
 def feed_figure(feed: FeedDynamics) -> Figure:
     """Forces and powers against time, the constant-feed phase shaded."""
-    fig = new_figure((8, 6), layout=None)
+    fig = new_figure((8, 6), layout="fixed")  # placed by hand: drawn once, not measured or cropped
+    fixed_margins(fig, (2, 1), left=0.8, right=0.15, bottom=0.55, top=0.4, hgap=0.15)
     axes = fig.subplots(2, 1, sharex=True)
     _forces_and_powers(axes[0], axes[1], feed)
     for ax in axes:
@@ -43,7 +44,6 @@ def feed_figure(feed: FeedDynamics) -> Figure:
     axes[1].set_ylabel("actuator power [W]")
     axes[1].set_xlabel("time [s]")
     axes[0].set_title("Drilling feed: inverse dynamics (shaded: constant feed)")
-    fig.tight_layout()
     return fig
 
 
@@ -55,7 +55,8 @@ def plan_dynamics_figure(feed: FeedDynamics, reactions: Mapping[str, np.ndarray]
         reactions: Per U-joint, the (N,) magnitude of its reaction force [N] (local joint
             frame) at the feed's samples.
     """
-    fig = new_figure((8, 8.5), layout=None)
+    fig = new_figure((8, 8.5), layout="fixed")  # placed by hand: drawn once, not measured or cropped
+    fixed_margins(fig, (3, 1), left=0.8, right=0.15, bottom=0.55, top=0.15, hgap=0.15)
     axes = fig.subplots(3, 1, sharex=True)
     _forces_and_powers(axes[0], axes[1], feed)
     for name, force in reactions.items():

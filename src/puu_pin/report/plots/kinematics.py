@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from puu_pin.report.plots.canvas import new_figure
+from puu_pin.report.plots.canvas import fixed_margins, new_figure
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -27,7 +27,8 @@ def actuator_curves_figure(
             other tilt at zero and z at the home height (NaN where a limit is hit).
         parasitic: ``x`` and ``y`` [m] and ``gamma`` [rad], (N,) each, along alpha = beta = angles.
     """
-    fig = new_figure((13, 3.6), layout=None)
+    fig = new_figure((13, 3.6), layout="fixed")  # placed by hand: drawn once, not measured or cropped
+    fixed_margins(fig, (1, 3), left=0.7, right=0.12, bottom=0.55, top=0.3, wgap=0.8)
     axes = fig.subplots(1, 3)
     deg = np.degrees(angles)
     for ax, tilt in zip(axes[:2], TILTS, strict=True):
@@ -62,7 +63,9 @@ def singularity_maps_figure(
         names: The names of the two coordinates (rows, columns).
         unit: Their unit on the axes (``"deg"`` or ``"mm"``).
     """
-    fig = new_figure((15, 4.2), layout=None)
+    fig = new_figure((15, 4.2), layout="fixed")  # placed by hand: drawn once, not measured or cropped
+    # each colorbar takes its room (and its ticks' gap) out of its axes
+    fixed_margins(fig, (1, 3), left=0.7, right=0.5, bottom=0.55, top=0.3, wgap=1.2)
     axes = fig.subplots(1, 3)
     panels = (
         (np.log10(condition), "log10 cond(J) (angle columns / r)"),
@@ -74,7 +77,7 @@ def singularity_maps_figure(
         if np.nanmin(det_B) < 0.0 < np.nanmax(det_B):
             ax.contour(axis, axis, det_B, levels=[0.0], colors="r")
         ax.set(xlabel=f"{names[1]} [{unit}]", ylabel=f"{names[0]} [{unit}]", title=title)
-        fig.colorbar(image, ax=ax)
+        fig.colorbar(image, ax=ax, fraction=0.06, pad=0.03)
     return fig
 
 

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from puu_pin.report.plots.canvas import new_figure
+from puu_pin.report.plots.canvas import fixed_margins, new_figure
 from puu_pin.report.plots.kinematics import TILTS
 
 if TYPE_CHECKING:
@@ -23,7 +23,9 @@ def figure5(angles: np.ndarray, curves: Mapping[str, Mapping[float, np.ndarray]]
             displacements [m] by initial angle theta0 [deg] (the other tilt zero, z = z0).
         stroke: Slider stroke [m], drawn dashed at +-stroke.
     """
-    fig = new_figure((12, 4), layout=None)
+    fig = new_figure((12, 4), layout="fixed")  # placed by hand: drawn once, not measured or cropped
+    # the legend of the twelve curves right of the plots
+    fixed_margins(fig, (1, 2), left=0.75, right=1.75, bottom=0.55, top=0.35, wgap=0.3)
     axes = fig.subplots(1, 2, sharey=True)
     for ax, tilt in zip(axes, TILTS, strict=True):
         for k, (theta0, d) in enumerate(curves[tilt].items()):
@@ -37,7 +39,6 @@ def figure5(angles: np.ndarray, curves: Mapping[str, Mapping[float, np.ndarray]]
         ax.set(xlabel=f"{tilt} [deg] ({other} = 0, z = z0)", title=f"Fig. 5{panel}")
     axes[0].set_ylabel("actuator d [mm]")
     fig.legend(loc="center right", fontsize=7)
-    fig.subplots_adjust(right=0.8)
     return fig
 
 

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from puu_pin.report.plots.canvas import new_figure
+from puu_pin.report.plots.canvas import fixed_margins, new_figure
 from puu_pin.studies import PAPER_STUDY_LIMITS, PAPER_STUDY_READINGS, PAPER_STUDY_TILTS, SweepTable
 
 if TYPE_CHECKING:
@@ -27,8 +27,10 @@ def paper_studies_figure(
         readings: Names of the two leg-length readings, in the order of
             :data:`~puu_pin.studies.PAPER_STUDY_READINGS`, for the legend.
     """
-    fig = new_figure((13, 5.5), layout=None)
-    axes = fig.subplots(1, 2)
+    fig = new_figure((13, 5.5), layout="fixed")  # placed by hand: drawn once, not measured or cropped
+    # below each plot its legend (four rows of two); the leg-length one, the wider, on a wider plot
+    fixed_margins(fig, (1, 2), left=1.0, right=0.15, bottom=1.45, top=0.4, wgap=1.2)
+    axes = fig.subplots(1, 2, width_ratios=(1.4, 1.0))
     for u, table in tables.items():
         style = "-" if u else "--"
         for colour, (about, criterion) in zip(("C0", "C1"), PAPER_STUDY_TILTS.items(), strict=True):
@@ -56,7 +58,6 @@ def paper_studies_figure(
     axes[1].set(xlabel="initial angle theta0 [deg]", ylabel="largest tilt [deg]", title="initial-angle study")
     for ax in axes:  # below the plots: eight curves would hide each other's ends
         ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
-    fig.tight_layout()
     return fig
 
 

@@ -10,7 +10,7 @@ import numpy as np
 
 from puu_pin.analysis import COLLISION, NOT_EVALUATED, REACHABLE, REASONS, SINGULAR, WorkspaceResult
 from puu_pin.kinematics import BRANCH, REACH, STROKE, U_JOINT
-from puu_pin.report.plots.canvas import new_figure, save
+from puu_pin.report.plots.canvas import fixed_margins, new_figure, save
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -51,7 +51,11 @@ def slices_figure(result: WorkspaceResult, color: str = "condition", levels: int
     width = 0.5 * (np.min(np.diff(zs)) if len(zs) > 1 else 1.0)
     cols = min(3, len(pick))
     rows = math.ceil(len(pick) / cols)
-    fig = new_figure((4.2 * cols, 3.8 * rows))
+    fig = new_figure((4.2 * cols, 3.8 * rows), layout="fixed")
+    # room for the tick and axis labels, the titles, the colorbar (its room is taken from the
+    # axes) or the legend of the reasons below: laid out once, not measured at each draw
+    fixed_margins(fig, (rows, cols), left=0.7, right=0.75 if color == "condition" else 0.12,
+                  bottom=1.05 if color == "reason" else 0.5, top=0.62, wgap=0.8, hgap=0.75)
     mappable = None
     for k, j in enumerate(pick):
         ax = fig.add_subplot(rows, cols, k + 1)
@@ -72,7 +76,7 @@ def slices_figure(result: WorkspaceResult, color: str = "condition", levels: int
         ax.set_xlabel(labels[0])
         ax.set_ylabel(labels[1])
     if color == "condition" and mappable is not None:
-        fig.colorbar(mappable, ax=fig.axes, label="1/kappa (grey: not reachable)")
+        fig.colorbar(mappable, ax=fig.axes, label="1/kappa (grey: not reachable)", fraction=0.03, pad=0.02)
     else:
         handles, names = fig.axes[0].get_legend_handles_labels()
         seen = dict(zip(names, handles, strict=True))
