@@ -79,7 +79,8 @@ def staged(path, dpi, bbox_inches, what):
         FigureCanvasAgg(figure)
     times["build"] = clock() - t
     canvas, engine = figure.canvas, figure.get_layout_engine()
-    with cbook._setattr_cm(figure, dpi=dpi), cbook._setattr_cm(canvas, _device_pixel_ratio=1, _is_saving=True):
+    saving = cbook._setattr_cm(canvas, _device_pixel_ratio=1, _is_saving=True)
+    with cbook._setattr_cm(figure, dpi=dpi), saving:
         t = clock()
         if engine is not None and figure.axes:
             try:
@@ -183,7 +184,8 @@ def summary(results: list[dict]) -> tuple[dict[str, float], dict[str, float]]:
     """Per-figure and per-stage medians over rounds (CPU seconds)."""
     names = [r["name"] for r in results[0]["rows"]]
     per_figure = {
-        n: statistics.median(sum(r["rows"][i][s] for s in STAGES) for r in results) for i, n in enumerate(names)
+        n: statistics.median(sum(r["rows"][i][s] for s in STAGES) for r in results)
+        for i, n in enumerate(names)
     }
     per_stage = {s: statistics.median(sum(row[s] for row in r["rows"]) for r in results) for s in STAGES}
     return per_figure, per_stage
@@ -210,7 +212,10 @@ def replay(file: Path, before: Path, after: Path, rounds: int, forked: bool, pin
     for stage in STAGES:
         print(f"{stage:32s} {figures['before'][1][stage]:8.3f} {figures['after'][1][stage]:8.3f}")
     b, a = (sum(figures[n][1].values()) for n in trees)
-    print(f"all figures: before {b:.2f} s, after {a:.2f} s CPU (sum of stage medians); after / before {a / b:.3f}")
+    print(
+        f"all figures: before {b:.2f} s, after {a:.2f} s CPU (sum of stage medians); "
+        f"after / before {a / b:.3f}"
+    )
     if forked:
         fresh = [sum(sum(row[s] for s in STAGES) for row in r["rows"]) for r in results["after"]]
         fork = [sum(sum(row[s] for s in STAGES) for row in r["rows"]) for r in fork_results]

@@ -56,7 +56,8 @@ def _texts(fig, renderer) -> list:
     from matplotlib.text import Text
 
     # the boxes first: _update_ticks moves a 3D axis's labels back to 2D places
-    boxes = [(t, t.get_window_extent(renderer)) for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
+    shown = [t for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
+    boxes = [(t, t.get_window_extent(renderer)) for t in shown]
     labels, drawn, projected = set(), set(), set()
     for ax in fig.axes:
         for axis in _axes_axes(ax):
@@ -75,19 +76,24 @@ def _overlap(a, b) -> bool:
 
 
 def layout_faults(fig, renderer, canvas_box, min_share: float = MIN_SHARE) -> list[str]:
-    """What breaks the contract in ``fig`` drawn on ``renderer`` into ``canvas_box`` (pixels); [] if nothing."""
+    """What breaks the contract in ``fig`` drawn on ``renderer`` into ``canvas_box`` (pixels); [] if none."""
     faults = []
     boxes = _texts(fig, renderer)
     x0, y0, x1, y1 = canvas_box.extents
     for t, b in boxes:
         if b.x0 < x0 - 1 or b.y0 < y0 - 1 or b.x1 > x1 + 1 or b.y1 > y1 + 1:
-            faults.append(f"text {t.get_text()!r} at {np.round(b.extents)} leaves the file {np.round(canvas_box.extents)}")
+            where = f"at {np.round(b.extents)} leaves the file {np.round(canvas_box.extents)}"
+            faults.append(f"text {t.get_text()!r} {where}")
     for i, (t, b) in enumerate(boxes):
-        faults += [f"text {t.get_text()!r} overlaps text {s.get_text()!r}" for s, c in boxes[i + 1 :] if _overlap(b, c)]
+        faults += [
+            f"text {t.get_text()!r} overlaps text {s.get_text()!r}"
+            for s, c in boxes[i + 1 :]
+            if _overlap(b, c)
+        ]
     areas = [(ax, ax.get_window_extent(renderer)) for ax in fig.axes]
     for t, b in boxes:
         faults += [
-            f"text {t.get_text()!r} lies on the plotting area of another axes ({ax.get_title() or type(ax).__name__})"
+            f"text {t.get_text()!r} lies on the plotting area of another axes ({ax.get_title() or ax.name})"
             for ax, a in areas if ax is not t.axes and _overlap(b, a)
         ]  # fmt: skip
     plots = [(ax, a) for ax, a in areas if not hasattr(ax, "_colorbar")]

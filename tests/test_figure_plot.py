@@ -18,11 +18,12 @@ import pytest
 from puu_pin.report.figure_worker import fitted_bbox, plot_bytes
 from puu_pin.report.figure_writer import FigureWriter, fork_available
 from puu_pin.report.plots.accuracy import calibration_figure
+from puu_pin.report.plots.drilling_process import scenarios_figure
 from puu_pin.report.plots.kinematics import actuator_curves_figure
 
 
 def _curves(seed: int) -> tuple:
-    """Arguments of actuator_curves_figure (no layout engine: cropped to its artists)."""
+    """Arguments of actuator_curves_figure (a fixed layout: not cropped)."""
     rng = np.random.default_rng(seed)
     angles = np.radians(np.linspace(-45, 45, 31))
     displacements = {tilt: rng.normal(scale=0.01, size=(31, 3)) for tilt in ("alpha", "beta")}
@@ -31,13 +32,28 @@ def _curves(seed: int) -> tuple:
 
 
 def _calibration(seed: int) -> tuple:
-    """Arguments of calibration_figure (a constrained layout: not cropped)."""
+    """Arguments of calibration_figure (a fixed layout)."""
     rng = np.random.default_rng(seed)
     before, after, validation = (10.0 ** rng.uniform(-6, -3, n) for n in (60, 60, 200))
     return before, after, validation, np.sort(10.0 ** rng.uniform(-12, 1, 30))[::-1], 24
 
 
-PLOTS = [(actuator_curves_figure, _curves), (calibration_figure, _calibration)]
+def _scenarios(seed: int) -> tuple:
+    """Arguments of scenarios_figure (a constrained layout: not cropped)."""
+    rng = np.random.default_rng(seed)
+    keys = ("peak_thrust_N", "overdrill_m", "temperature_max_c")
+    rows = [
+        {"feed_m_s": feed, "speed_rpm": speed, **dict(zip(keys, rng.uniform(0.1, 50.0, 3), strict=True))}
+        for speed in (1000.0, 1500.0) for feed in (5e-4, 1e-3, 2e-3)
+    ]  # fmt: skip
+    return (rows,)
+
+
+PLOTS = [
+    (actuator_curves_figure, _curves),
+    (calibration_figure, _calibration),
+    (scenarios_figure, _scenarios),
+]
 
 
 def _here(function, args, path, dpi: int = 90) -> bytes:
@@ -49,9 +65,13 @@ def _here(function, args, path, dpi: int = 90) -> bytes:
     return path.read_bytes()
 
 
-def test_the_two_plots_cover_both_crops():
-    assert fitted_bbox(actuator_curves_figure(*_curves(0))) == "tight"
-    assert fitted_bbox(calibration_figure(*_calibration(0))) is None
+def test_the_two_plots_cover_both_layouts():
+    from matplotlib.layout_engine import ConstrainedLayoutEngine, PlaceHolderLayoutEngine
+
+    fixed, constrained = actuator_curves_figure(*_curves(0)), scenarios_figure(*_scenarios(0))
+    assert isinstance(fixed.get_layout_engine(), PlaceHolderLayoutEngine)
+    assert isinstance(constrained.get_layout_engine(), ConstrainedLayoutEngine)
+    assert fitted_bbox(fixed) is None and fitted_bbox(constrained) is None  # neither cropped
 
 
 @pytest.mark.parametrize("fork", [True, False], ids=["forked", "script"])

@@ -76,6 +76,7 @@ CASES = [
         (None, None),
         ("tight", "tight"),
         ("constrained", "tight"),
+        ("fixed", None),  # placed by hand (new_figure(layout="fixed")), written whole
     )
 ]
 

@@ -169,7 +169,7 @@ def figure_bytes(figure: Figure, path: str, dpi: float, bbox_inches: str | None 
 
 
 def fitted_bbox(figure: Figure) -> str | None:
-    """The study's ``bbox_inches`` for ``figure``: ``None`` with a constrained or a fixed layout, else ``"tight"``.
+    """The study's ``bbox_inches`` for ``figure``: ``None`` with a constrained or fixed layout, else tight.
 
     A figure without a layout engine is cropped to its artists; a constrained layout already fits
     every label inside the figure, and a fixed one (``plots.canvas.new_figure(layout="fixed")``,
