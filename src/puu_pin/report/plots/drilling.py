@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from puu_pin.analysis import DirectionMap
-from puu_pin.report.plots.canvas import new_figure, save
+from puu_pin.report.plots.canvas import fixed_margins, new_figure, save
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -21,7 +21,8 @@ def plot_direction_map(dmap: DirectionMap, path: str | Path) -> Path:
 
 def direction_map_figure(dmap: DirectionMap) -> Figure:
     """A polar map of the feasible directions (Agg canvas), coloured by the smallest clearance [mm]."""
-    fig = new_figure((6, 5.5))
+    fig = new_figure((6, 5.5), layout="fixed")  # placed by hand: drawn once, not measured
+    fixed_margins(fig, (1, 1), left=0.45, right=0.1, bottom=0.35, top=0.75)  # the colorbar's from the axes
     ax = fig.add_subplot(projection="polar")
     A, P = np.meshgrid(dmap.azimuth, np.degrees(dmap.polar))
     value = np.where(dmap.feasible, dmap.clearance * 1e3, np.nan)

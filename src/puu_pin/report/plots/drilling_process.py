@@ -29,7 +29,8 @@ def _mark(ax, run, x_of_time) -> None:
 
 def forces_figure(run) -> Figure:
     """Thrust (true and measured) and torque against the tip depth, the detection marked."""
-    fig = new_figure((7.5, 5))
+    fig = new_figure((7.5, 5), layout="fixed")  # placed by hand: drawn once, not measured
+    fixed_margins(fig, (2, 1), left=0.8, right=0.15, bottom=0.55, top=0.4, hgap=0.35)
     ax = fig.add_subplot(211)
     depth = run.depth * 1e3
 
@@ -53,7 +54,8 @@ def forces_figure(run) -> Figure:
 
 def tip_figure(run) -> Figure:
     """The tip's path: depth over time (commanded, rigid robot, compliant tip) and the deflection."""
-    fig = new_figure((7.5, 5))
+    fig = new_figure((7.5, 5), layout="fixed")  # placed by hand: drawn once, not measured
+    fixed_margins(fig, (2, 1), left=0.8, right=0.15, bottom=0.55, top=0.15, hgap=0.35)
     ax = fig.add_subplot(211)
     u = np.asarray(run.options.get("target_m")) - np.asarray(run.options.get("entry_m"))
     u = u / np.linalg.norm(u)
@@ -77,7 +79,8 @@ def tip_figure(run) -> Figure:
 
 def _field(run, values, label, levels=None, log=False) -> Figure:
     grid = run.heat.thermal.grid
-    fig = new_figure((7, 4.5))
+    fig = new_figure((7, 4.5), layout="fixed")  # placed by hand: drawn once, not measured
+    fixed_margins(fig, (1, 1), left=0.7, right=0.15, bottom=0.55, top=0.15)  # the colorbar's from the axes
     ax = fig.add_subplot(111)
     r, z = grid.r_edges * 1e3, grid.z_edges * 1e3
     data = np.log10(np.maximum(values, 1e-6)) if log else values

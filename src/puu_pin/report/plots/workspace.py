@@ -104,7 +104,8 @@ def cloud_figure(result: WorkspaceResult, color: str = "condition", max_points: 
     """
     if color not in ("condition", "reason"):
         raise ValueError(f"color must be 'condition' or 'reason'; got {color!r}")
-    fig = new_figure((8, 7))
+    fig = new_figure((8, 7), layout="fixed")  # placed by hand: drawn once, not measured
+    fixed_margins(fig, (1, 1), left=0.0, right=0.05, bottom=0.0, top=0.2)  # a 3D axes pads its own labels
     ax = fig.add_subplot(projection="3d")
     has_tip = np.all(np.isfinite(result.tip), axis=1)
     idx = np.flatnonzero(has_tip if color == "reason" else result.reachable)
