@@ -70,6 +70,23 @@ def _texts(fig, renderer) -> list:
     return [(t, b) for t, b in boxes if id(t) not in projected and (id(t) not in labels or id(t) in drawn)]
 
 
+def _owner(text, fig):
+    """The axes ``text`` belongs to: its own, or for a tick label the polar axes whose tick it is.
+
+    A tick label's ``axes`` is unset, so it may lie on no plotting area; a polar axes is the
+    exception, its angle and radius labels are placed inside its (square) box by design.
+    """
+    if text.axes is not None:
+        return text.axes
+    for ax in fig.axes:
+        if ax.name == "polar":
+            for axis in _axes_axes(ax):
+                ticks = [*axis.majorTicks, *axis.minorTicks]
+                if any(text is tick.label1 or text is tick.label2 for tick in ticks):
+                    return ax
+    return None
+
+
 def _overlap(a, b) -> bool:
     """Whether two boxes overlap by more than OVERLAP_PX both ways."""
     return min(a.x1, b.x1) - max(a.x0, b.x0) > OVERLAP_PX and min(a.y1, b.y1) - max(a.y0, b.y0) > OVERLAP_PX
@@ -94,7 +111,7 @@ def layout_faults(fig, renderer, canvas_box, min_share: float = MIN_SHARE) -> li
     for t, b in boxes:
         faults += [
             f"text {t.get_text()!r} lies on the plotting area of another axes ({ax.get_title() or ax.name})"
-            for ax, a in areas if ax is not t.axes and _overlap(b, a)
+            for ax, a in areas if ax is not _owner(t, fig) and _overlap(b, a)
         ]  # fmt: skip
     plots = [(ax, a) for ax, a in areas if not hasattr(ax, "_colorbar")]
     share = fig.bbox.width * fig.bbox.height / max(len(plots), 1)
@@ -189,6 +206,22 @@ def test_the_checker_fails_overlapping_texts(study_requests):
     left.set_title("overlapping the left title", loc="center")
     renderer, box = drawn(fig, dpi, bbox)
     assert any("overlaps text" in f for f in layout_faults(fig, renderer, box))
+
+
+def test_the_drill_directions_keep_the_layout_contract():
+    """The full study's one figure the quick study leaves out, on a map of its shape (4 x 8)."""
+    from puu_pin.analysis import DirectionMap
+    from puu_pin.report.figure_worker import fitted_bbox
+    from puu_pin.report.plots.drilling import direction_map_figure
+
+    polar, azimuth = np.radians([0.0, 15.0, 30.0, 45.0]), np.radians(np.arange(0.0, 360.0, 45.0))
+    feasible = np.random.default_rng(0).random((4, 8)) < 0.6
+    clearance = np.where(feasible, np.random.default_rng(1).uniform(1e-3, 2e-2, (4, 8)), np.nan)
+    reason = np.where(feasible, "ok", "collision").astype(object)
+    dmap = DirectionMap(np.zeros(3), 0.02, polar, azimuth, feasible, clearance, reason)
+    fig = direction_map_figure(dmap)
+    renderer, box = drawn(fig, 110, fitted_bbox(fig))
+    assert layout_faults(fig, renderer, box) == []
 
 
 def test_every_study_figure_is_checked(study_requests):
