@@ -5,7 +5,7 @@ Run:
   from ``TREE``'s sources (default: this checkout) with every figure request the study's writer
   sends to its figure process kept in ``FILE`` (the pickled requests, as the worker reads them),
   and the CPU each forked worker spent on each request (its ``process_time`` and minor page
-  faults around ``figure_worker.request_bytes``) printed.
+  faults around ``figure_worker.request_bytes``) and in all since its fork printed.
   ``python bench/bench_figure_replay.py replay FILE BEFORE_TREE AFTER_TREE [--rounds 3] [--forked]``:
   the requests replayed in a fresh child process per tree and round (``PYTHONPATH=TREE/src``,
   the trees taking turns, ``taskset -c 0`` advised), each request timed per stage as
@@ -52,6 +52,15 @@ def timed(path, dpi, bbox, what):  # runs in the forked worker (inherited), or h
         out.write(json.dumps(row) + "\n")
     return data
 figure_worker.request_bytes = timed
+serve = figure_worker.serve
+def served(source, sink):  # a forked worker's whole CPU: its usage starts at zero at the fork
+    try:
+        return serve(source, sink)
+    finally:
+        usage = resource.getrusage(resource.RUSAGE_SELF)
+        with open(log, "a") as out:
+            out.write(json.dumps({"pid": os.getpid(), "total": usage.ru_utime + usage.ru_stime}) + "\n")
+figure_worker.serve = served
 from puu_pin.cli.main import main
 status = main(["study", "--no-progress", "--out", sys.argv[3]])
 with open(sys.argv[1], "wb") as out:
@@ -161,10 +170,13 @@ def capture(file: Path, tree: Path) -> None:
         subprocess.run([sys.executable, "-c", CAPTURE, str(file), log, out], env=env, cwd=tree, check=True)
         rows = [json.loads(line) for line in Path(log).read_text().splitlines()]
     by_pid: dict[int, list[dict]] = {}
+    totals = {row["pid"]: row["total"] for row in rows if "total" in row}
     for row in rows:
-        by_pid.setdefault(row["pid"], []).append(row)
+        if "total" not in row:
+            by_pid.setdefault(row["pid"], []).append(row)
     for pid, done in by_pid.items():
-        print(f"process {pid}: {len(done)} figures, {sum(r['cpu'] for r in done):.2f} s CPU")
+        whole = f", {totals[pid]:.2f} s CPU since its fork" if pid in totals else ""
+        print(f"process {pid}: {len(done)} figures, {sum(r['cpu'] for r in done):.2f} s CPU in them{whole}")
         for r in done:
             print(f"  {r['name']:32s} {r['cpu']:6.3f} s  {r['minflt']:7d} minor faults")
     print(f"{file}: {file.stat().st_size / 1e6:.1f} MB of requests")
