@@ -40,13 +40,15 @@ pose = compiled_pose(Design(), np.full(3, 0.001), NO_LEGS, NO_Q)
 pending_after = sorted(ahead.pending)
 from puu_pin.collision import compiled_bone_grid, compiled_segments
 from puu_pin.kinematics import compiled_inverse, compiled_scalar
-kernels = [compiled_inverse.solve_2r1t, compiled_segments.search, compiled_bone_grid.part_bounds,
-           compiled_scalar.solve_pose]
+kernels = [compiled_inverse.solve_2r1t, compiled_segments.search, compiled_bone_grid.part_bounds]
 stats = [[sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values())] for k in kernels]
+fk = compiled_scalar.solve_pose  # answered in Python (the kernel's bits): neither compiled nor loaded
+fk_stats = [sum(fk.stats.cache_hits.values()), sum(fk.stats.cache_misses.values()), len(fk.overloads)]
 if started:
     ahead._process.wait(timeout=120)
 ahead.close()
-print(json.dumps({"started": started, "stats": stats, "before": pending_before, "after": pending_after,
+print(json.dumps({"started": started, "stats": stats, "fk": fk_stats, "before": pending_before,
+                  "after": pending_after,
                   "pose": list(pose), "mask": mask.tolist()}))
 """
 
@@ -73,11 +75,13 @@ def test_the_study_loads_what_the_process_compiled_and_compiles_nothing_twice(tm
     assert first["before"] == sorted(KERNEL_MODULES)
     assert first["after"] == []  # every module's import waited for its line
     assert first["stats"] == [[1, 0]] * len(KERNEL_MODULES)  # loaded from numba's cache, not compiled
+    assert first["fk"] == [0, 0, 0]  # the one-pose FK is not compiled for the study
     assert list((tmp_path / "grids").glob("compiled-*.stamp"))
     # The next study of this environment starts nothing (the stamp) and loads the same kernels.
     again = _run(tmp_path, "later")
     assert not again["started"]
     assert again["stats"] == [[1, 0]] * len(KERNEL_MODULES)
+    assert again["fk"] == [0, 0, 0]
     assert again["pose"] == first["pose"] and again["mask"] == first["mask"]
 
 

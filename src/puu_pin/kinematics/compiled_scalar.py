@@ -11,6 +11,12 @@ The seed (home + J_home^-1 d) is summed here in a fixed order, where numpy's mat
 fuse or reorder it: the seeds can differ in the last bit, and the converged coordinates by about
 1e-17 (the tests compare both routes to 1e-15).
 
+Its status (OK: done, FALLBACK: take the Python route) is :mod:`puu_pin.kinematics.scalar`'s,
+whose :func:`~puu_pin.kinematics.scalar.solve_pose` is this kernel in Python floats, the same
+bits: :func:`puu_pin.kinematics.forward.compiled_pose` calls that one while numba's disk cache
+lacks this kernel (:func:`in_disk_cache`), so that a process making a few one-pose calls does
+not compile it (about 2 s of CPU).
+
 numba is imported here only; see :mod:`puu_pin.kinematics.compiled_inverse` for the cache.
 """
 
@@ -23,12 +29,11 @@ from numba import njit
 
 from puu_pin.design import Design
 from puu_pin.kinematics.legs import LEG_COS, LEG_SIN
+from puu_pin.kinematics.scalar import FALLBACK
+from puu_pin.kinematics.scalar import SOLVED as OK
 
 C0, C1, C2 = LEG_COS
 S0, S1, S2 = LEG_SIN
-
-OK, FALLBACK = 0, 1
-"""Status of :func:`solve_pose`: done, or take the Python route."""
 
 
 def fk_parameters(design: Design, home_inverse: np.ndarray) -> np.ndarray:
@@ -262,3 +267,22 @@ def solve_pose(p, d, leg_q, pose, q, tol, iterations, angle_step):
             for k in range(4):
                 q[leg_q[i, k + 1]] = angles[i, k]
     return OK
+
+
+def in_disk_cache(*args) -> bool:
+    """Whether :func:`solve_pose` for these arguments' types is loaded here or in numba's disk cache.
+
+    Reads numba's index file of the kernel (numba's own cache key: argument types, CPU, the
+    bytecode's hash, the source file's stamp), the check numba makes before it compiles, without
+    loading or compiling anything. Uses numba's private cache classes (0.68): if they change, or
+    the cache is off, it answers True, and the kernel is called (compiled if need be) as before.
+    """
+    sig = tuple(solve_pose.typeof_pyval(a) for a in args)
+    if sig in solve_pose.overloads:
+        return True
+    try:
+        cache = solve_pose._cache
+        key = cache._index_key(sig, solve_pose.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except Exception:  # numba's internals changed: behave as without this check
+        return True

@@ -9,6 +9,7 @@ the seed are retried by continuation from the home pose along the straight line 
 from __future__ import annotations
 
 from functools import lru_cache
+from types import ModuleType
 
 import numpy as np
 
@@ -270,6 +271,10 @@ NO_Q = np.empty(0)
 def compiled_pose(design: Design, d: np.ndarray, leg_q: np.ndarray, q: np.ndarray) -> np.ndarray | None:
     """The compiled one-pose route (:mod:`puu_pin.kinematics.compiled_scalar`) for d (3,) float [m].
 
+    While numba's disk cache lacks the kernel, the first :data:`COMPILE_AFTER` calls of a process
+    are answered by its copy in Python floats (:func:`puu_pin.kinematics.scalar.solve_pose`, the
+    same bits) instead of compiling it.
+
     Returns the pose (6,) (x, y, z, alpha, beta, gamma) and fills q (nq,) at ``leg_q`` when q is
     not empty; None when the pose needs the Python route (a failure, a limit, a hard case).
 
@@ -284,8 +289,53 @@ def compiled_pose(design: Design, d: np.ndarray, leg_q: np.ndarray, q: np.ndarra
     if p is None:
         p = compiled_scalar.fk_parameters(design, _home_inverse_jacobian(design))
     pose = np.empty(6)
-    status = compiled_scalar.solve_pose(p, d, leg_q, pose, q, TOLERANCE, MAX_ITERATIONS, MAX_ANGLE_STEP)
+    kernel = _ROUTE.kernel
+    if kernel is None:
+        args = (p, d, leg_q, pose, q, TOLERANCE, MAX_ITERATIONS, MAX_ANGLE_STEP)
+        kernel = _ROUTE.choose(compiled_scalar, args)
+        if kernel is None:
+            status = scalar_kinematics.solve_pose(design, *args)
+            if status != scalar_kinematics.UNDECIDED:
+                return pose if status == scalar_kinematics.SOLVED else None
+            kernel = _ROUTE.kernel = compiled_scalar.solve_pose  # only its arithmetic can say
+    status = kernel(p, d, leg_q, pose, q, TOLERANCE, MAX_ITERATIONS, MAX_ANGLE_STEP)
     return pose if status == compiled_scalar.OK else None
+
+
+COMPILE_AFTER = 2000
+"""One-pose calls of :func:`compiled_pose` a process answers in Python before it compiles the
+kernel, when numba's disk cache lacks it. Compiling costs about 2 s of CPU and saves about 40 us
+a call (docs/performance.md, "The cold start (issue 22, sixth round)"): a quick study makes a
+few dozen calls and never compiles it; a process that makes thousands compiles it after about
+0.1 s of Python answers, and later processes load it from the cache."""
+
+
+class _Route:
+    """This process's one-pose FK: the compiled kernel, or its Python copy (the same bits)."""
+
+    def __init__(self) -> None:
+        self.kernel = None  # compiled_scalar.solve_pose once chosen, for the rest of the process
+        self.probed = False
+        self.python_calls = 0
+
+    def choose(self, compiled_scalar: ModuleType, args: tuple):
+        """The kernel, or None: answer in Python.
+
+        The kernel when this process or numba's disk cache has it (checked once), or when
+        :data:`COMPILE_AFTER` Python answers have been given.
+        """
+        if not self.probed:
+            self.probed = True
+            if compiled_scalar.in_disk_cache(*args):
+                self.kernel = compiled_scalar.solve_pose
+        if self.kernel is None and self.python_calls >= COMPILE_AFTER:
+            self.kernel = compiled_scalar.solve_pose
+        if self.kernel is None:
+            self.python_calls += 1
+        return self.kernel
+
+
+_ROUTE = _Route()
 
 
 def compiled_pose_kernel(design: Design) -> tuple:

@@ -5,7 +5,7 @@ CPU (listed in docs/performance.md). numba's compiler is mostly Python and keeps
 thread compiling leaves the main thread a quarter of its speed), so a thread would not overlap
 it. :class:`Ahead` starts one process that compiles the kernels of :data:`KERNEL_MODULES`
 through their public routes, with the argument types the study passes (the batch IK first, then
-the one-pose FK, the largest); numba writes each into its disk cache (every kernel is
+the golden search and the grid bounds); numba writes each into its disk cache (every kernel is
 ``cache=True``) and the process then prints ``ready <module>``. The process imports only what
 those routes need: ``puu_pin`` and the subpackages of :data:`BARE_PACKAGES` are made importable
 without running their ``__init__`` (every layer, Pinocchio's robot, coal, trimesh: about 1.2 s
@@ -48,17 +48,18 @@ ENV = "PUU_PIN_COMPILE_AHEAD"
 
 KERNEL_MODULES = (
     "puu_pin.kinematics.compiled_inverse",
-    "puu_pin.kinematics.compiled_scalar",
     "puu_pin.collision.compiled_segments",
     "puu_pin.collision.compiled_bone_grid",
 )
 """The modules whose kernels a quick study needs, in the order the process compiles them.
 
-The batch IK first (the kinematics section, a fifth of the way in), then the one-pose FK (the
-largest, about 2 s of CPU; needed a little after halfway), then the golden search and the grid
-bounds (0.7 and 0.4 s; needed a third of the way in, so the study often compiles them itself).
-With the FK last the study waited 3.6-8.1 s for it under load; measured in docs/performance.md
-("The cold start (issue 22, fifth round)")."""
+The batch IK first (the kinematics section, a fifth of the way in), then the golden search and
+the grid bounds (0.7 and 0.4 s of CPU; needed a third of the way in). The one-pose FK
+(``kinematics.compiled_scalar``, about 2 s) is not compiled for the study: while numba's cache
+lacks it, a process answers its first calls with the kernel's copy in Python floats (the same
+bits, :func:`puu_pin.kinematics.forward.compiled_pose`), and a quick study makes only a few
+dozen. Measured in docs/performance.md ("The cold start (issue 22, fifth round)" and "sixth
+round")."""
 
 BARE_PACKAGES = ("puu_pin", "puu_pin.kinematics", "puu_pin.collision")
 """The packages the process imports modules of without running their ``__init__``."""
@@ -168,12 +169,7 @@ def prepare(mobility: str, claims: str) -> None:
         )
         grid.part_bounds(np.full((1, 2, 3), 0.5), np.ones(2, dtype=bool))
 
-    def scalar() -> None:
-        from puu_pin.kinematics.forward import NO_LEGS, NO_Q, compiled_pose
-
-        compiled_pose(design, np.zeros(3), NO_LEGS, NO_Q)
-
-    for module, step in zip(KERNEL_MODULES, (inverse, scalar, segments, bone_grid), strict=True):
+    for module, step in zip(KERNEL_MODULES, (inverse, segments, bone_grid), strict=True):
         try:
             if not _claim(claims, module):
                 continue  # the study got there first and compiles it
