@@ -21,10 +21,12 @@ from puu_pin.report.compile_ahead import Ahead, KERNEL_MODULES
 mode = sys.argv[1]
 ahead = Ahead("2R1T")
 started = ahead.pid is not None
-if mode == "killed" and started:
+if mode.startswith("killed") and started:
     ahead._process.kill()
 if mode == "later" and started:  # the study reaches the kernels after the process has done them all
     ahead._process.wait(timeout=240)
+finished = ahead.finish() if mode.endswith("finish") else None  # what the study does before its lane
+running = ahead.running
 from puu_pin import Design
 from puu_pin.collision.bone_grid import DistanceGrid
 from puu_pin.collision.segments import box_sdf, segment_convex_sdf
@@ -48,7 +50,7 @@ if started:
     ahead._process.wait(timeout=120)
 ahead.close()
 print(json.dumps({"started": started, "stats": stats, "fk": fk_stats, "before": pending_before,
-                  "after": pending_after,
+                  "after": pending_after, "finished": finished, "running": running,
                   "pose": list(pose), "mask": mask.tolist()}))
 """
 
@@ -91,6 +93,24 @@ def test_a_study_that_gets_there_first_compiles_the_module_itself_once(tmp_path)
     assert result["started"]
     assert result["before"] == sorted(KERNEL_MODULES) and result["after"] == []
     assert all(hits + misses == 1 for hits, misses in result["stats"])  # compiled here, or loaded
+
+
+@pytest.mark.skipif(_cores() < 2, reason="the process is started with two cores or more only")
+def test_finish_waits_for_the_process_to_end_with_every_kernel_in_the_cache(tmp_path):
+    result = _run(tmp_path, "finish")  # at once: the process has just started
+    assert result["started"] and result["finished"] is True and result["running"] is False
+    assert result["before"] == [] and result["after"] == []  # nothing left to wait for at the imports
+    assert result["stats"] == [[1, 0]] * len(KERNEL_MODULES)  # each loaded, none compiled here
+    assert list((tmp_path / "grids").glob("compiled-*.stamp"))
+    assert _run(tmp_path, "finish")["finished"] is True  # no process: nothing to wait for
+
+
+@pytest.mark.skipif(_cores() < 2, reason="the process is started with two cores or more only")
+def test_finish_says_no_when_the_process_died(tmp_path):
+    result = _run(tmp_path, "killed finish")
+    assert result["started"] and result["finished"] is False and result["running"] is False
+    assert result["after"] == []  # the imports then compile what is missing, here
+    assert all(hits + misses == 1 for hits, misses in result["stats"])
 
 
 def test_a_module_is_claimed_by_one_process_only(tmp_path):

@@ -238,6 +238,32 @@ def test_one_core_or_no_fork_runs_serial(tmp_path, monkeypatch):
     assert {line.split()[1] for line in log.read_text().splitlines()} == {str(os.getpid())}
 
 
+class _CompilingAhead:
+    """A compile-ahead process still compiling when the study starts; its end says ``ends``."""
+
+    running = True
+
+    def __init__(self, ends: bool) -> None:
+        self.ends, self.finished = ends, 0
+
+    def finish(self) -> bool:
+        self.finished += 1
+        return self.ends
+
+
+@pytest.mark.parametrize("ends", [True, False])
+def test_a_fresh_environment_forks_the_lane_once_the_compile_ahead_process_ended(tmp_path, monkeypatch, ends):
+    log = tmp_path / "pids.txt"
+    monkeypatch.setattr(study_module, "SECTIONS", [("design", _fake("Design")), ("scan", _fake("Scan"))])
+    monkeypatch.setattr(study_module, "SECTIONS", _pid_noting(log))
+    ahead = _CompilingAhead(ends)
+    study_module.run_study(study_module.Design(), tmp_path / "out", quick=True, progress=False, ahead=ahead)
+    pids = dict(line.split() for line in log.read_text().splitlines())
+    assert ahead.finished == 1  # waited for once, before the fork
+    assert pids["design"] == str(os.getpid())
+    assert (pids["scan"] != str(os.getpid())) is ends  # the lane when it ended well, else serial
+
+
 def test_a_lane_that_dies_has_its_sections_built_by_the_study(tmp_path, monkeypatch):
     study_pid = os.getpid()
 

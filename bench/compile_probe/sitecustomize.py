@@ -6,7 +6,8 @@ is wrapped: for each call that compiles or loads a signature it records the kern
 signature, whether numba's disk cache had it, the wall and CPU seconds (with the nested
 compilations of the kernels it calls, and without them) and when it started (seconds after
 this process started), and how long the study waited for the compile-ahead process
-(``puu_pin.report.compile_ahead``) at each kernel module's import, and each bone grid built
+(``puu_pin.report.compile_ahead``) at each kernel module's import and for its end before the
+study forks its lane (``Ahead.finish``), and each bone grid built
 (``puu_pin.collision.grid_cache``'s ``distance_grid``). At exit the records go to
 ``$PUU_PIN_COMPILE_LOG/<pid>.json``, with the command line and whether numba was imported at all.
 """
@@ -75,6 +76,17 @@ def _wrap_ahead(ahead_module) -> None:
         return ready
 
     ahead_module.Ahead.wait = wait
+    finish = ahead_module.Ahead.finish
+
+    def finished(self):
+        t0 = time.perf_counter()
+        ready = finish(self)
+        wall = time.perf_counter() - t0
+        _WAITS.append({"module": "the process's end (before the lane)", "start": t0 - _START, "wall": wall,
+                       "ready": ready})
+        return ready
+
+    ahead_module.Ahead.finish = finished
 
 
 _GRIDS: list[dict] = []

@@ -32,6 +32,7 @@ hand) only means the study compiles its kernels itself.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.abc
 import os
@@ -267,23 +268,58 @@ class Ahead:
             self.pending.discard(module)
             return False
         deadline = time.monotonic() + WAIT_S
-        stream = self._process.stdout
         while module in self.pending:
-            left = deadline - time.monotonic()
-            readable = select.select([stream], [], [], max(left, 0.0))[0] if left > 0 else []
-            chunk = os.read(stream.fileno(), 4096) if readable else b""
+            chunk = self._read(deadline)
             if not chunk:  # ended, or too slow: what is left is compiled by the study
                 self.pending.clear()
                 return False
-            self._buffer += chunk
-            *lines, self._buffer = self._buffer.split(b"\n")
-            for line in lines:
-                word, _, name = line.decode(errors="replace").partition(" ")
-                if word in (READY, FAILED):
-                    self.pending.discard(name.strip())
-                if word == FAILED and name.strip() == module:
-                    return False
+            if module in self._take(chunk):
+                return False
         return True
+
+    def finish(self) -> bool:
+        """Wait until the process has ended; True if it did with every kernel it took ready.
+
+        The study calls it before it forks its second lane (:mod:`puu_pin.report.lane`), which
+        would share this object's pipe and claims: forked after the process, both lanes load the
+        kernels from numba's disk cache. With three kernels (about 2 s of CPU) the process ends
+        about when the study would have waited for the batch IK. False when a kernel failed, the
+        process died, or :data:`WAIT_S` passed: the study then runs serial, as without this.
+        """
+        if self._process is None:
+            return True
+        deadline = time.monotonic() + WAIT_S
+        failed: set[str] = set()
+        while chunk := self._read(deadline):
+            failed |= self._take(chunk)
+        if self._process.poll() is None:  # too slow: it goes on, and imports wait as before
+            return False
+        return not failed and self._process.returncode == 0 and not self.pending
+
+    def _read(self, deadline: float) -> bytes:
+        """The process's next output, b"" when it has ended or ``deadline`` (monotonic) passed."""
+        assert self._process is not None and self._process.stdout is not None
+        stream = self._process.stdout
+        left = deadline - time.monotonic()
+        readable = select.select([stream], [], [], left)[0] if left > 0 else []
+        chunk = os.read(stream.fileno(), 4096) if readable else b""
+        if not chunk and readable:  # the end of its output: it has ended or is ending
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                self._process.wait(timeout=max(deadline - time.monotonic(), 0.1))
+        return chunk
+
+    def _take(self, chunk: bytes) -> set[str]:
+        """Note the modules ``chunk`` completes as no longer pending; returns those that failed."""
+        self._buffer += chunk
+        *lines, self._buffer = self._buffer.split(b"\n")
+        failed = set()
+        for line in lines:
+            word, _, name = line.decode(errors="replace").partition(" ")
+            if word in (READY, FAILED):
+                self.pending.discard(name.strip())
+            if word == FAILED:
+                failed.add(name.strip())
+        return failed
 
     def close(self) -> None:
         """Stop holding imports, end the process (finished or not) and wait for it."""

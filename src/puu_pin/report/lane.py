@@ -13,9 +13,10 @@ headline numbers it published and the ``ctx.cache`` entries it left (the drillin
 the 3D scene reuses). The study merges them in report order, so
 ``report.html`` and ``results.json`` are the serial run's.
 
-Where fork is not available (not Linux), on one core, with ``PUU_PIN_STUDY_LANE=0``, or while
-the compile-ahead process compiles (:func:`puu_pin.report.study.run_study`), the study runs
-serial as before. A child that dies without saying so has its unfinished sections run
+Where fork is not available (not Linux), on one core, or with ``PUU_PIN_STUDY_LANE=0``, the
+study runs serial as before. In a fresh environment the lane is forked once the compile-ahead
+process has ended (:meth:`puu_pin.report.compile_ahead.Ahead.finish`), and the study runs serial
+when that process fails or is too slow. A child that dies without saying so has its unfinished sections run
 by the study's process; one interrupted by itself makes the study stop; the study stops it on its
 own interrupt (:meth:`Lane.stop`) and it never outlives the study (``PR_SET_PDEATHSIG``).
 """

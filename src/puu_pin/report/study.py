@@ -111,9 +111,7 @@ def run_study(
     ahead = Ahead(design.mobility, wanted=not only) if ahead is None else ahead
     try:
         with one_blas_thread():
-            # A fresh environment's second core compiles kernels (ahead): no second lane then.
-            lanes = not ahead.running
-            return _run_sections(design, out_dir, quick, progress, selected, writer, scan, lanes)
+            return _run_sections(design, out_dir, quick, progress, selected, writer, scan, ahead)
     finally:
         if own:
             ahead.close()
@@ -144,12 +142,17 @@ def _run_sections(
     selected: list[tuple[str, Callable[[StudyContext], Section]]],
     writer: FigureWriter,
     scan: object | None = None,
-    lanes: bool = True,
+    ahead: Ahead | None = None,
 ) -> tuple[Path, list[Section]]:
     """:func:`run_study`'s loop over the sections, with its figures handed to ``writer``."""
     with frozen_heap() as freeze:
         ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick, writer=writer, scan=scan)
-        if lanes and lane_wanted([name for name, _ in selected]):  # _run_loop forks the lane
+        lanes = lane_wanted([name for name, _ in selected])
+        if lanes and ahead is not None and ahead.running:
+            # A fresh environment's kernels, compiled ahead: the lane forks once they are all in
+            # numba's cache (the process's pipe and claims are this process's own), else serial.
+            lanes = ahead.finish()
+        if lanes:  # _run_loop forks the lane
             load_shared(ctx)  # what both lanes would each load after the fork
         freeze()  # and the robot, which lives as long as the study (and what both lanes share)
         return _run_loop(design, out_dir, quick, progress, selected, writer, ctx, lanes)
