@@ -304,10 +304,10 @@ def compiled_pose(design: Design, d: np.ndarray, leg_q: np.ndarray, q: np.ndarra
 
 COMPILE_AFTER = 2000
 """One-pose calls of :func:`compiled_pose` a process answers in Python before it compiles the
-kernel, when numba's disk cache lacks it. Compiling costs about 2 s of CPU and saves about 40 us
-a call (docs/performance.md, "The cold start (issue 22, sixth round)"): a quick study makes a
-few dozen calls and never compiles it; a process that makes thousands compiles it after about
-0.1 s of Python answers, and later processes load it from the cache."""
+kernel, when numba's disk cache lacks it. Compiling costs 1-2.4 s of CPU and saves 16-32 us a
+call (docs/performance.md, "The cold start (issue 22, sixth round)"): a quick study makes three
+calls and never compiles it; a process that makes thousands compiles it after 0.03-0.07 s of
+Python answers, and later processes load it from the cache."""
 
 
 class _Route:

@@ -58,8 +58,8 @@ The batch IK first (the kinematics section, a fifth of the way in), then the gol
 the grid bounds (0.7 and 0.4 s of CPU; needed a third of the way in). The one-pose FK
 (``kinematics.compiled_scalar``, about 2 s) is not compiled for the study: while numba's cache
 lacks it, a process answers its first calls with the kernel's copy in Python floats (the same
-bits, :func:`puu_pin.kinematics.forward.compiled_pose`), and a quick study makes only a few
-dozen. Measured in docs/performance.md ("The cold start (issue 22, fifth round)" and "sixth
+bits, :func:`puu_pin.kinematics.forward.compiled_pose`), and a quick study makes three.
+Measured in docs/performance.md ("The cold start (issue 22, fifth round)" and "sixth
 round")."""
 
 BARE_PACKAGES = ("puu_pin", "puu_pin.kinematics", "puu_pin.collision")
