@@ -241,7 +241,7 @@ def test_one_core_or_no_fork_runs_serial(tmp_path, monkeypatch):
 class _CompilingAhead:
     """A compile-ahead process still compiling when the study starts; its end says ``ends``."""
 
-    running = True
+    running, pid = True, 12345
 
     def __init__(self, ends: bool) -> None:
         self.ends, self.finished = ends, 0

@@ -148,9 +148,10 @@ def _run_sections(
     with frozen_heap() as freeze:
         ctx = StudyContext(robot=Robot(design), out=out_dir, quick=quick, writer=writer, scan=scan)
         lanes = lane_wanted([name for name, _ in selected])
-        if lanes and ahead is not None and ahead.running:
+        if lanes and ahead is not None and ahead.pid is not None:
             # A fresh environment's kernels, compiled ahead: the lane forks once they are all in
-            # numba's cache (the process's pipe and claims are this process's own), else serial.
+            # numba's cache and the process's lines are read (its pipe and claims stay this
+            # process's own), else serial.
             lanes = ahead.finish()
         if lanes:  # _run_loop forks the lane
             load_shared(ctx)  # what both lanes would each load after the fork
