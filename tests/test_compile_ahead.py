@@ -100,7 +100,8 @@ def test_finish_waits_for_the_process_to_end_with_every_kernel_in_the_cache(tmp_
     result = _run(tmp_path, "finish")  # at once: the process has just started
     assert result["started"] and result["finished"] is True and result["running"] is False
     assert result["before"] == [] and result["after"] == []  # nothing left to wait for at the imports
-    assert result["stats"] == [[1, 0]] * len(KERNEL_MODULES)  # each loaded, none compiled here
+    assert result["stats"][0] == [1, 0]  # the batch IK is the process's: loaded here
+    assert all(hits + misses == 1 for hits, misses in result["stats"])  # the others: compiled by one
     assert list((tmp_path / "grids").glob("compiled-*.stamp"))
     assert _run(tmp_path, "finish")["finished"] is True  # no process: nothing to wait for
 

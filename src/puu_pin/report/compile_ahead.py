@@ -144,6 +144,26 @@ def prepare(mobility: str, claims: str) -> None:
     study compiles it then.
     """
     _bare_packages()
+    for module, step in _steps(mobility).items():
+        try:
+            if not _claim(claims, module):
+                continue  # the study got there first and compiles it
+        except OSError:  # the claims folder is gone: the study has ended
+            return
+        try:
+            step()
+        except Exception:  # the study compiles what this could not
+            print(FAILED, module, flush=True)
+            continue
+        print(READY, module, flush=True)
+
+
+def _steps(mobility: str) -> dict:
+    """For each module of :data:`KERNEL_MODULES`, in order, the call that compiles its kernels.
+
+    Each calls the kernels through the route the study calls them by, with the argument types
+    it passes, for a design of ``mobility``.
+    """
     import numpy as np
 
     from puu_pin.design import Design
@@ -170,18 +190,7 @@ def prepare(mobility: str, claims: str) -> None:
         )
         grid.part_bounds(np.full((1, 2, 3), 0.5), np.ones(2, dtype=bool))
 
-    for module, step in zip(KERNEL_MODULES, (inverse, segments, bone_grid), strict=True):
-        try:
-            if not _claim(claims, module):
-                continue  # the study got there first and compiles it
-        except OSError:  # the claims folder is gone: the study has ended
-            return
-        try:
-            step()
-        except Exception:  # the study compiles what this could not
-            print(FAILED, module, flush=True)
-            continue
-        print(READY, module, flush=True)
+    return dict(zip(KERNEL_MODULES, (inverse, segments, bone_grid), strict=True))
 
 
 class _WaitOnImport(importlib.abc.MetaPathFinder):
@@ -210,6 +219,7 @@ class Ahead:
         self.pending: set[str] = set()
         self._buffer = b""
         self._claims: str | None = None
+        self._mobility = mobility
         if not wanted or os.environ.get(ENV, "1").strip() == "0" or _cores() < 2:
             return
         stamp = _stamp_path()
@@ -282,13 +292,28 @@ class Ahead:
 
         The study calls it before it forks its second lane (:mod:`puu_pin.report.lane`), which
         would share this object's pipe and claims: forked after the process, both lanes load the
-        kernels from numba's disk cache. With three kernels (about 2 s of CPU) the process ends
-        about when the study would have waited for the batch IK. False when a kernel failed, the
-        process died, or :data:`WAIT_S` passed: the study then runs serial, as without this.
+        kernels from numba's disk cache. While it waits this process compiles the modules after
+        the first that the other has not claimed yet (from the last), so that the two compile at
+        once; with three kernels (about 2 s of CPU) the wait ends about when the study would have
+        waited for the batch IK. False when a kernel failed, the process died, or :data:`WAIT_S`
+        passed: the study then runs serial, as without this.
         """
         if self._process is None:
             return True
         deadline = time.monotonic() + WAIT_S
+        # Meanwhile this process compiles the modules the other has not reached, from the last
+        # (it goes from the first): the two compile at once instead of one after the other. The
+        # first (the batch IK, the largest) stays the other's even before it has claimed it.
+        steps = _steps(self._mobility)
+        for module in reversed(KERNEL_MODULES[1:]):
+            try:
+                if module not in self.pending or not _claim(self._claims, module):
+                    break  # the process has it, and every module before it
+            except OSError:
+                break
+            self.pending.discard(module)
+            with contextlib.suppress(Exception):  # else its first call compiles it, as without this
+                steps[module]()
         failed: set[str] = set()
         while chunk := self._read(deadline):
             failed |= self._take(chunk)
