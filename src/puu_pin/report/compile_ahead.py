@@ -5,7 +5,7 @@ CPU (listed in docs/performance.md). numba's compiler is mostly Python and keeps
 thread compiling leaves the main thread a quarter of its speed), so a thread would not overlap
 it. :class:`Ahead` starts one process that compiles the kernels of :data:`KERNEL_MODULES`
 through their public routes, with the argument types the study passes (the batch IK first, then
-the one-pose FK, the largest); numba writes each into its disk cache (every kernel is
+the golden search and the grid bounds); numba writes each into its disk cache (every kernel is
 ``cache=True``) and the process then prints ``ready <module>``. The process imports only what
 those routes need: ``puu_pin`` and the subpackages of :data:`BARE_PACKAGES` are made importable
 without running their ``__init__`` (every layer, Pinocchio's robot, coal, trimesh: about 1.2 s
@@ -32,6 +32,7 @@ hand) only means the study compiles its kernels itself.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.abc
 import os
@@ -48,17 +49,18 @@ ENV = "PUU_PIN_COMPILE_AHEAD"
 
 KERNEL_MODULES = (
     "puu_pin.kinematics.compiled_inverse",
-    "puu_pin.kinematics.compiled_scalar",
     "puu_pin.collision.compiled_segments",
     "puu_pin.collision.compiled_bone_grid",
 )
 """The modules whose kernels a quick study needs, in the order the process compiles them.
 
-The batch IK first (the kinematics section, a fifth of the way in), then the one-pose FK (the
-largest, about 2 s of CPU; needed a little after halfway), then the golden search and the grid
-bounds (0.7 and 0.4 s; needed a third of the way in, so the study often compiles them itself).
-With the FK last the study waited 3.6-8.1 s for it under load; measured in docs/performance.md
-("The cold start (issue 22, fifth round)")."""
+The batch IK first (the kinematics section, a fifth of the way in), then the golden search and
+the grid bounds (0.7 and 0.4 s of CPU; needed a third of the way in). The one-pose FK
+(``kinematics.compiled_scalar``, about 2 s) is not compiled for the study: while numba's cache
+lacks it, a process answers its first calls with the kernel's copy in Python floats (the same
+bits, :func:`puu_pin.kinematics.forward.compiled_pose`), and a quick study makes three.
+Measured in docs/performance.md ("The cold start (issue 22, fifth round)" and "sixth
+round")."""
 
 BARE_PACKAGES = ("puu_pin", "puu_pin.kinematics", "puu_pin.collision")
 """The packages the process imports modules of without running their ``__init__``."""
@@ -142,6 +144,26 @@ def prepare(mobility: str, claims: str) -> None:
     study compiles it then.
     """
     _bare_packages()
+    for module, step in _steps(mobility).items():
+        try:
+            if not _claim(claims, module):
+                continue  # the study got there first and compiles it
+        except OSError:  # the claims folder is gone: the study has ended
+            return
+        try:
+            step()
+        except Exception:  # the study compiles what this could not
+            print(FAILED, module, flush=True)
+            continue
+        print(READY, module, flush=True)
+
+
+def _steps(mobility: str) -> dict:
+    """For each module of :data:`KERNEL_MODULES`, in order, the call that compiles its kernels.
+
+    Each calls the kernels through the route the study calls them by, with the argument types
+    it passes, for a design of ``mobility``.
+    """
     import numpy as np
 
     from puu_pin.design import Design
@@ -168,23 +190,7 @@ def prepare(mobility: str, claims: str) -> None:
         )
         grid.part_bounds(np.full((1, 2, 3), 0.5), np.ones(2, dtype=bool))
 
-    def scalar() -> None:
-        from puu_pin.kinematics.forward import NO_LEGS, NO_Q, compiled_pose
-
-        compiled_pose(design, np.zeros(3), NO_LEGS, NO_Q)
-
-    for module, step in zip(KERNEL_MODULES, (inverse, scalar, segments, bone_grid), strict=True):
-        try:
-            if not _claim(claims, module):
-                continue  # the study got there first and compiles it
-        except OSError:  # the claims folder is gone: the study has ended
-            return
-        try:
-            step()
-        except Exception:  # the study compiles what this could not
-            print(FAILED, module, flush=True)
-            continue
-        print(READY, module, flush=True)
+    return dict(zip(KERNEL_MODULES, (inverse, segments, bone_grid), strict=True))
 
 
 class _WaitOnImport(importlib.abc.MetaPathFinder):
@@ -213,6 +219,7 @@ class Ahead:
         self.pending: set[str] = set()
         self._buffer = b""
         self._claims: str | None = None
+        self._mobility = mobility
         if not wanted or os.environ.get(ENV, "1").strip() == "0" or _cores() < 2:
             return
         stamp = _stamp_path()
@@ -271,23 +278,73 @@ class Ahead:
             self.pending.discard(module)
             return False
         deadline = time.monotonic() + WAIT_S
-        stream = self._process.stdout
         while module in self.pending:
-            left = deadline - time.monotonic()
-            readable = select.select([stream], [], [], max(left, 0.0))[0] if left > 0 else []
-            chunk = os.read(stream.fileno(), 4096) if readable else b""
+            chunk = self._read(deadline)
             if not chunk:  # ended, or too slow: what is left is compiled by the study
                 self.pending.clear()
                 return False
-            self._buffer += chunk
-            *lines, self._buffer = self._buffer.split(b"\n")
-            for line in lines:
-                word, _, name = line.decode(errors="replace").partition(" ")
-                if word in (READY, FAILED):
-                    self.pending.discard(name.strip())
-                if word == FAILED and name.strip() == module:
-                    return False
+            if module in self._take(chunk):
+                return False
         return True
+
+    def finish(self) -> bool:
+        """Wait until the process has ended; True if it did with every kernel it took ready.
+
+        The study calls it before it forks its second lane (:mod:`puu_pin.report.lane`), which
+        would share this object's pipe and claims: forked after the process, both lanes load the
+        kernels from numba's disk cache. While it waits this process compiles the modules after
+        the first that the other has not claimed yet (from the last), so that the two compile at
+        once; with three kernels (about 2 s of CPU) the wait ends about when the study would have
+        waited for the batch IK. False when a kernel failed, the process died, or :data:`WAIT_S`
+        passed: the study then runs serial, as without this.
+        """
+        if self._process is None:
+            return True
+        deadline = time.monotonic() + WAIT_S
+        # Meanwhile this process compiles the modules the other has not reached, from the last
+        # (it goes from the first): the two compile at once instead of one after the other. The
+        # first (the batch IK, the largest) stays the other's even before it has claimed it.
+        steps = _steps(self._mobility)
+        for module in reversed(KERNEL_MODULES[1:]):
+            try:
+                if module not in self.pending or not _claim(self._claims, module):
+                    break  # the process has it, and every module before it
+            except OSError:
+                break
+            self.pending.discard(module)
+            with contextlib.suppress(Exception):  # else its first call compiles it, as without this
+                steps[module]()
+        failed: set[str] = set()
+        while chunk := self._read(deadline):
+            failed |= self._take(chunk)
+        if self._process.poll() is None:  # too slow: it goes on, and imports wait as before
+            return False
+        return not failed and self._process.returncode == 0 and not self.pending
+
+    def _read(self, deadline: float) -> bytes:
+        """The process's next output, b"" when it has ended or ``deadline`` (monotonic) passed."""
+        assert self._process is not None and self._process.stdout is not None
+        stream = self._process.stdout
+        left = deadline - time.monotonic()
+        readable = select.select([stream], [], [], left)[0] if left > 0 else []
+        chunk = os.read(stream.fileno(), 4096) if readable else b""
+        if not chunk and readable:  # the end of its output: it has ended or is ending
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                self._process.wait(timeout=max(deadline - time.monotonic(), 0.1))
+        return chunk
+
+    def _take(self, chunk: bytes) -> set[str]:
+        """Note the modules ``chunk`` completes as no longer pending; returns those that failed."""
+        self._buffer += chunk
+        *lines, self._buffer = self._buffer.split(b"\n")
+        failed = set()
+        for line in lines:
+            word, _, name = line.decode(errors="replace").partition(" ")
+            if word in (READY, FAILED):
+                self.pending.discard(name.strip())
+            if word == FAILED:
+                failed.add(name.strip())
+        return failed
 
     def close(self) -> None:
         """Stop holding imports, end the process (finished or not) and wait for it."""
