@@ -424,3 +424,31 @@ def test_sigterm_during_an_optimization_on_a_cluster_is_one_line(tmp_path):
     lines = [line for line in err.strip().splitlines() if line.strip()]
     assert process.returncode == 143, err
     assert lines == ["puu-pin optimize: interrupted"], err
+
+
+def test_a_spawned_worker_has_sigint_blocked_and_stderr_on_dev_null_and_this_process_keeps_both():
+    # What the cluster's worker processes inherit (studies/execution.py): a Ctrl-C is this
+    # process's to handle, and nothing they or the resource tracker write lands after the
+    # command's one line (a Ctrl-C in the cluster's start printed a worker's traceback and the
+    # tracker's warnings in 1 of 24 CI-like runs, 4 of 25 at the worst moment).
+    from puu_pin.studies.execution import _spawn_blocking_ctrl_c
+
+    seen = {}
+
+    def spawn(path, args, passfds):
+        seen["stderr"] = os.readlink("/proc/self/fd/2")
+        seen["blocked"] = signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, set())
+        return 4321
+
+    before = os.readlink("/proc/self/fd/2")
+    assert _spawn_blocking_ctrl_c(spawn)("python", ["python"], ()) == 4321
+    assert seen == {"stderr": os.devnull, "blocked": True}
+    assert os.readlink("/proc/self/fd/2") == before
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, set())
+
+    def failing(path, args, passfds):
+        raise OSError("no such file")
+
+    with pytest.raises(OSError, match="no such file"):
+        _spawn_blocking_ctrl_c(failing)("python", ["python"], ())
+    assert os.readlink("/proc/self/fd/2") == before

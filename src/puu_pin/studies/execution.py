@@ -17,6 +17,7 @@ import logging
 import math
 import os
 import signal
+import threading
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -28,21 +29,40 @@ CONNECT_TIMEOUT = 10.0
 """Seconds to wait for an existing scheduler before :class:`SchedulerUnreachableError`."""
 
 
+_SPAWNING = threading.Lock()
+"""Held while a child is spawned with this process's stderr moved aside (one spawn at a time)."""
+
+
 def _spawn_blocking_ctrl_c(spawn: Callable[..., int]) -> Callable[..., int]:
-    """``multiprocessing.util.spawnv_passfds`` with SIGINT blocked in the spawning thread.
+    """``multiprocessing.util.spawnv_passfds`` with SIGINT blocked and the child's stderr on /dev/null.
 
     The child inherits the blocked signal across ``exec`` (Python never unblocks it), so a
     worker never sees a terminal's Ctrl-C, which goes to the whole process group. This process
     keeps its own handler: its main thread takes the signal at any time, the cluster's start
     included (ignoring SIGINT here for the start, as before, made a Ctrl-C in those 1-3 s lost).
+
+    The child's stderr is /dev/null (this process's descriptor 2 is pointed there for the spawn
+    only). The workers' logs are silenced anyway (``silence_logs``), and a task's error reaches
+    this process through its future; what a worker or multiprocessing's resource tracker could
+    still write comes after a Ctrl-C in the cluster's start, and after the command's one line: a
+    worker whose parent had already let go of the semaphores it was handed prints its
+    bootstrap's traceback (FileNotFoundError), and the tracker warns of them at its exit
+    (measured: 4 of 25 interrupts 0.5 s after the first worker appeared).
     """
 
     def spawn_without_ctrl_c(path: Any, args: Any, passfds: Any) -> int:
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-        try:
-            return spawn(path, args, passfds)
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        with _SPAWNING:
+            old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            null = os.open(os.devnull, os.O_WRONLY)
+            saved = os.dup(2)
+            try:
+                os.dup2(null, 2)
+                return spawn(path, args, passfds)
+            finally:
+                os.dup2(saved, 2)
+                os.close(saved)
+                os.close(null)
+                signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
     spawn_without_ctrl_c.blocks_ctrl_c = True  # type: ignore[attr-defined]
     return spawn_without_ctrl_c
